@@ -1,0 +1,19 @@
+"""tavmodel: flight dynamics of a trans-atmospheric vehicle in non-dimensional form.
+
+Modules (physics as small pure functions, objects on top):
+  scales        V_H, t_H, upsilon, mu, tau, Delta, i_sp, upsilon_o, Mach, q, load factor,
+                dimensional <-> non-dimensional conversions
+  planets       Earth, Mars, Venus, Titan presets and user-defined planets
+  atmosphere    isothermal exponential atmosphere; US Standard Atmosphere 1976 (0-120 km+)
+  equations     right-hand sides and algebraic relations, named after the paper's equations
+  closed_forms  numpy-vectorised closed forms of equilibrium flight (VI, VII), V.6/V.11
+                quadrature, Chapman/Vinh variables
+  integrator    pure-Python DOP853 with dense output and terminal events (the FMU's runtime)
+  flight        one flight: dynamics choice, state, inputs, events; pure Python floats
+  checks        argument checking (ValueError naming argument, value and valid range)
+
+The runtime modules (scales, planets, atmosphere, equations, integrator, flight, checks) import
+only the standard library, so an FMU built on them runs in non-Python hosts; closed_forms needs
+numpy (and scipy for the general quadrature).
+"""
+__version__ = "0.1.0"

@@ -1,0 +1,227 @@
+"""One flight of the vehicle: the dynamics, its state, the inputs and the physical limits.
+
+This is what the FMU runs, without any FMI in it: pure Python floats and the standard library.
+Time is tau throughout; the FMU converts seconds in planet mode.
+
+Dynamics (the FMU's `dynamics` parameter):
+  1  equilibrium, theta neglected beside 1/Lambda: dv/dtau from VI.1 (VII.1 for eta = 0);
+     state (v, Delta, ln m); theta reported from V.11, mu from V.7.
+  2  equilibrium with theta from V.11 fed back into V.6; state (v, Delta, ln m).
+  3  point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix;
+     state (v, theta, ln mu, Delta, ln m).
+Equilibrium flight assumes small theta, so dDelta/dtau = v in 1 and 2 (as VI.5, VII.5 do).
+"""
+import math
+
+from . import checks
+from . import equations as eq
+from .integrator import Event, IntegrationError, Solver
+from .scales import load_factor
+
+EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS = 1, 2, 3
+DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
+
+#: Valid input ranges. Lambda <= 0 has no equilibrium (V.7); the upper ends are far beyond any
+#: vehicle (L/D ~ 1-10, thrust ~ 0-10 g) and keep the equations away from overflow.
+ETA_RANGE = (0.0, 100.0)
+LAMBDA_RANGE = (0.0, 100.0)  # open at 0
+
+THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubtful
+
+
+def check_inputs(eta, Lambda):
+    checks.in_range("eta", eta, *ETA_RANGE)
+    checks.in_range("Lambda", Lambda, *LAMBDA_RANGE, low_open=True)
+
+
+class Flight:
+    """A flight from v(0) = upsilon_0 with inputs eta, Lambda held between set_inputs calls.
+
+    mu_ground, if given, is the mu-ratio at the ground for the initial mass (p0 / (g m0/(C_D S)));
+    the flight then stops there ('ground'). Other stops: 'orbit' (v reaches upsilon_o) and
+    'rest' (v falls to upsilon_rest). Raises ValueError naming any argument out of range.
+    """
+
+    def __init__(self, dynamics, upsilon_0, upsilon_o, i_sp, g_ratio=1.0, eta=0.0, Lambda=2.0,
+                 theta_0=0.0, mu_0=1.0, rtol=1e-12, upsilon_rest=1e-2, mu_ground=None):
+        checks.one_of("dynamics", dynamics, DYNAMICS)
+        checks.positive("upsilon_o", upsilon_o)
+        checks.in_range("upsilon_o", upsilon_o, 1.0, 1e4, low_open=True)
+        checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
+        checks.in_range("upsilon_rest", upsilon_rest, 0.0, upsilon_0, low_open=True, high_open=True)
+        checks.positive("i_sp", i_sp)
+        checks.positive("g_ratio", g_ratio)
+        checks.in_range("rtol", rtol, 1e-14, 1e-3)
+        check_inputs(eta, Lambda)
+        if dynamics == POINT_MASS:
+            checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
+            checks.in_range("mu_0", mu_0, 1e-300, 1e300)
+        if mu_ground is not None:
+            checks.positive("mu_ground", mu_ground)
+        self.dynamics = dynamics
+        self.upsilon_o = upsilon_o
+        self.i_sp = i_sp
+        self.g_ratio = g_ratio
+        self.upsilon_rest = upsilon_rest
+        self.mu_ground = mu_ground
+        self.eta = eta
+        self.Lambda = Lambda
+        self.tau = 0.0
+        self.reason = None  # why the flight stopped: 'orbit', 'rest', 'ground'
+        self.theta_warned = False
+        if dynamics == POINT_MASS:
+            y0 = [upsilon_0, theta_0, math.log(mu_0), 0.0, 0.0]
+        else:
+            y0 = [upsilon_0, 0.0, 0.0]
+        self.y = y0
+        atol = rtol * 1e-3
+        self.solver = Solver(self._rhs(), 0.0, y0, rtol=rtol, atol=atol, events=self._events())
+        if self.solver.event is not None:
+            self._stop(self.solver.event, self.solver.event_y)
+        self._set_outputs()
+
+    # -- model ------------------------------------------------------------------------------
+    def _rhs(self):
+        """The right-hand side for the current inputs, with them bound as constants."""
+        eta, Lam, v_o = self.eta, self.Lambda, self.upsilon_o
+        i_sp, g = self.i_sp, self.g_ratio
+        dlnm = eq.dlnm_dtau_IV8(eta, i_sp, g)
+        inf3 = [math.inf] * 3
+        inf5 = [math.inf] * 5
+        if self.dynamics == EQUILIBRIUM_SIMPLE:
+            def f(y):
+                v = y[0]
+                return [eq.dv_dtau_VI1(v, eta, Lam, v_o), v, dlnm]
+        elif self.dynamics == EQUILIBRIUM:
+            def f(y):
+                v = y[0]
+                try:
+                    theta = eq.theta_V11(v, eta, Lam, v_o, i_sp, g)
+                except ZeroDivisionError:  # v = v_o exactly, only in a trial stage
+                    return inf3
+                return [eq.dv_dtau_V6(v, theta, eta, Lam, v_o), v, dlnm]
+        else:
+            def f(y):
+                v, theta, lnmu = y[0], y[1], y[2]
+                if lnmu > 700.0 or v == 0.0:  # a trial stage far outside: reject the step
+                    return inf5
+                mu = math.exp(lnmu)
+                return [eq.dv_dtau_IV4(v, theta, mu, eta),
+                        eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o),
+                        eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g),
+                        eq.dDelta_dtau(v, theta),
+                        dlnm]
+        return f
+
+    def _events(self):
+        v_o, v_rest = self.upsilon_o, self.upsilon_rest
+        events = [Event("orbit", lambda y: y[0] - v_o, +1),
+                  Event("rest", lambda y: y[0] - v_rest, -1)]
+        if self.mu_ground is not None:
+            mu_g = self.mu_ground
+            if self.dynamics == POINT_MASS:
+                # p/p_ground = mu m / (mu_ground m0): the ground moves up in mu as mass burns
+                def ground(y):
+                    return math.exp(min(y[2] + y[4], 700.0)) / mu_g - 1.0
+            else:
+                Lam = self.Lambda
+
+                def ground(y):
+                    return eq.mu_V7(y[0], Lam, v_o) * math.exp(y[2]) / mu_g - 1.0
+            events.append(Event("ground", ground, +1))
+        return events
+
+    # -- running ----------------------------------------------------------------------------
+    def set_inputs(self, eta, Lambda):
+        """New inputs from now on (already checked with check_inputs). Restarts the solver only
+        if they changed: a master that sets the same values every step costs nothing."""
+        if eta == self.eta and Lambda == self.Lambda:
+            return
+        self.eta, self.Lambda = eta, Lambda
+        if self.reason is not None:
+            self._set_outputs()
+            return
+        s = self.solver
+        s.fun = self._rhs()
+        s.events = self._events()
+        s.restart(self.tau, self.y)
+        if s.event is not None:  # e.g. less lift puts an equilibrium glide below the ground
+            self._stop(s.event, s.event_y)
+        self._set_outputs()
+
+    def advance(self, tau):
+        """Fly to tau, or to the first physical limit before it. Returns the stop reason or None.
+
+        Raises IntegrationError if the solver cannot continue; the state is then unchanged."""
+        if self.reason is not None:
+            return self.reason
+        y, event = self.solver.advance(tau)
+        if event is not None:
+            self._stop(event, y)
+        else:
+            self.tau = tau
+            self.y = y
+        self._set_outputs()
+        return self.reason
+
+    def _stop(self, event, y):
+        y = list(y)
+        # the event is located to a few ulps; put the state exactly on the limit it reached
+        if event.name == "orbit":
+            y[0] = self.upsilon_o
+        elif event.name == "rest":
+            y[0] = self.upsilon_rest
+        self.tau = self.solver.event_time
+        self.y = y
+        self.reason = event.name
+
+    # -- outputs ----------------------------------------------------------------------------
+    def _set_outputs(self):
+        y = self.y
+        v = y[0]
+        Lam, v_o = self.Lambda, self.upsilon_o
+        if self.dynamics == POINT_MASS:
+            theta = y[1]
+            mu = math.exp(min(y[2], 700.0))
+            self.Delta = y[3]
+            lnm = y[4]
+        else:
+            mu = max(eq.mu_V7(v, Lam, v_o), 0.0)
+            if v < v_o:
+                theta = eq.theta_V11(v, self.eta, Lam, v_o, self.i_sp, self.g_ratio)
+            else:  # V.11 diverges at orbit speed, where the equilibrium assumption ends
+                theta = math.inf if self.eta > 0.0 else -math.inf
+            # a flight-path angle beyond the vertical is no angle at all
+            theta = max(-math.pi / 2, min(math.pi / 2, theta))
+            self.Delta = y[1]
+            lnm = y[2]
+        self.upsilon = v
+        self.theta = theta
+        self.mu = mu
+        self.mass_ratio = math.exp(lnm)
+        self.load_factor = load_factor(mu, v, Lam)
+
+    def theta_is_large(self):
+        """True once per flight when equilibrium theta leaves the small-angle range."""
+        if self.dynamics != POINT_MASS and not self.theta_warned and abs(self.theta) > THETA_WARNING:
+            self.theta_warned = True
+            return True
+        return False
+
+    # -- state for rollback -----------------------------------------------------------------
+    def get_state(self):
+        return {"eta": self.eta, "Lambda": self.Lambda, "tau": self.tau, "y": list(self.y),
+                "reason": self.reason, "theta_warned": self.theta_warned,
+                "solver": self.solver.get_state()}
+
+    def set_state(self, s):
+        self.eta, self.Lambda = s["eta"], s["Lambda"]
+        self.tau, self.y = s["tau"], list(s["y"])
+        self.reason, self.theta_warned = s["reason"], s["theta_warned"]
+        self.solver.fun = self._rhs()
+        self.solver.events = self._events()
+        self.solver.set_state(s["solver"])
+        self._set_outputs()
+
+
+__all__ = ["Flight", "IntegrationError", "check_inputs", "DYNAMICS"]

@@ -1,0 +1,304 @@
+"""Runtime integrator: Dormand-Prince 8(5,3) (DOP853) on plain Python floats.
+
+Adaptive step size with the 5th/3rd-order error estimate and the 7th-order dense output of
+Hairer, Norsett & Wanner (Solving ODEs I, II.10), as scipy's DOP853 does; terminal events located
+on the dense output. Standard library only: the FMU calls this, and a C host that loads the FMU
+must not get numpy or scipy (measured here: a scipy import makes a C host crash at exit).
+
+The solver runs ahead of the caller: a step is taken once, and every communication point that
+falls inside it is served from the dense output. That is what keeps a co-simulation step cheap
+when the communication step is shorter than the integrator's step. The right-hand side is
+autonomous, fun(y) -> list: the caller holds its inputs constant and calls restart() when they
+change.
+"""
+import math
+
+from . import _dop853_tableau as T
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERROR_EXPONENT = -1.0 / 8.0
+
+
+class IntegrationError(RuntimeError):
+    """The solver could not continue (step size underflow or a non-finite derivative)."""
+
+
+class Event:
+    """A terminal event: g(y) crosses zero in `direction` (+1 rising, -1 falling).
+
+    It counts as reached at a point where direction * g(y) >= 0, so a flight that starts past
+    its limit stops at once instead of running through it.
+    """
+
+    __slots__ = ("name", "g", "direction")
+
+    def __init__(self, name, g, direction):
+        self.name = name
+        self.g = g
+        self.direction = direction
+
+
+class Solver:
+    """Integrate dy/dt = fun(y) from (t0, y0) with terminal events.
+
+    advance(t) returns (y(t), None) or, if an event comes first, (y_event, event) with the event
+    time in self.event_time. The whole internal state is plain floats and lists: get_state() and
+    set_state() copy it for FMU rollback and serialisation.
+    """
+
+    def __init__(self, fun, t0, y0, rtol=1e-10, atol=1e-12, events=(), max_step=math.inf):
+        self.fun = fun
+        self.rtol = rtol
+        self.atol = atol
+        self.events = list(events)
+        self.max_step = max_step
+        self.h_abs = None
+        self.n_steps = 0
+        self.n_rejected = 0
+        self.restart(t0, y0)
+
+    # -- state ------------------------------------------------------------------------------
+    def restart(self, t, y):
+        """Start afresh at (t, y), e.g. after the inputs changed. Keeps the step-size guess."""
+        y = [float(x) for x in y]
+        f = self.fun(y)
+        if not all(map(math.isfinite, f)):
+            raise IntegrationError(f"non-finite derivative at the start point t = {t!r}")
+        self.t_old = self.t = t
+        self.y_old = self.y = y
+        self.f_old = self.f = f
+        self.K = None
+        self.F = None
+        self.h_step = 0.0
+        self.g_old = [ev.g(y) for ev in self.events]
+        self.event = None
+        self.event_time = None
+        self.event_y = None
+        for ev, g in zip(self.events, self.g_old):
+            if ev.direction * g >= 0.0:
+                self._set_event(ev, t, y)
+                break
+        if self.h_abs is None:
+            self.h_abs = self._initial_step()
+
+    def get_state(self):
+        """Everything needed to continue bit-identically, as JSON-friendly values."""
+        return {
+            "t_old": self.t_old, "t": self.t, "y_old": self.y_old, "y": self.y,
+            "f_old": self.f_old, "f": self.f, "K": self.K, "F": self.F,
+            "h_step": self.h_step, "h_abs": self.h_abs, "g_old": self.g_old,
+            "event": None if self.event is None else self.events.index(self.event),
+            "event_time": self.event_time, "event_y": self.event_y,
+            "n_steps": self.n_steps, "n_rejected": self.n_rejected,
+        }
+
+    def set_state(self, s):
+        def copy(x):
+            return None if x is None else [list(r) if isinstance(r, list) else r for r in x]
+
+        self.t_old, self.t = s["t_old"], s["t"]
+        self.y_old, self.y = list(s["y_old"]), list(s["y"])
+        self.f_old, self.f = list(s["f_old"]), list(s["f"])
+        self.K, self.F = copy(s["K"]), copy(s["F"])
+        self.h_step, self.h_abs = s["h_step"], s["h_abs"]
+        self.g_old = list(s["g_old"])
+        self.event = None if s["event"] is None else self.events[s["event"]]
+        self.event_time = s["event_time"]
+        self.event_y = None if s["event_y"] is None else list(s["event_y"])
+        self.n_steps, self.n_rejected = s["n_steps"], s["n_rejected"]
+
+    # -- stepping ---------------------------------------------------------------------------
+    def advance(self, t_target):
+        """State at t_target, or at the first event before it."""
+        while True:
+            if self.event is not None and self.event_time <= t_target:
+                return self.event_y, self.event
+            if t_target <= self.t:
+                return self.solution_at(t_target), None
+            if self.event is not None:
+                # event pending beyond t_target: the current step already holds t_target
+                return self.solution_at(t_target), None
+            self._step()
+
+    def solution_at(self, t):
+        """Dense output on the last step [t_old, t] (7th order)."""
+        if t == self.t:
+            return self.y
+        if t == self.t_old:
+            return self.y_old
+        if self.F is None:
+            self._dense_coefficients()
+        x = (t - self.t_old) / self.h_step
+        F = self.F
+        n = len(self.y)
+        out = []
+        for i in range(n):
+            # Horner-like form of scipy's Dop853DenseOutput, unrolled for speed
+            acc = F[6][i] * x
+            acc = (acc + F[5][i]) * (1.0 - x)
+            acc = (acc + F[4][i]) * x
+            acc = (acc + F[3][i]) * (1.0 - x)
+            acc = (acc + F[2][i]) * x
+            acc = (acc + F[1][i]) * (1.0 - x)
+            acc = (acc + F[0][i]) * x
+            out.append(acc + self.y_old[i])
+        return out
+
+    def _initial_step(self):
+        # Hairer's starting step (scipy.integrate._ivp.common.select_initial_step)
+        y, f = self.y, self.f
+        scale = [self._atol(i) + abs(y[i]) * self.rtol for i in range(len(y))]
+        d0 = _rms([a / s for a, s in zip(y, scale)])
+        d1 = _rms([a / s for a, s in zip(f, scale)])
+        h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+        y1 = [a + h0 * b for a, b in zip(y, f)]
+        f1 = self.fun(y1)
+        if not all(map(math.isfinite, f1)):
+            return h0
+        d2 = _rms([(a - b) / s for a, b, s in zip(f1, f, scale)]) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        return min(100 * h0, h1, self.max_step)
+
+    def _atol(self, i):
+        return self.atol if not isinstance(self.atol, (list, tuple)) else self.atol[i]
+
+    def _step(self):
+        fun, y, f, t = self.fun, self.y, self.f, self.t
+        n = len(y)
+        rtol = self.rtol
+        min_step = 10.0 * abs(math.nextafter(t, math.inf) - t)
+        h = min(self.h_abs, self.max_step)
+        rejected = False
+        while True:
+            if h < min_step:
+                raise IntegrationError(f"step size {h!r} underflow at t = {t!r}")
+            K = [f]
+            for s in range(1, T.N_STAGES):
+                ys = list(y)
+                for j, a in T.A_ROWS[s]:
+                    ah = a * h
+                    ys = [yi + ah * kj for yi, kj in zip(ys, K[j])]
+                K.append(fun(ys))
+            y_new = list(y)
+            for j, b in T.B:
+                bh = b * h
+                y_new = [yi + bh * kj for yi, kj in zip(y_new, K[j])]
+            f_new = fun(y_new)
+            K.append(f_new)
+            err = self._error_norm(K, h, y, y_new, n, rtol)
+            if err < 1.0:
+                break
+            self.n_rejected += 1
+            h *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT) if math.isfinite(err) else MIN_FACTOR
+            rejected = True
+        if err == 0.0:
+            factor = MAX_FACTOR
+        else:
+            factor = min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        self.h_abs = h * factor
+        self.n_steps += 1
+        self.t_old, self.y_old, self.f_old = t, y, f
+        self.t, self.y, self.f = t + h, y_new, f_new
+        self.h_step = h
+        self.K = K
+        self.F = None
+        self._locate_events()
+
+    def _error_norm(self, K, h, y, y_new, n, rtol):
+        if not all(map(math.isfinite, y_new)) or not all(map(math.isfinite, K[-1])):
+            return math.inf
+        e5 = 0.0
+        e3 = 0.0
+        for i in range(n):
+            scale = self._atol(i) + max(abs(y[i]), abs(y_new[i])) * rtol
+            a = 0.0
+            for j, e in T.E5:
+                a += e * K[j][i]
+            b = 0.0
+            for j, e in T.E3:
+                b += e * K[j][i]
+            a /= scale
+            b /= scale
+            e5 += a * a
+            e3 += b * b
+        if e5 == 0.0 and e3 == 0.0:
+            return 0.0
+        return h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+    def _dense_coefficients(self):
+        K = list(self.K)
+        h = self.h_step
+        y_old = self.y_old
+        for c, row in zip(T.C_EXTRA, T.A_EXTRA_ROWS):
+            ys = list(y_old)
+            for j, a in row:
+                ah = a * h
+                ys = [yi + ah * kj for yi, kj in zip(ys, K[j])]
+            K.append(self.fun(ys))
+        dy = [a - b for a, b in zip(self.y, y_old)]
+        F = [
+            dy,
+            [h * fo - d for fo, d in zip(self.f_old, dy)],
+            [2.0 * d - h * (fn + fo) for d, fn, fo in zip(dy, self.f, self.f_old)],
+        ]
+        for row in T.D:
+            r = [0.0] * len(dy)
+            for j, d in row:
+                dh = d * h
+                r = [ri + dh * kj for ri, kj in zip(r, K[j])]
+            F.append(r)
+        self.F = F
+
+    # -- events -----------------------------------------------------------------------------
+    def _locate_events(self):
+        g_new = [ev.g(self.y) for ev in self.events]
+        first = None
+        for ev, g0, g1 in zip(self.events, self.g_old, g_new):
+            if ev.direction * g0 < 0.0 <= ev.direction * g1:
+                t_e = self._root(ev, g0, g1)
+                if first is None or t_e < first[1]:
+                    first = (ev, t_e)
+        self.g_old = g_new
+        if first is not None:
+            ev, t_e = first
+            self._set_event(ev, t_e, self.solution_at(t_e))
+
+    def _root(self, ev, g0, g1):
+        """Illinois regula falsi on the dense output, to a few ulps of t."""
+        a, b = self.t_old, self.t
+        fa, fb = g0, g1
+        side = 0
+        for _ in range(200):
+            if b - a <= 4.0 * math.ulp(max(abs(a), abs(b))) + 1e-300:
+                break
+            c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            fc = ev.g(self.solution_at(c))
+            if ev.direction * fc >= 0.0:
+                b, fb = c, fc
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+            else:
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+        return b  # the first point found with the event reached
+
+    def _set_event(self, ev, t, y):
+        self.event = ev
+        self.event_time = t
+        self.event_y = list(y)
+
+
+def _rms(xs):
+    return math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else 0.0

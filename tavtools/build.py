@@ -1,0 +1,63 @@
+"""Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel as project files."""
+import html
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import fmu_src
+import tavmodel
+
+FMU_SRC = Path(fmu_src.__file__).resolve().parent
+TAVMODEL = Path(tavmodel.__file__).resolve().parent
+DEFAULT_FMU = Path("build") / "TAV.fmu"  # relative to the working directory, like `tav build`
+
+
+def _interface():
+    sys.path.insert(0, str(FMU_SRC))
+    try:
+        import interface
+    finally:
+        sys.path.remove(str(FMU_SRC))
+    return interface
+
+
+def documentation_html():
+    """documentation/index.html, generated from the same variable table as the XML."""
+    itf = _interface()
+    rows = []
+    for v in itf.VARIABLES:
+        rng = ""
+        if v.min is not None or v.max is not None:
+            rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
+            v.name, v.causality, v.type, "" if v.start is None else v.start, v.unit or "",
+            rng, v.description)) + "</tr>")
+    body = (FMU_SRC / "documentation.html").read_text()
+    return body.replace("<!--VARIABLES-->", "\n".join(rows))
+
+
+def build_tav(dest=DEFAULT_FMU, shim=True):
+    """Write TAV.fmu to dest and return its path."""
+    from pythonfmu.builder import FmuBuilder
+
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="tav_build_") as tmp:
+        tmp = Path(tmp)
+        doc = tmp / "documentation"
+        doc.mkdir()
+        (doc / "index.html").write_text(documentation_html())
+        out = tmp / "out"
+        fmu = FmuBuilder.build_FMU(
+            FMU_SRC / "tav_fmu.py", dest=out,
+            project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "interface.py"],
+            documentation_folder=doc,
+            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+        if shim and sys.platform.startswith("linux"):
+            from .shim import install_shim
+
+            install_shim(Path(fmu), "TAV")
+        shutil.move(str(fmu), dest)
+    return dest
