@@ -38,46 +38,47 @@ def _isfinite(x):
         return np.isfinite(x)
 
 
+def _refuse(name, x, valid):
+    why = "is not a finite number" if not _isfinite(x) else "is outside"
+    raise ValueError(f"{name} = {_fmt(x)} {why}; the valid range is {valid}".replace(
+        "is outside; the valid range is", "is outside the valid range"))
+
+
 def finite(name, value):
     bad, x = _first_bad(value, _isfinite)
     if bad:
-        raise ValueError(f"{name} = {_fmt(x)} is not a finite number")
+        _refuse(name, x, "(-inf, inf)")
     return value
 
 
 def positive(name, value, unit=""):
-    """value > 0 and finite."""
-    finite(name, value)
-    bad, x = _first_bad(value, lambda v: v > 0)
+    """0 < value < inf."""
+    bad, x = _first_bad(value, lambda v: (v > 0) & _isfinite(v))
     if bad:
-        raise ValueError(f"{name} = {_fmt(x)}{unit} is outside the valid range (0, inf)")
+        _refuse(name, x, f"(0, inf){unit}")
     return value
 
 
 def non_negative(name, value, unit=""):
-    finite(name, value)
-    bad, x = _first_bad(value, lambda v: v >= 0)
+    bad, x = _first_bad(value, lambda v: (v >= 0) & _isfinite(v))
     if bad:
-        raise ValueError(f"{name} = {_fmt(x)}{unit} is outside the valid range [0, inf)")
+        _refuse(name, x, f"[0, inf){unit}")
     return value
 
 
 def in_range(name, value, low, high, low_open=False, high_open=False, unit=""):
     """low <= value <= high (open ends as asked), finite."""
-    finite(name, value)
 
     def ok(v):
         above = (v > low) if low_open else (v >= low)
         below = (v < high) if high_open else (v <= high)
-        return above & below
+        return above & below & _isfinite(v)
 
     bad, x = _first_bad(value, ok)
     if bad:
         lo = "(" if low_open else "["
         hi = ")" if high_open else "]"
-        raise ValueError(
-            f"{name} = {_fmt(x)}{unit} is outside the valid range {lo}{low:g}, {high:g}{hi}"
-        )
+        _refuse(name, x, f"{lo}{low:g}, {high:g}{hi}{unit}")
     return value
 
 

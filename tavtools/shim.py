@@ -1,0 +1,186 @@
+"""Install the FMI 2.0 status shim (fmu_src/shim/fmi2_shim.c) into a pythonfmu FMU.
+
+pythonfmu's binary turns every Python exception into fmi2Fatal and destroys
+the Python instance, so a slave cannot answer fmi2Error and keep its state.
+The shim becomes ``binaries/linux64/<modelIdentifier>.so``; it loads the
+pythonfmu binary (moved to ``binaries/linux64/pythonfmu-export.so``) and
+returns, for every call, the worst of the inner status and the statuses the
+slave logged during that call.  A slave therefore refuses an input with
+``self.log(msg, Fmi2Status.error)`` instead of raising.
+"""
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import subprocess
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Optional
+
+__all__ = [
+    "INNER_LIBRARY",
+    "LIBPYTHON_TXT",
+    "compile_shim",
+    "find_libpython",
+    "install_shim",
+    "shim_source",
+]
+
+#: name of the pythonfmu binary inside binaries/linux64 once the shim is installed
+INNER_LIBRARY = "pythonfmu-export.so"
+#: file next to the shim naming the libpython to load in C hosts
+LIBPYTHON_TXT = "libpython.txt"
+
+_PLATFORM_DIR = "binaries/linux64"
+_SOURCE_NAME = "fmi2_shim.c"
+
+
+def shim_source() -> Path:
+    """Path of fmi2_shim.c (source checkout first, then the installed ``fmu_src`` package)."""
+    candidate = Path(__file__).resolve().parent.parent / "fmu_src" / "shim" / _SOURCE_NAME
+    if candidate.is_file():
+        return candidate
+    try:
+        from importlib import resources
+
+        ref = resources.files("fmu_src").joinpath("shim", _SOURCE_NAME)
+        if ref.is_file():
+            # an installed (non-zipped) package is a real file on disk
+            path = Path(str(ref))
+            if path.is_file():
+                return path
+    except (ImportError, ModuleNotFoundError, TypeError, AttributeError):
+        pass
+    raise FileNotFoundError(
+        f"{_SOURCE_NAME} not found (looked at {candidate} and in the fmu_src package)"
+    )
+
+
+def compile_shim(dest: Path) -> Path:
+    """Compile the shim into the shared library ``dest`` and return ``dest``.
+
+    Runs ``${CC:-gcc} -std=c99 -O2 -shared -fPIC -o dest fmi2_shim.c -ldl``.
+    Raises RuntimeError naming the command when no compiler exists or it fails.
+    """
+    dest = Path(dest)
+    src = shim_source()
+    cc = shlex.split(os.environ.get("CC") or "gcc")
+    cmd = [*cc, "-std=c99", "-O2", "-shared", "-fPIC", "-o", str(dest), str(src), "-ldl"]
+    printable = " ".join(shlex.quote(c) for c in cmd)
+    if not cc or shutil.which(cc[0]) is None:
+        raise RuntimeError(
+            f"cannot compile the FMI shim: compiler {cc[0] if cc else '<empty $CC>'!r} not found "
+            f"(command: {printable}); install gcc or set $CC"
+        )
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as exc:
+        raise RuntimeError(f"cannot run the C compiler: {printable}: {exc}") from exc
+    if proc.returncode != 0 or not dest.is_file():
+        raise RuntimeError(
+            f"compiling the FMI shim failed (exit {proc.returncode}): {printable}\n"
+            f"{proc.stdout}{proc.stderr}"
+        )
+    return dest
+
+
+def find_libpython() -> Optional[Path]:
+    """The libpython shared library of the running interpreter, or None."""
+    ldlibrary = sysconfig.get_config_var("LDLIBRARY") or ""
+    names = []
+    if ldlibrary.endswith(".so") or ".so." in ldlibrary:
+        names.append(ldlibrary)
+    instsoname = sysconfig.get_config_var("INSTSONAME") or ""
+    if instsoname and (instsoname.endswith(".so") or ".so." in instsoname):
+        names.append(instsoname)
+    dirs = [sysconfig.get_config_var(v) for v in ("LIBDIR", "LIBPL")]
+    multiarch = sysconfig.get_config_var("MULTIARCH")
+    libdir = sysconfig.get_config_var("LIBDIR")
+    if multiarch and libdir:
+        dirs.append(os.path.join(libdir, multiarch))
+    for name in names:
+        for d in dirs:
+            if not d:
+                continue
+            path = Path(d) / name
+            if path.is_file():
+                return path.resolve()
+    return None
+
+
+def install_shim(fmu_path: Path, model_identifier: str) -> None:
+    """Put the shim in front of pythonfmu's linux64 binary inside ``fmu_path`` (in place).
+
+    ``binaries/linux64/<id>.so`` (pythonfmu's binary) becomes
+    ``binaries/linux64/pythonfmu-export.so``, the freshly compiled shim becomes
+    ``binaries/linux64/<id>.so`` and ``binaries/linux64/libpython.txt`` names
+    the running interpreter's libpython (omitted when none is found).  All other
+    entries, win64 binaries included, are copied byte-identical; the archive is
+    replaced atomically.
+    """
+    fmu_path = Path(fmu_path)
+    lib_name = f"{_PLATFORM_DIR}/{model_identifier}.so"
+    inner_name = f"{_PLATFORM_DIR}/{INNER_LIBRARY}"
+    txt_name = f"{_PLATFORM_DIR}/{LIBPYTHON_TXT}"
+
+    with zipfile.ZipFile(fmu_path) as zin:
+        names = zin.namelist()
+        if lib_name not in names:
+            raise ValueError(f"{fmu_path}: no {lib_name} in the FMU")
+        if inner_name in names:
+            raise ValueError(f"{fmu_path}: the shim is already installed ({inner_name} exists)")
+
+    libpython = find_libpython()
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{fmu_path.name}.", suffix=".tmp", dir=fmu_path.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        with tempfile.TemporaryDirectory(prefix="tav_shim_") as build_dir:
+            shim_so = compile_shim(Path(build_dir) / f"{model_identifier}.so")
+            with zipfile.ZipFile(fmu_path) as zin, zipfile.ZipFile(tmp, "w") as zout:
+                for info in zin.infolist():
+                    if info.filename == lib_name:
+                        _copy_entry(zin, zout, info, rename=inner_name)
+                        _write_file(zout, lib_name, shim_so.read_bytes(), template=info)
+                        if libpython is not None:
+                            _write_file(zout, txt_name, (str(libpython) + "\n").encode(), template=None)
+                    elif info.filename == txt_name:
+                        continue  # replaced above
+                    else:
+                        _copy_entry(zin, zout, info)
+        shutil.copymode(fmu_path, tmp)
+        os.replace(tmp, fmu_path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _copy_entry(zin: zipfile.ZipFile, zout: zipfile.ZipFile, info: zipfile.ZipInfo,
+                rename: Optional[str] = None) -> None:
+    """Copy one entry; the stored bytes (and so the extracted file) are identical."""
+    data = zin.read(info)
+    new_info = zipfile.ZipInfo(rename or info.filename, date_time=info.date_time)
+    new_info.compress_type = info.compress_type
+    new_info.external_attr = info.external_attr
+    new_info.create_system = info.create_system
+    new_info.comment = info.comment
+    zout.writestr(new_info, data)
+
+
+def _write_file(zout: zipfile.ZipFile, name: str, data: bytes,
+                template: Optional[zipfile.ZipInfo]) -> None:
+    info = zipfile.ZipInfo(name, date_time=template.date_time if template else _now())
+    info.compress_type = template.compress_type if template else zipfile.ZIP_DEFLATED
+    info.external_attr = template.external_attr if template else (0o644 << 16)
+    info.create_system = 3  # unix, so external_attr permissions apply
+    zout.writestr(info, data)
+
+
+def _now():
+    import time
+
+    return time.localtime(time.time())[:6]
