@@ -18,7 +18,7 @@ from . import checks
 from .equations import mu_V7, theta_V14, upsilon_V8, speed_V9  # noqa: F401  (re-exported)
 
 
-def _prepare(v0, Lambda, eta, v_o, tau=None):
+def _prepare(v0, Lambda, eta, v_o, tau=None, v=None):
     checks.positive("Lambda", Lambda)
     checks.non_negative("eta", eta)
     checks.positive("upsilon_o", v_o)
@@ -33,7 +33,10 @@ def _prepare(v0, Lambda, eta, v_o, tau=None):
     if tau is not None:
         checks.non_negative("tau", tau)
         args.append(np.asarray(tau, dtype=float))
-    return np.broadcast_arrays(*args)
+    if v is not None:
+        checks.non_negative("upsilon", v)
+        args.append(np.asarray(v, dtype=float))
+    return [np.array(a) for a in np.broadcast_arrays(*args)]
 
 
 def _regimes(s, y0):
@@ -103,8 +106,7 @@ def distance_from_upsilon(v, v0, Lambda, eta, v_o):
     """Delta(v) = (Lambda v_o^2 / 2) ln[(s + v^2/v_o^2) / (s + v0^2/v_o^2)] [VI.7, VII.7].
 
     One formula for every regime: d Delta/dv = v / (dv/dtau) = Lambda v / (s + v^2/v_o^2)."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    checks.non_negative("upsilon", v)
+    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
     s = Lambda * eta - 1.0
     with np.errstate(divide="ignore"):
         return (0.5 * Lambda * v_o ** 2 * np.log((s + (v / v_o) ** 2) / (s + (v0 / v_o) ** 2)))[()]
@@ -112,9 +114,7 @@ def distance_from_upsilon(v, v0, Lambda, eta, v_o):
 
 def tau_from_upsilon(v, v0, Lambda, eta, v_o):
     """tau at which the speed is v (the inverse of upsilon(tau)); inf where never reached."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    checks.non_negative("upsilon", v)
-    v = np.broadcast_to(np.asarray(v, dtype=float), v0.shape)
+    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
     s, k, y0, c = _common(v0, Lambda, eta, v_o)
     boost, neutral, tanh_, steady, coth_ = _regimes(s, y0)
     with np.errstate(all="ignore"):
@@ -189,10 +189,10 @@ def equilibrium_quadrature(v, v0, Lambda, eta, v_o):
     """(tau, Delta) at speed v of equilibrium flight with theta from V.11 (i_sp term dropped)
     fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
     integrable. v and v0 must lie on the same side of the steady speed k v_o."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
     checks.positive("upsilon", v)
+    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
     s = Lambda * eta - 1.0
-    t1, d1 = _quadrature_antiderivatives(np.asarray(v, dtype=float), s, Lambda, v_o)
+    t1, d1 = _quadrature_antiderivatives(v, s, Lambda, v_o)
     t0, d0 = _quadrature_antiderivatives(v0, s, Lambda, v_o)
     return (t1 - t0)[()], (d1 - d0)[()]
 
