@@ -126,8 +126,9 @@ class Flight:
             else:
                 Lam = self.Lambda
 
+                # in speed, not mu: V.7 is not monotone past v = 0, where a trial step may land
                 def ground(y):
-                    return eq.mu_V7(y[0], Lam, v_o) * math.exp(y[2]) / mu_g - 1.0
+                    return eq.upsilon_V8(mu_g * math.exp(-y[2]), Lam, v_o) - y[0]
             events.append(Event("ground", ground, +1))
         return events
 

@@ -1,0 +1,17 @@
+"""Shared fixtures: the FMU is built once per session by the real command line."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="session")
+def tav_fmu():
+    """build/TAV.fmu, made by `tav build` as a user makes it."""
+    path = ROOT / "build" / "TAV.fmu"
+    tav = Path(sys.executable).parent / "tav"
+    subprocess.run([str(tav), "build", "-o", str(path)], check=True, cwd=ROOT)
+    return path
