@@ -141,6 +141,21 @@ typedef struct {
 SHIM_LOCAL pthread_mutex_t g_lock = PTHREAD_MUTEX_INITIALIZER;
 SHIM_LOCAL int g_loaded = 0;
 SHIM_LOCAL void* g_inner_handle = NULL; /* never dlclose()d: Python lives in there */
+SHIM_LOCAL void (*g_finalize_inner)(void) = NULL;
+
+/* pythonfmu's binary resets its static shared_ptr `pyState` in a library destructor that, for a
+ * library still loaded at exit, runs after the C++ static destructors have already freed that
+ * pointer's control block: a use-after-free (valgrind: "Invalid read ... in
+ * finalizePythonInterpreter") that corrupted the heap and aborted Python hosts at exit
+ * ("corrupted double-linked list") once two pythonfmu FMUs had run in one process. We reset it
+ * first, from a handler that runs when this shim is unloaded or the process exits, before the
+ * inner's static destructors (registered earlier, so run later): they then find it empty. */
+SHIM_LOCAL void finalize_inner(void)
+{
+    if (g_finalize_inner != NULL) {
+        g_finalize_inner();
+    }
+}
 SHIM_LOCAL InnerApi g_inner;
 
 /* ---------------------------------------------------------------------- */
@@ -465,6 +480,13 @@ SHIM_LOCAL int load_inner(const ShimInstance* s)
     g_inner = api;
     g_inner_handle = handle;
     g_loaded = 1;
+    {
+        void* fin = dlsym(handle, "finalizePythonInterpreter");
+        if (fin != NULL) {
+            memcpy(&g_finalize_inner, &fin, sizeof fin);
+            atexit(finalize_inner);
+        }
+    }
     rc = 0;
     goto out;
 fail:
@@ -725,39 +747,149 @@ SHIM_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference v
     SHIM_FORWARD(c, "fmi2SetString", fmi2Error, g_inner.SetString(s->inner, vr, nvr, value));
 }
 
+/* FMU states: pythonfmu's state object wrapped with the shim's own `terminated` flag, which
+ * pythonfmu cannot report, so that a master rolling back past a stop sees the FMU alive again
+ * (and one restoring a stopped state sees it stopped). Serialised as one flag byte followed by
+ * pythonfmu's bytes. */
+typedef struct {
+    unsigned magic;
+    fmi2FMUstate inner;
+    int terminated;
+} ShimState;
+
+#define SHIM_STATE_MAGIC 0x54415653u /* "TAVS" */
+
+SHIM_LOCAL ShimState* as_state(fmi2FMUstate state)
+{
+    ShimState* w = (ShimState*)state;
+    return (w != NULL && w->magic == SHIM_STATE_MAGIC) ? w : NULL;
+}
+
 SHIM_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state)
 {
-    SHIM_FORWARD(c, "fmi2GetFMUstate", fmi2Error, g_inner.GetFMUstate(s->inner, state));
+    ShimState* w;
+    fmi2FMUstate inner = NULL;
+    fmi2Status status;
+    SHIM_BEGIN(c, "fmi2GetFMUstate", fmi2Error);
+    if (state == NULL) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2GetFMUstate: state is NULL");
+        return fmi2Error;
+    }
+    status = finish(s, g_inner.GetFMUstate(s->inner, &inner));
+    if (status > fmi2Warning) {
+        return status;
+    }
+    w = as_state(*state);
+    if (w != NULL) { /* FMI: a state passed in is overwritten */
+        fmi2FMUstate old = w->inner;
+        g_inner.FreeFMUstate(s->inner, &old);
+    } else {
+        w = (ShimState*)calloc(1, sizeof *w);
+        if (w == NULL) {
+            g_inner.FreeFMUstate(s->inner, &inner);
+            return fmi2Error;
+        }
+        w->magic = SHIM_STATE_MAGIC;
+    }
+    w->inner = inner;
+    w->terminated = s->terminated;
+    *state = w;
+    return status;
 }
 
 SHIM_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
-    SHIM_FORWARD(c, "fmi2SetFMUstate", fmi2Error, g_inner.SetFMUstate(s->inner, state));
+    ShimState* w;
+    fmi2Status status;
+    SHIM_BEGIN(c, "fmi2SetFMUstate", fmi2Error);
+    w = as_state(state);
+    if (w == NULL) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2SetFMUstate: not a state of this FMU");
+        return fmi2Error;
+    }
+    status = finish(s, g_inner.SetFMUstate(s->inner, w->inner));
+    if (status <= fmi2Warning) {
+        s->terminated = w->terminated;
+    }
+    return status;
 }
 
 SHIM_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state)
 {
-    SHIM_FORWARD(c, "fmi2FreeFMUstate", fmi2Error, g_inner.FreeFMUstate(s->inner, state));
+    ShimState* w;
+    fmi2Status status;
+    SHIM_BEGIN(c, "fmi2FreeFMUstate", fmi2Error);
+    if (state == NULL || *state == NULL) {
+        return fmi2OK;
+    }
+    w = as_state(*state);
+    if (w == NULL) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2FreeFMUstate: not a state of this FMU");
+        return fmi2Error;
+    }
+    status = finish(s, g_inner.FreeFMUstate(s->inner, &w->inner));
+    w->magic = 0;
+    free(w);
+    *state = NULL;
+    return status;
 }
 
 SHIM_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size)
 {
-    SHIM_FORWARD(c, "fmi2SerializedFMUstateSize", fmi2Error,
-                 g_inner.SerializedFMUstateSize(s->inner, state, size));
+    ShimState* w;
+    fmi2Status status;
+    SHIM_BEGIN(c, "fmi2SerializedFMUstateSize", fmi2Error);
+    w = as_state(state);
+    if (w == NULL || size == NULL) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2SerializedFMUstateSize: bad arguments");
+        return fmi2Error;
+    }
+    status = finish(s, g_inner.SerializedFMUstateSize(s->inner, w->inner, size));
+    if (status <= fmi2Warning) {
+        *size += 1;
+    }
+    return status;
 }
 
 SHIM_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state,
                                              fmi2Byte serializedState[], size_t size)
 {
-    SHIM_FORWARD(c, "fmi2SerializeFMUstate", fmi2Error,
-                 g_inner.SerializeFMUstate(s->inner, state, serializedState, size));
+    ShimState* w;
+    SHIM_BEGIN(c, "fmi2SerializeFMUstate", fmi2Error);
+    w = as_state(state);
+    if (w == NULL || serializedState == NULL || size < 1) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2SerializeFMUstate: bad arguments");
+        return fmi2Error;
+    }
+    serializedState[0] = (fmi2Byte)(w->terminated ? 1 : 0);
+    return finish(s, g_inner.SerializeFMUstate(s->inner, w->inner, serializedState + 1, size - 1));
 }
 
 SHIM_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
                                                size_t size, fmi2FMUstate* state)
 {
-    SHIM_FORWARD(c, "fmi2DeSerializeFMUstate", fmi2Error,
-                 g_inner.DeSerializeFMUstate(s->inner, serializedState, size, state));
+    ShimState* w;
+    fmi2FMUstate inner = NULL;
+    fmi2Status status;
+    SHIM_BEGIN(c, "fmi2DeSerializeFMUstate", fmi2Error);
+    if (serializedState == NULL || size < 1 || state == NULL) {
+        shim_log(s, fmi2Error, SHIM_CATEGORY_ERROR, "fmi2DeSerializeFMUstate: bad arguments");
+        return fmi2Error;
+    }
+    status = finish(s, g_inner.DeSerializeFMUstate(s->inner, serializedState + 1, size - 1, &inner));
+    if (status > fmi2Warning) {
+        return status;
+    }
+    w = (ShimState*)calloc(1, sizeof *w);
+    if (w == NULL) {
+        g_inner.FreeFMUstate(s->inner, &inner);
+        return fmi2Error;
+    }
+    w->magic = SHIM_STATE_MAGIC;
+    w->inner = inner;
+    w->terminated = serializedState[0] != 0;
+    *state = w;
+    return status;
 }
 
 SHIM_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c,
