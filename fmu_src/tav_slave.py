@@ -155,6 +155,7 @@ class TAV(TavSlave):
             self.t_scale = 1.0
             self.V_H = self.t_H = self.H = 0.0
             self._gamma = checks.in_range("gamma", self.gamma, 1.0, 5.0 / 3.0, low_open=True)
+            self._mach_per_upsilon = mach_from_upsilon(1.0, self._gamma)
             return Flight(upsilon_0=self.upsilon_0, upsilon_o=self.upsilon_o, i_sp=self.i_sp,
                           g_ratio=self.g_ratio, mu_0=self.mu_0, upsilon_rest=self.upsilon_rest,
                           **common)
@@ -179,6 +180,7 @@ class TAV(TavSlave):
             mu_0 = s.to_nondimensional(self.V_0, self.h_0)["mu"]
         mu_ground = s.to_nondimensional(self.V_0, 0.0)["mu"]
         self._mu_floor = _TOP_OF_ATMOSPHERE * mu_ground
+        self._mach_per_upsilon = mach_from_upsilon(1.0, self._gamma)
         return Flight(upsilon_0=v0, upsilon_o=s.upsilon_o, i_sp=i_sp(self.I_sp, s.t_H),
                       g_ratio=body.g_ratio, mu_0=mu_0, upsilon_rest=upsilon(self.V_rest, s.V_H),
                       mu_ground=mu_ground, **common)
@@ -236,7 +238,7 @@ class TAV(TavSlave):
         self.mass_ratio = f.mass_ratio
         self.load_factor = f.load_factor
         self.tau = f.tau
-        self.Mach = mach_from_upsilon(f.upsilon, self._gamma)
+        self.Mach = f.upsilon * self._mach_per_upsilon
         self.event = _EVENT_CODE[f.reason] if f.reason is not None else 0
         if self.scales is not None:
             s = self.scales

@@ -26,6 +26,7 @@ DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
 ETA_RANGE = (0.0, 100.0)
 LAMBDA_RANGE = (0.0, 100.0)  # open at 0
 
+HALF_PI = math.pi / 2
 THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubtful
 
 
@@ -180,26 +181,32 @@ class Flight:
     def _set_outputs(self):
         y = self.y
         v = y[0]
-        Lam, v_o = self.Lambda, self.upsilon_o
+        Lam = self.Lambda
         if self.dynamics == POINT_MASS:
             theta = y[1]
-            mu = math.exp(min(y[2], 700.0))
+            mu = math.exp(y[2]) if y[2] < 700.0 else math.exp(700.0)
             self.Delta = y[3]
             lnm = y[4]
         else:
-            mu = max(eq.mu_V7(v, Lam, v_o), 0.0)
+            v_o = self.upsilon_o
+            mu = eq.mu_V7(v, Lam, v_o)
+            if mu < 0.0:
+                mu = 0.0
             if v < v_o:
                 theta = eq.theta_V11(v, self.eta, Lam, v_o, self.i_sp, self.g_ratio)
+                # a flight-path angle beyond the vertical is no angle at all
+                if theta > HALF_PI:
+                    theta = HALF_PI
+                elif theta < -HALF_PI:
+                    theta = -HALF_PI
             else:  # V.11 diverges at orbit speed, where the equilibrium assumption ends
-                theta = math.inf if self.eta > 0.0 else -math.inf
-            # a flight-path angle beyond the vertical is no angle at all
-            theta = max(-math.pi / 2, min(math.pi / 2, theta))
+                theta = HALF_PI if self.eta > 0.0 else -HALF_PI
             self.Delta = y[1]
             lnm = y[2]
         self.upsilon = v
         self.theta = theta
         self.mu = mu
-        self.mass_ratio = math.exp(lnm)
+        self.mass_ratio = math.exp(lnm) if lnm else 1.0
         self.load_factor = load_factor(mu, v, Lam)
 
     def theta_is_large(self):

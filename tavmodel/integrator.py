@@ -112,13 +112,13 @@ class Solver:
     # -- stepping ---------------------------------------------------------------------------
     def advance(self, t_target):
         """State at t_target, or at the first event before it."""
+        if t_target <= self.t and self.event is None:  # the common case: inside the last step
+            return self.solution_at(t_target), None
         while True:
             if self.event is not None and self.event_time <= t_target:
                 return self.event_y, self.event
-            if t_target <= self.t:
-                return self.solution_at(t_target), None
-            if self.event is not None:
-                # event pending beyond t_target: the current step already holds t_target
+            if t_target <= self.t or self.event is not None:
+                # an event pending beyond t_target lies in the current step, as t_target does
                 return self.solution_at(t_target), None
             self._step()
 
@@ -131,20 +131,10 @@ class Solver:
         if self.F is None:
             self._dense_coefficients()
         x = (t - self.t_old) / self.h_step
-        F = self.F
-        n = len(self.y)
-        out = []
-        for i in range(n):
-            # Horner-like form of scipy's Dop853DenseOutput, unrolled for speed
-            acc = F[6][i] * x
-            acc = (acc + F[5][i]) * (1.0 - x)
-            acc = (acc + F[4][i]) * x
-            acc = (acc + F[3][i]) * (1.0 - x)
-            acc = (acc + F[2][i]) * x
-            acc = (acc + F[1][i]) * (1.0 - x)
-            acc = (acc + F[0][i]) * x
-            out.append(acc + self.y_old[i])
-        return out
+        r = 1.0 - x
+        # scipy's Dop853DenseOutput evaluation, unrolled: y_old + x(F0 + r(F1 + x(F2 + ...)))
+        return [y0 + x * (f0 + r * (f1 + x * (f2 + r * (f3 + x * (f4 + r * (f5 + x * f6))))))
+                for f0, f1, f2, f3, f4, f5, f6, y0 in self.F]
 
     def _initial_step(self):
         # Hairer's starting step (scipy.integrate._ivp.common.select_initial_step)
@@ -254,7 +244,8 @@ class Solver:
                 dh = d * h
                 r = [ri + dh * kj for ri, kj in zip(r, K[j])]
             F.append(r)
-        self.F = F
+        # one row per component, (F0..F6, y_old): the layout solution_at reads fastest
+        self.F = [list(row) for row in zip(*F, y_old)]
 
     # -- events -----------------------------------------------------------------------------
     def _locate_events(self):
