@@ -39,6 +39,11 @@ def documentation_html():
 
 def build_tav(dest=DEFAULT_FMU, shim=True):
     """Write TAV.fmu to dest and return its path."""
+    return build_fmu(FMU_SRC / "tav_fmu.py", "TAV", dest, shim=shim)
+
+
+def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
+    """Build a pythonfmu FMU on TAV's FMI layer (tavmodel and fmu_src bundled)."""
     from pythonfmu.builder import FmuBuilder
 
     dest = Path(dest)
@@ -50,14 +55,16 @@ def build_tav(dest=DEFAULT_FMU, shim=True):
         (doc / "index.html").write_text(documentation_html())
         out = tmp / "out"
         fmu = FmuBuilder.build_FMU(
-            FMU_SRC / "tav_fmu.py", dest=out,
-            project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "interface.py"],
+            Path(entry_script), dest=out,
+            project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
+                           FMU_SRC / "interface.py",
+                           *map(Path, extra_files)],
             documentation_folder=doc,
             canGetAndSetFMUstate=True, canSerializeFMUstate=True,
             needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         if shim and sys.platform.startswith("linux"):
             from .shim import install_shim
 
-            install_shim(Path(fmu), "TAV")
+            install_shim(Path(fmu), model_identifier)
         shutil.move(str(fmu), dest)
     return dest

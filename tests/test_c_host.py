@@ -46,7 +46,7 @@ REL = 1e-8
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 EVENT_NONE, EVENT_ORBIT = 0, 1
 N_RUNS = 20
-BUNDLED = {"pythonfmu", "tavmodel", "tav_slave", "tav_fmu", "interface"}
+BUNDLED = {"pythonfmu", "tavmodel", "tav_slave", "tav_logic", "tav_fmu", "interface"}
 LIBPYTHON_MISSING = ("libpython not found: set TAV_LIBPYTHON=/path/libpython3.X.so or "
                      "LD_PRELOAD it (tried:")
 

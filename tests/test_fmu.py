@@ -160,7 +160,7 @@ names = {{m.split('.')[0] for m in sys.modules}}
 print(sorted(n for n in names - set(sys.stdlib_module_names) if not n.startswith('_')))
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-    assert eval(out.stdout.strip()) == sorted(["interface", "pythonfmu", "tav_slave", "tavmodel"])
+    assert eval(out.stdout.strip()) == sorted(["interface", "pythonfmu", "tav_logic", "tav_slave", "tavmodel"])
 
 
 # --- dynamics 1 against the closed forms --------------------------------------------------
