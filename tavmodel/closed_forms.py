@@ -22,13 +22,16 @@ def _prepare(v0, Lambda, eta, v_o, tau=None, v=None):
     checks.positive("Lambda", Lambda)
     checks.non_negative("eta", eta)
     checks.positive("upsilon_o", v_o)
-    checks.positive("upsilon_0", v0)
-    checks.finite("upsilon_0", v0)
-    v0a, voa = np.broadcast_arrays(np.asarray(v0, dtype=float), np.asarray(v_o, dtype=float))
-    bad = v0a >= voa
-    if bad.any():
-        raise ValueError(f"upsilon_0 = {v0a[bad].flat[0]!r} is outside the valid range "
-                         f"(0, upsilon_o = {voa[bad].flat[0]:g}): equilibrium needs v < v_o")
+    v0_bounds = None
+    if np.ndim(v_o) == 0:
+        v0_bounds = checks.bounds("upsilon_0", v0, 0.0, float(v_o), True, True)
+    else:
+        checks.positive("upsilon_0", v0)
+        v0a, voa = np.broadcast_arrays(np.asarray(v0, dtype=float), np.asarray(v_o, dtype=float))
+        bad = v0a >= voa
+        if bad.any():
+            raise ValueError(f"upsilon_0 = {v0a[bad].flat[0]!r} is outside the valid range "
+                             f"(0, upsilon_o = {voa[bad].flat[0]:g}): equilibrium needs v < v_o")
     args = [np.asarray(a, dtype=float) for a in (v0, Lambda, eta, v_o)]
     if tau is not None:
         checks.non_negative("tau", tau)
@@ -36,125 +39,237 @@ def _prepare(v0, Lambda, eta, v_o, tau=None, v=None):
     if v is not None:
         checks.non_negative("upsilon", v)
         args.append(np.asarray(v, dtype=float))
-    return [np.array(a) for a in np.broadcast_arrays(*args)]
+    return args, v0_bounds
 
 
-def _regimes(s, y0):
-    """Masks: boost (s > 0), neutral (s = 0), tanh (s < 0, y0 < 1), steady (y0 = 1), coth."""
-    boost = s > 0
-    neutral = s == 0
-    weak = s < 0
-    return boost, neutral, weak & (y0 < 1), weak & (y0 == 1), weak & (y0 > 1)
+# Regimes of VI.1 from v(0) = v0 (y0 = v0/(v_o k)): the codes _dispatch hands to the kernels.
+BOOST, NEUTRAL, TANH, STEADY, COTH = range(5)
 
 
-def _common(v0, Lambda, eta, v_o):
+def _dispatch(kernels, v0_bounds, v0, Lambda, eta, v_o, *extra, default=np.inf):
+    """Evaluate kernels[regime](v0, Lambda, v_o, k, s, *extra) point by point.
+
+    When one regime holds everywhere (the usual study: scalar Lambda and eta over arrays of v0
+    and tau) the kernel runs on the whole arrays, at the cost of the bare formula; otherwise on
+    boolean subsets. v0_bounds, (min, max) of v0 from its check, spare a scan for the regime.
+    A regime without a kernel gives `default` (a limit never reached)."""
     s = Lambda * eta - 1.0
     k = np.sqrt(np.abs(s))
+    if np.ndim(s) == 0 and np.ndim(v_o) == 0:
+        if s > 0:
+            regime = BOOST
+        elif s == 0:
+            regime = NEUTRAL
+        else:
+            lo, hi = v0_bounds or (float(np.min(v0)), float(np.max(v0)))
+            lo, hi = lo / (v_o * k), hi / (v_o * k)
+            regime = TANH if hi < 1 else COTH if lo > 1 else STEADY if lo == hi == 1 else None
+        if regime is not None:
+            shape = np.broadcast_shapes(np.shape(v0), *(np.shape(e) for e in extra))
+            if regime not in kernels:
+                return np.full(shape, default)[()]
+            out = np.asarray(kernels[regime](v0, Lambda, v_o, k, s, *extra), dtype=float)
+            if out.shape != shape:  # a kernel that did not use every argument
+                out = np.broadcast_to(out, shape).copy()
+            return out[()]
+    full = np.broadcast_arrays(v0, Lambda, eta, v_o, s, k, *extra)
+    v0, Lambda, eta, v_o, s, k, *extra = full
     with np.errstate(divide="ignore", invalid="ignore"):
-        y0 = np.where(s != 0, v0 / (v_o * k), np.inf)
-    c = 1.0 / (Lambda * v_o)
-    return s, k, y0, c
+        y0 = np.where(s < 0, v0 / (v_o * k), np.nan)
+    code = np.select([s > 0, s == 0, y0 < 1, y0 == 1], [BOOST, NEUTRAL, TANH, STEADY], COTH)
+    out = np.full(v0.shape, default, dtype=float)
+    for regime, kernel in kernels.items():
+        m = code == regime
+        if m.any():
+            out[m] = kernel(v0[m], Lambda[m], v_o[m], k[m], s[m], *(e[m] for e in extra))
+    return out[()]
 
+
+# -- kernels: one per regime and quantity; each formula of VI/VII is written once, here -------
+
+def _v_boost(v0, L, v_o, k, s, tau):
+    """VI.2 with C = atan(v0/(v_o k)): v = v_o k tan(C + k tau/(Lambda v_o)), held at v_o
+    from orbit (tan = 1/k) on."""
+    a = np.asarray(np.arctan(v0 / (v_o * k)) + (k / (L * v_o)) * tau)
+    np.minimum(a, np.arctan(1.0 / k), out=a)
+    np.tan(a, out=a)
+    a *= v_o * k
+    return a
+
+
+def _v_tanh(v0, L, v_o, k, s, tau):
+    """VII.2 with C = atanh(v0/(v_o k)) kept: v = v_o k tanh(C - k tau/(Lambda v_o)), 0 at rest."""
+    a = np.asarray(np.arctanh(v0 / (v_o * k)) - (k / (L * v_o)) * tau)
+    np.maximum(a, 0.0, out=a)
+    np.tanh(a, out=a)
+    a *= v_o * k
+    return a
+
+
+def _v_coth(v0, L, v_o, k, s, tau):
+    """Weak thrust above its steady speed: v = v_o k coth(acoth(y0) - k tau/(Lambda v_o))."""
+    a = np.asarray(np.arctanh(v_o * k / v0) - (k / (L * v_o)) * tau)
+    np.maximum(a, np.arctanh(k), out=a)  # orbit: coth = 1/k
+    return v_o * k / np.tanh(a)
+
+
+def _v_neutral(v0, L, v_o, k, s, tau):
+    """Lambda eta = 1: v = 1/(1/v0 - tau/(Lambda v_o^2)), held at v_o from orbit on."""
+    r = np.asarray(1.0 / v0 - tau / (L * v_o ** 2))
+    np.maximum(r, 1.0 / v_o, out=r)
+    return 1.0 / r
+
+
+def _v_steady(v0, L, v_o, k, s, tau):
+    return v0 + 0.0 * tau
+
+
+def _d_boost(v0, L, v_o, k, s, tau):
+    """VI.5 with C: Delta = Lambda v_o^2 ln[cos C / cos(C + x)], held at orbit."""
+    C = np.arctan(v0 / (v_o * k))
+    a = np.asarray(C + (k / (L * v_o)) * tau)
+    np.minimum(a, np.arctan(1.0 / k), out=a)
+    return L * v_o ** 2 * np.log(np.cos(C) / np.cos(a))
+
+
+def _d_tanh(v0, L, v_o, k, s, tau):
+    """VII.5 with C kept: Delta = Lambda v_o^2 ln[cosh C / cosh(C - x)], held at rest."""
+    C = np.arctanh(v0 / (v_o * k))
+    a = np.asarray(C - (k / (L * v_o)) * tau)
+    np.maximum(a, 0.0, out=a)
+    return L * v_o ** 2 * np.log(np.cosh(C) / np.cosh(a))
+
+
+def _d_coth(v0, L, v_o, k, s, tau):
+    C = np.arctanh(v_o * k / v0)
+    a = np.asarray(C - (k / (L * v_o)) * tau)
+    np.maximum(a, np.arctanh(k), out=a)
+    return L * v_o ** 2 * np.log(np.sinh(C) / np.sinh(a))
+
+
+def _d_neutral(v0, L, v_o, k, s, tau):
+    r = np.asarray(1.0 / v0 - tau / (L * v_o ** 2))
+    np.maximum(r, 1.0 / v_o, out=r)
+    return -L * v_o ** 2 * np.log(v0 * r)
+
+
+def _d_steady(v0, L, v_o, k, s, tau):
+    return v0 * tau
+
+
+def _orbit_boost(v0, L, v_o, k, s):
+    """(atan(1/k) - atan(v0/(v_o k))) Lambda v_o / k: VI.2 solved for v = v_o."""
+    a = np.asarray(v0 * (1.0 / (v_o * k)))
+    np.arctan(a, out=a)
+    np.subtract(np.arctan(1.0 / k), a, out=a)
+    a *= L * v_o / k
+    return a
+
+
+def _orbit_coth(v0, L, v_o, k, s):
+    return (np.arctanh(v_o * k / v0) - np.arctanh(k)) * (L * v_o / k)
+
+
+def _orbit_neutral(v0, L, v_o, k, s):
+    return L * v_o ** 2 * (1.0 / v0 - 1.0 / v_o)
+
+
+def _rest_tanh(v0, L, v_o, k, s):
+    """tau_f = Lambda v_o atanh(v0/(v_o k)) / k."""
+    return np.arctanh(v0 / (v_o * k)) * (L * v_o / k)
+
+
+def _distance_v(v, v0, L, v_o, s):
+    """Delta(v) = (Lambda v_o^2 / 2) ln[(s + v^2/v_o^2) / (s + v0^2/v_o^2)] [VI.7, VII.7]: one
+    formula for every regime, since dDelta/dv = v/(dv/dtau) = Lambda v/(s + v^2/v_o^2)."""
+    den = np.asarray(v0 / v_o)
+    np.multiply(den, den, out=den)
+    den += s
+    num = s + (v / v_o) ** 2
+    if np.shape(num) == den.shape or np.ndim(num) == 0:  # in place where the shapes allow
+        np.divide(num, den, out=den)
+    else:
+        den = num / den
+    np.log(den, out=den)
+    den *= 0.5 * L * v_o ** 2
+    return den
+
+
+def _range_tanh(v0, L, v_o, k, s):
+    return _distance_v(0.0, v0, L, v_o, s)
+
+
+def _distance_to_orbit(v0, L, v_o, k, s):
+    return _distance_v(v_o, v0, L, v_o, s)
+
+
+# -- public closed forms --------------------------------------------------------------------
 
 def upsilon(tau, v0, Lambda, eta, v_o):
-    """v(tau) [VI.2, VII.2 with C kept]. Past orbit or rest the formula has no meaning: v is
-    clipped to [0, v_o] there (use time_to_orbit / time_to_rest for the limits)."""
-    v0, Lambda, eta, v_o, tau = _prepare(v0, Lambda, eta, v_o, tau)
-    s, k, y0, c = _common(v0, Lambda, eta, v_o)
-    boost, neutral, tanh_, steady, coth_ = _regimes(s, y0)
-    x = k * c * tau
-    out = np.empty_like(tau)
-    with np.errstate(all="ignore"):
-        C = np.arctan(y0)
-        arg = np.minimum(C + x, np.pi / 2)  # at orbit before the pole (checked by clipping)
-        out[boost] = (v_o * k * np.tan(arg))[boost]
-        out[neutral] = (1.0 / (1.0 / v0 - tau / (Lambda * v_o ** 2)))[neutral]
-        Ct = np.arctanh(np.minimum(y0, 1.0))
-        out[tanh_] = (v_o * k * np.tanh(np.maximum(Ct - x, 0.0)))[tanh_]
-        out[steady] = v0[steady]
-        Cc = np.arctanh(1.0 / y0)  # acoth(y0)
-        out[coth_] = (v_o * k / np.tanh(Cc - x))[coth_]
-    # the neutral and coth forms change sign past their pole: that is orbit too
-    past = (neutral | coth_) & (out <= 0)
-    out[past] = np.inf
-    return np.clip(out, 0.0, v_o)[()]
+    """v(tau) [VI.2; VII.2 with C kept]; held at v_o after orbit and at 0 after rest."""
+    (v0, Lambda, eta, v_o, tau), b = _prepare(v0, Lambda, eta, v_o, tau)
+    return _dispatch({BOOST: _v_boost, NEUTRAL: _v_neutral, TANH: _v_tanh, STEADY: _v_steady,
+                      COTH: _v_coth}, b, v0, Lambda, eta, v_o, tau)
 
 
 def distance(tau, v0, Lambda, eta, v_o):
     """Delta(tau) [VI.5, VII.5 with C kept]; held at its value at orbit or rest beyond them."""
-    v0, Lambda, eta, v_o, tau = _prepare(v0, Lambda, eta, v_o, tau)
-    tau = np.minimum(tau, np.minimum(time_to_orbit(v0, Lambda, eta, v_o),
-                                     time_to_rest(v0, Lambda, eta, v_o)))
-    s, k, y0, c = _common(v0, Lambda, eta, v_o)
-    boost, neutral, tanh_, steady, coth_ = _regimes(s, y0)
-    x = k * c * tau
-    L = Lambda * v_o ** 2
-    out = np.empty_like(tau)
-    with np.errstate(all="ignore"):
-        C = np.arctan(y0)
-        out[boost] = (L * np.log(np.cos(C) / np.cos(C + x)))[boost]
-        out[neutral] = (-L * np.log1p(-v0 * tau / L))[neutral]
-        Ct = np.arctanh(np.minimum(y0, 1.0))
-        out[tanh_] = (L * np.log(np.cosh(Ct) / np.cosh(Ct - x)))[tanh_]
-        out[steady] = (v0 * tau)[steady]
-        Cc = np.arctanh(1.0 / y0)
-        out[coth_] = (L * np.log(np.sinh(Cc) / np.sinh(Cc - x)))[coth_]
-    return out[()]
+    (v0, Lambda, eta, v_o, tau), b = _prepare(v0, Lambda, eta, v_o, tau)
+    return _dispatch({BOOST: _d_boost, NEUTRAL: _d_neutral, TANH: _d_tanh, STEADY: _d_steady,
+                      COTH: _d_coth}, b, v0, Lambda, eta, v_o, tau)
 
 
 def distance_from_upsilon(v, v0, Lambda, eta, v_o):
-    """Delta(v) = (Lambda v_o^2 / 2) ln[(s + v^2/v_o^2) / (s + v0^2/v_o^2)] [VI.7, VII.7].
-
-    One formula for every regime: d Delta/dv = v / (dv/dtau) = Lambda v / (s + v^2/v_o^2)."""
-    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
-    s = Lambda * eta - 1.0
+    """Delta at speed v [VI.7, VII.7] (v on the way from v0 to the flight's limit)."""
+    (v0, Lambda, eta, v_o, v), _ = _prepare(v0, Lambda, eta, v_o, v=v)
     with np.errstate(divide="ignore"):
-        return (0.5 * Lambda * v_o ** 2 * np.log((s + (v / v_o) ** 2) / (s + (v0 / v_o) ** 2)))[()]
+        return _distance_v(v, v0, Lambda, v_o, Lambda * eta - 1.0)[()]
 
 
 def tau_from_upsilon(v, v0, Lambda, eta, v_o):
     """tau at which the speed is v (the inverse of upsilon(tau)); inf where never reached."""
-    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
-    s, k, y0, c = _common(v0, Lambda, eta, v_o)
-    boost, neutral, tanh_, steady, coth_ = _regimes(s, y0)
+    (v0, Lambda, eta, v_o, v), b = _prepare(v0, Lambda, eta, v_o, v=v)
+
+    def at(f):  # the time to v is the time to the limit, less the time from v to it
+        def kernel(v0_, L, vo, k, s, v_):
+            return f(v0_, L, vo, k, s) - f(v_, L, vo, k, s)
+        return kernel
+
     with np.errstate(all="ignore"):
-        y = v / (v_o * k)
-        t = np.full_like(v0, np.inf)
-        t[boost] = ((np.arctan(y) - np.arctan(y0)) / (k * c))[boost]
-        t[neutral] = (Lambda * v_o ** 2 * (1.0 / v0 - 1.0 / v))[neutral]
-        t[tanh_] = ((np.arctanh(y0) - np.arctanh(y)) / (k * c))[tanh_]
-        t[coth_] = ((np.arctanh(1.0 / y0) - np.arctanh(1.0 / y)) / (k * c))[coth_]
-        t[steady & (v == v0)] = 0.0
-    # a speed on the wrong side of v0, or beyond the limit the flight tends to, is never reached
-    t[~np.isfinite(t) | (t < 0)] = np.inf
-    return t[()]
+        t = np.asarray(_dispatch({BOOST: at(_orbit_boost), NEUTRAL: at(_orbit_neutral),
+                                  COTH: at(_orbit_coth), TANH: at(_rest_tanh)},
+                                 b, v0, Lambda, eta, v_o, v), dtype=float)
+        steady = np.broadcast_to((Lambda * eta - 1.0 < 0) & (v == v0), t.shape)
+        t = np.where(steady, 0.0, t)
+    # a speed on the wrong side of v0, or beyond the flight's limit, is never reached
+    return np.where(np.isfinite(t) & (t >= 0), t, np.inf)[()]
 
 
 def time_to_orbit(v0, Lambda, eta, v_o):
     """tau at which v reaches v_o (VI.2 up to v = v_o, before its tan pole); inf if never."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    return tau_from_upsilon(v_o, v0, Lambda, eta, v_o)
+    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    return _dispatch({BOOST: _orbit_boost, NEUTRAL: _orbit_neutral, COTH: _orbit_coth},
+                     b, v0, Lambda, eta, v_o)
 
 
 def distance_to_orbit(v0, Lambda, eta, v_o):
     """Delta at orbit, (Lambda v_o^2/2) ln[Lambda eta / (s + v0^2/v_o^2)]; inf if never."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    d = distance_from_upsilon(np.asarray(v_o), v0, Lambda, eta, v_o)
-    return np.where(np.isfinite(time_to_orbit(v0, Lambda, eta, v_o)), d, np.inf)[()]
+    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    return _dispatch({BOOST: _distance_to_orbit, NEUTRAL: _distance_to_orbit,
+                      COTH: _distance_to_orbit}, b, v0, Lambda, eta, v_o)
 
 
 def time_to_rest(v0, Lambda, eta, v_o):
     """tau at which v reaches 0: tau_f = Lambda v_o atanh(v0/(v_o k)) / k; inf if never."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    return tau_from_upsilon(np.zeros_like(v0), v0, Lambda, eta, v_o)
+    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    return _dispatch({TANH: _rest_tanh}, b, v0, Lambda, eta, v_o)
 
 
 def glide_range(v0, Lambda, eta, v_o):
     """Delta to rest, (Lambda v_o^2/2) ln[s / (s + v0^2/v_o^2)]; for eta = 0 Eggers' formula
     -(Lambda v_o^2/2) ln(1 - v0^2/v_o^2) [VII.7]; inf where rest is never reached."""
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
-    d = distance_from_upsilon(np.zeros_like(v0), v0, Lambda, eta, v_o)
-    return np.where(np.isfinite(time_to_rest(v0, Lambda, eta, v_o)), d, np.inf)[()]
+    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    return _dispatch({TANH: _range_tanh}, b, v0, Lambda, eta, v_o)
 
 
 def mass_ratio(tau, eta, i_sp, g_ratio=1.0):
@@ -190,7 +305,7 @@ def equilibrium_quadrature(v, v0, Lambda, eta, v_o):
     fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
     integrable. v and v0 must lie on the same side of the steady speed k v_o."""
     checks.positive("upsilon", v)
-    v0, Lambda, eta, v_o, v = _prepare(v0, Lambda, eta, v_o, v=v)
+    (v0, Lambda, eta, v_o, v), _ = _prepare(v0, Lambda, eta, v_o, v=v)
     s = Lambda * eta - 1.0
     t1, d1 = _quadrature_antiderivatives(v, s, Lambda, v_o)
     t0, d0 = _quadrature_antiderivatives(v0, s, Lambda, v_o)
@@ -215,7 +330,7 @@ def equilibrium_quadrature_isp(v, v0, Lambda, eta, v_o, i_sp, g_ratio=1.0):
         d, _ = quad(lambda x, *a: x / rate(x, *a), vv0, vv, **opts)
         return t, d
 
-    v0, Lambda, eta, v_o = _prepare(v0, Lambda, eta, v_o)
+    (v0, Lambda, eta, v_o), _ = _prepare(v0, Lambda, eta, v_o)
     t, d = np.vectorize(one)(v, v0, Lambda, eta, v_o)
     return t[()], d[()]
 

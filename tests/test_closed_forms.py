@@ -106,7 +106,7 @@ def test_unreached_limits_are_inf_not_nan():
     assert cf.time_to_rest(5.0, 3.0, 0.5, v_o) == np.inf  # a boost never comes to rest
     assert cf.glide_range(5.0, 3.0, 0.5, v_o) == np.inf
     v = cf.upsilon(np.linspace(0, 1e4, 50), 5.0, 3.0, 0.5, v_o)
-    assert np.all(np.isfinite(v)) and v.max() == v_o
+    assert np.all(np.isfinite(v)) and v.max() == pytest.approx(v_o, rel=1e-14)  # held at orbit
 
 
 def test_vectorised_and_float_agree():
@@ -209,3 +209,32 @@ def test_glide_angle_against_vinh(capsys):
     assert figures["Earth H = 8.43 km"][0] == pytest.approx(0.0251, abs=0.0005)
     # under 2% up to u ~ 0.945 with the entry-fit H, as the paper's "u < 0.95" suggests
     assert 0.94 < figures["Earth H = 7.2 km (entry fit)"][1] < 0.95
+
+
+def test_results_are_writable_arrays_of_the_broadcast_shape():
+    tau = np.linspace(0, 3, 7)
+    for f in (lambda: cf.upsilon(tau, 5.0, 3.0, 0.0, 19.4),
+              lambda: cf.distance(tau, np.full(7, 5.0), 3.0, 0.5, 19.4),
+              lambda: cf.glide_range(np.full(7, 5.0), 3.0, 0.0, 19.4),
+              lambda: cf.time_to_orbit(5.0, np.full(7, 3.0), 0.5, 19.4)):
+        r = f()
+        assert r.shape == (7,) and r.flags.writeable
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: cf.upsilon(1.0, 5.0, 0.0, 0.5, 19.4), "Lambda"),
+    (lambda: cf.upsilon(1.0, 5.0, -2.0, 0.5, 19.4), "Lambda"),
+    (lambda: cf.upsilon(1.0, 0.0, 2.0, 0.5, 19.4), "upsilon_0"),
+    (lambda: cf.upsilon(1.0, np.array([5.0, 20.0]), 2.0, 0.5, 19.4), "upsilon_0"),
+    (lambda: cf.upsilon(np.array([1.0, np.nan]), 5.0, 2.0, 0.5, 19.4), "tau"),
+    (lambda: cf.upsilon(-1.0, 5.0, 2.0, 0.5, 19.4), "tau"),
+    (lambda: cf.glide_range(5.0, 2.0, -0.1, 19.4), "eta"),
+    (lambda: cf.glide_range(5.0, 2.0, 0.0, np.inf), "upsilon_o"),
+    (lambda: cf.mass_ratio(1.0, 0.5, 0.0), "i_sp"),
+    (lambda: cf.equilibrium_quadrature(-1.0, 5.0, 2.0, 0.0, 19.4), "upsilon"),
+])
+def test_closed_forms_reject_bad_arguments_naming_them(call, name):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert str(e.value).startswith(f"{name} = ")
+    assert "valid range" in str(e.value)
