@@ -53,6 +53,18 @@ class TavLogic:
             self._copy_outputs()
 
     # -- initialisation ------------------------------------------------------------------------
+    def preview_outputs(self):
+        """Outputs and calculated parameters in initialisation mode, from the parameters set so
+        far: masters (libcosim) read them there to initialise connected inputs. A parameter
+        out of range leaves them as they were; exiting initialisation reports it."""
+        try:
+            self.flight = self._new_flight()
+        except ValueError:
+            self.flight = None
+            return
+        self._copy_outputs()
+        self.flight = None
+
     def initialize(self, start_time):
         """Build the flight from the parameters (exit of initialisation mode)."""
         self.t_start = start_time

@@ -88,11 +88,27 @@ class TavSlave(TavLogic, Fmi2Slave):
 class TAV(TavSlave):
     """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
 
+    initializing = False
+
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t_start = start_time
 
+    def enter_initialization_mode(self):
+        self.initializing = True
+
     def exit_initialization_mode(self):
+        self.initializing = False
         self.initialize(self.t_start)
+
+    def get_real(self, vrs):
+        if self.initializing:
+            self.preview_outputs()
+        return super().get_real(vrs)
+
+    def get_integer(self, vrs):
+        if self.initializing:
+            self.preview_outputs()
+        return super().get_integer(vrs)
 
     def do_step(self, current_time, step_size):
         return self.step(current_time, step_size)

@@ -391,3 +391,18 @@ def test_planet_mode_rejects_orbital_start_and_bad_dimensional_parameters(tav_fm
                    dict(planet=1, dynamics=3, h_0=-5.0)]:
         s = Slave(tav_fmu, **params)
         assert status_of(s.fmu.exitInitializationMode) == 3, params
+
+
+def test_outputs_are_computed_in_initialisation_mode(tav_fmu):
+    """Masters read calculated outputs before exiting initialisation (libcosim does)."""
+    p = planets.EARTH
+    s = Slave(tav_fmu, planet=1, dynamics=1, V_0=2000.0, Lambda=4.0, ballistic_coefficient=400.0)
+    assert s.get("upsilon") == pytest.approx(2000.0 / p.V_H, rel=1e-14)
+    assert s.get("mass_ratio") == 1.0
+    assert s.get("V_H") == pytest.approx(p.V_H, rel=1e-14)
+    mu = (1 / s.get("upsilon") ** 2 - 1 / p.upsilon_o ** 2) / 4.0  # V.7
+    assert s.get("mu") == pytest.approx(mu, rel=1e-12)
+    s.set("V_0", 3000.0)  # a later parameter change shows at once
+    assert s.get("upsilon") == pytest.approx(3000.0 / p.V_H, rel=1e-14)
+    s.fmu.exitInitializationMode()
+    assert s.get("upsilon") == pytest.approx(3000.0 / p.V_H, rel=1e-14)
