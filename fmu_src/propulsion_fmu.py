@@ -1,0 +1,8 @@
+"""pythonfmu entry script of Propulsion.fmu: kept tiny (the wrapper re-reads and runs it for every
+instance) and named apart from TAV's (two FMUs from scripts of one name crash one process)."""
+import propulsion_slave
+from propulsion_slave import Propulsion  # noqa: F401  (the wrapper looks the class up here)
+
+# The wrapper releases this script's globals once too often; an extra reference keeps
+# instance-heavy runs from crashing.
+propulsion_slave.KEEP_ALIVE.append(globals())

@@ -1,0 +1,293 @@
+"""The Propulsion FMI 2.0 Co-Simulation slave: a constant-thrust engine with a cut-off, seen by
+the vehicle (TAV.fmu) as its thrust-to-weight ratio eta.
+
+With constant thrust F, eta = F/(m g) rises as propellant burns: eta = eta_0 / mass_ratio,
+eta_0 = F/(m0 g), mass_ratio = m/m0 (TAV's output). The engine cuts off, for good, at the first
+communication point where one of these holds (checked in this order, the first one is reported):
+  1 burnout:       mass_ratio <= burnout_mass_ratio
+  2 target speed:  upsilon >= upsilon_cutoff
+  3 time:          t >= t_cutoff  (t the communication point, in the master's time unit; a
+                   t_cutoff within 1e-6 of a step of a communication point counts as reached
+                   there, so a cut-off time on the master's grid is hit despite rounding of
+                   accumulated time)
+eta is then 0. The FMU has no continuous state: eta is a function of the inputs, the parameters
+and the current communication point (direct feedthrough), so it changes only at communication
+points; the master samples it and the vehicle holds it over the next step. The decision is
+committed (latched) at the next fmi2DoStep, so an input set twice at one communication point
+counts with its last value.
+
+Refusals are logged errors, never exceptions: pythonfmu turns an exception into fmi2Fatal; the
+FMU's C shim (fmu_src/shim, installed by tavtools.propulsion_build) returns fmi2Error for a call
+during which an error was logged. A mass_ratio of exactly 0 is read as "no value yet" (masters
+that start every connection at 0, such as fmpy's SSP master, and TAV's outputs read during
+initialisation send it) and ignored with a warning.
+
+Standard library only at run time (besides the pythonfmu wrapper bundled in the FMU); this
+module is self-contained (it does not import tavmodel or TAV's interface module, whose names
+would clash when both FMUs run in one process).
+"""
+import json
+import math
+from collections import namedtuple
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+KEEP_ALIVE = []  # see propulsion_fmu.py
+
+Var = namedtuple("Var", "name type causality variability start unit description min max")
+ND = "1"  # the unit of a non-dimensional number
+NEVER = 1e300  # default of the optional cut-off thresholds: never reached
+
+CUTOFF_NONE, CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 0, 1, 2, 3
+CUTOFFS = {CUTOFF_NONE: "burning", CUTOFF_BURNOUT: "burnout",
+           CUTOFF_UPSILON: "upsilon_cutoff reached", CUTOFF_TIME: "t_cutoff reached"}
+
+#: the interface contract: names are used by SSP packages and users' parameter files
+VARIABLES = [
+    # -- inputs --------------------------------------------------------------------------------
+    Var("mass_ratio", "Real", "input", "continuous", 1.0, ND,
+        "vehicle mass over its initial mass m/m0 (connect TAV.mass_ratio); 0 means 'no value "
+        "yet' and is ignored with a warning", 0.0, 1.0),
+    Var("upsilon", "Real", "input", "continuous", 0.0, ND,
+        "vehicle upsilon-number V/V_H (connect TAV.upsilon), for the upsilon cut-off", 0.0, None),
+    # -- parameters ----------------------------------------------------------------------------
+    Var("eta_0", "Real", "parameter", "fixed", 1.0, ND,
+        "thrust-to-weight ratio F/(m0 g) at the initial mass; the thrust F is constant until "
+        "cut-off, so eta = eta_0/mass_ratio (eta_0/burnout_mass_ratio <= 100)", 0.0, 100.0),
+    Var("burnout_mass_ratio", "Real", "parameter", "fixed", 0.1, ND,
+        "mass ratio m/m0 when the propellant is exhausted: cut-off once mass_ratio <= it; "
+        "0 < burnout_mass_ratio < 1", 0.0, 1.0),
+    Var("upsilon_cutoff", "Real", "parameter", "fixed", NEVER, ND,
+        "target upsilon-number: cut-off once the input upsilon >= it (default 1e300: never)",
+        0.0, None),
+    Var("t_cutoff", "Real", "parameter", "fixed", NEVER, None,
+        "time of the cut-off, in the master's time unit (tau with TAV planet = 0, s in planet "
+        "mode): cut-off at the first communication point t >= t_cutoff (default 1e300: never)",
+        None, None),
+    # -- outputs -------------------------------------------------------------------------------
+    Var("eta", "Real", "output", "continuous", None, ND,
+        "thrust-to-weight ratio F/(m g) = eta_0/mass_ratio while burning, 0 from the cut-off "
+        "on; changes only at communication points (connect TAV.eta)", 0.0, 100.0),
+    Var("cutoff", "Integer", "output", "discrete", None, None,
+        "why the engine is off: 0 burning, 1 burnout, 2 upsilon_cutoff reached, 3 t_cutoff "
+        "reached", None, None),
+    Var("cutoff_time", "Real", "output", "discrete", None, None,
+        "communication point at which the engine cut off, in the master's time unit; -1 while "
+        "burning", None, None),
+]
+
+UNITS = {ND: {}}
+DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.0625}
+ETA_MAX = 100.0  # the largest eta (TAV.fmu's input range)
+TIME_TOLERANCE = 1e-6  # in units of the communication step: see the module docstring
+
+_PARAMETERS = [v.name for v in VARIABLES if v.causality == "parameter"]
+_INPUTS = [v.name for v in VARIABLES if v.causality == "input"]
+
+
+def _range_text(low, high, low_open, high_open):
+    return f"{'(' if low_open else '['}{low!r}, {high!r}{')' if high_open else ']'}"
+
+
+def _check(name, value, low=-math.inf, high=math.inf, low_open=False, high_open=False):
+    """None if value is a number in the range, else the reason (naming name, value, range)."""
+    rng = _range_text(low, high, low_open, high_open)
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return f"{name} = {value!r} is not a number (valid range {rng})"
+    if math.isnan(x):
+        return f"{name} = {value!r} is outside the valid range {rng}"
+    if x < low or x > high or (low_open and x == low) or (high_open and x == high):
+        return f"{name} = {value!r} is outside the valid range {rng}"
+    return None
+
+
+class Propulsion(Fmi2Slave):
+    """Constant-thrust engine with burnout, target-speed and time cut-off; output eta."""
+
+    author = "tavmodel developers"
+    description = ("Constant-thrust propulsion for TAV.fmu: eta = eta_0/mass_ratio, cut off at "
+                   "burnout, at a target upsilon-number or at a time")
+    version = "0.1.0"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.default_experiment = DefaultExperiment(
+            start_time=DEFAULT_EXPERIMENT["startTime"], stop_time=DEFAULT_EXPERIMENT["stopTime"],
+            step_size=DEFAULT_EXPERIMENT["stepSize"])
+        for v in VARIABLES:
+            if v.start is not None:
+                setattr(self, v.name, v.start)
+        self.time = 0.0  # the current communication point
+        self.last_step = 0.0  # the step that ended at self.time (0 before the first step)
+        self.latched = CUTOFF_NONE  # the committed cut-off
+        self.latched_time = -1.0
+        self.failure = None  # why initialisation failed, if it did
+        self.initialized = False
+        for v in VARIABLES:
+            self.register_variable(self._make_variable(v))
+
+    def _make_variable(self, v):
+        cls = Real if v.type == "Real" else Integer
+        kw = dict(causality=getattr(Fmi2Causality, v.causality),
+                  variability=getattr(Fmi2Variability, v.variability),
+                  description=v.description)
+        if v.causality == "output":
+            kw["initial"] = Fmi2Initial.calculated
+            kw["getter"] = {"eta": lambda: self._status()[0],
+                            "cutoff": lambda: self._status()[1],
+                            "cutoff_time": lambda: self._status()[2]}[v.name]
+        elif v.causality == "input":
+            kw["setter"] = lambda value, name=v.name: self._set_input(name, value)
+        return cls(v.name, **kw)
+
+    # -- the XML pythonfmu does not write ----------------------------------------------------
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        units = Element("UnitDefinitions")
+        for name, exps in UNITS.items():
+            unit = SubElement(units, "Unit", name=name)
+            SubElement(unit, "BaseUnit", {k: str(e) for k, e in exps.items()})
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, units)
+        by_name = {v.name: v for v in VARIABLES}
+        index = {}
+        for i, sv in enumerate(root.find("ModelVariables"), start=1):
+            v = by_name[sv.get("name")]
+            index[v.name] = i
+            typed = sv[0]
+            if v.unit is not None:
+                typed.set("unit", v.unit)
+            if v.min is not None:
+                typed.set("min", repr(v.min))
+            if v.max is not None:
+                typed.set("max", repr(v.max))
+        structure = root.find("ModelStructure")
+        inputs = " ".join(str(index[name]) for name in _INPUTS)
+        for unknown in structure.find("Outputs"):
+            # every output is a function of the inputs at the same communication point
+            unknown.set("dependencies", inputs)
+            unknown.set("dependenciesKind", " ".join("dependent" for _ in _INPUTS))
+        initial = SubElement(structure, "InitialUnknowns")
+        for i, sv in enumerate(root.find("ModelVariables"), start=1):
+            if sv.get("initial") == "calculated":
+                SubElement(initial, "Unknown", index=str(i))
+        return root
+
+    # -- logging -------------------------------------------------------------------------------
+    def log_error(self, message):
+        self.log(message, Fmi2Status.error, "logStatusError")
+
+    def log_warning(self, message):
+        self.log(message, Fmi2Status.warning, "logStatusWarning")
+
+    # -- the engine ----------------------------------------------------------------------------
+    def _condition(self):
+        """The cut-off condition at the current communication point: a CUTOFF_* code."""
+        if self.mass_ratio <= self.burnout_mass_ratio:
+            return CUTOFF_BURNOUT
+        if self.upsilon >= self.upsilon_cutoff:
+            return CUTOFF_UPSILON
+        if self.time >= self.t_cutoff - TIME_TOLERANCE * self.last_step:
+            return CUTOFF_TIME
+        return CUTOFF_NONE
+
+    def _status(self):
+        """(eta, cutoff, cutoff_time) at the current communication point."""
+        if self.latched != CUTOFF_NONE:
+            return 0.0, self.latched, self.latched_time
+        if self.failure is not None or (not self.initialized and self._check_parameters()):
+            return 0.0, CUTOFF_NONE, -1.0  # no thrust from an engine with bad parameters
+        reason = self._condition()
+        if reason != CUTOFF_NONE:
+            return 0.0, reason, self.time
+        return self.eta_0 / self.mass_ratio, CUTOFF_NONE, -1.0
+
+    def _set_input(self, name, value):
+        if name == "mass_ratio":
+            if value == 0.0:
+                self.log_warning(f"mass_ratio = 0.0 read as 'no value yet' (a master that starts "
+                                 f"connections at 0, or the vehicle's outputs read before its "
+                                 f"initialisation) and ignored: keeping mass_ratio = "
+                                 f"{self.mass_ratio!r}")
+                return
+            reason = _check("mass_ratio", value, 0.0, 1.0, low_open=True)
+        else:
+            reason = _check("upsilon", value, 0.0, math.inf, high_open=True)
+        if reason is not None:
+            self.log_error(f"input refused, keeping {name} = {getattr(self, name)!r}: {reason}")
+            return
+        setattr(self, name, float(value))
+
+    def _check_parameters(self):
+        checks = [_check("eta_0", self.eta_0, 0.0, 100.0),
+                  _check("burnout_mass_ratio", self.burnout_mass_ratio, 0.0, 1.0, low_open=True,
+                         high_open=True),
+                  _check("upsilon_cutoff", self.upsilon_cutoff, 0.0, math.inf, low_open=True),
+                  _check("t_cutoff", self.t_cutoff)]
+        problems = [c for c in checks if c is not None]
+        if not problems and self.eta_0 / self.burnout_mass_ratio > ETA_MAX:
+            # eta = eta_0/mass_ratio stays below eta_0/burnout_mass_ratio: keep it in range
+            problems.append(f"eta_0 = {self.eta_0!r} with burnout_mass_ratio = "
+                            f"{self.burnout_mass_ratio!r} gives eta up to eta_0/"
+                            f"burnout_mass_ratio = {self.eta_0 / self.burnout_mass_ratio!r}, "
+                            f"outside the valid range [0.0, {ETA_MAX!r}] of eta")
+        return problems
+
+    # -- FMI -----------------------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.time = start_time
+        self.last_step = 0.0
+
+    def exit_initialization_mode(self):
+        problems = self._check_parameters()
+        if problems:
+            self.failure = "initialisation failed: " + "; ".join(problems)
+            self.log_error(self.failure)
+            return
+        self.failure = None
+        self.initialized = True
+
+    def do_step(self, current_time, step_size):
+        try:
+            return self._do_step(current_time, step_size)
+        except Exception as e:  # a bug must not become fmi2Fatal and lose the instance
+            self.log_error(f"doStep at t = {current_time!r} failed: {type(e).__name__}: {e}")
+            return False
+
+    def _do_step(self, current_time, step_size):
+        if not self.initialized:
+            self.log_error(self.failure or "doStep before initialisation")
+            return False
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            self.log_error(f"communication step size = {step_size!r} is outside the valid range "
+                           f"(0, inf)")
+            return True
+        self.time = current_time
+        if self.latched == CUTOFF_NONE:
+            reason = self._condition()
+            if reason != CUTOFF_NONE:  # commit the decision taken at this communication point
+                self.latched, self.latched_time = reason, current_time
+                self.log(f"engine cut-off ({CUTOFFS[reason]}) at t = {current_time!r}: "
+                         f"mass_ratio = {self.mass_ratio!r}, upsilon = {self.upsilon!r}",
+                         Fmi2Status.ok, "logAll")
+        self.time = current_time + step_size
+        self.last_step = step_size
+        return True
+
+    # -- FMU state: parameters, inputs and the latch --------------------------------------------
+    def _get_fmu_state(self):
+        state = {name: getattr(self, name) for name in _PARAMETERS + _INPUTS}
+        state.update(time=self.time, last_step=self.last_step, latched=self.latched,
+                     latched_time=self.latched_time, failure=self.failure,
+                     initialized=self.initialized)
+        return json.loads(json.dumps(state))
+
+    def _set_fmu_state(self, state):
+        state = json.loads(json.dumps(state))
+        for name, value in state.items():
+            setattr(self, name, value)

@@ -1,0 +1,96 @@
+"""Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
+with the same status shim as TAV.fmu."""
+import html
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import fmu_src
+
+FMU_SRC = Path(fmu_src.__file__).resolve().parent
+DEFAULT_FMU = Path("build") / "Propulsion.fmu"  # relative to the working directory
+
+_DOC = """<!DOCTYPE html>
+<html lang="en">
+<head><meta charset="utf-8"><title>Propulsion.fmu</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}}
+table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px;vertical-align:top}}
+code{{background:#eee}}</style></head>
+<body>
+<h1>Propulsion.fmu: constant-thrust engine with cut-off</h1>
+<p>An FMI 2.0 Co-Simulation FMU giving the thrust-to-weight ratio <code>eta = F/(m g)</code> of a
+constant-thrust engine to <code>TAV.fmu</code>: <code>eta = eta_0 / mass_ratio</code> with
+<code>eta_0 = F/(m0 g)</code> and <code>mass_ratio = m/m0</code> from the vehicle, so eta rises
+as propellant burns.</p>
+<h2>Cut-off</h2>
+<p>The engine stops for good (<code>eta = 0</code>) at the first communication point where
+<code>mass_ratio &lt;= burnout_mass_ratio</code> (burnout, <code>cutoff = 1</code>),
+<code>upsilon &gt;= upsilon_cutoff</code> (target speed, <code>cutoff = 2</code>) or
+<code>t &gt;= t_cutoff</code> (<code>cutoff = 3</code>; t in the master's time unit, with a
+tolerance of 1e-6 of the communication step for rounding). The FMU has no continuous state:
+its outputs are functions of the inputs at the current communication point (direct
+feedthrough); they change only at communication points and the master holds them over the next
+step. With a master that exchanges values once per step (Jacobi), a cut-off triggered by an
+input (burnout, target speed) therefore reaches the vehicle one communication step later; a
+time cut-off on the master's grid reaches it at that point.</p>
+<h2>Errors</h2>
+<p>Parameters out of range make <code>fmi2ExitInitializationMode</code> return fmi2Error with
+a log message naming the parameter, its value and the valid range. An input out of range is
+refused (fmi2Error, the last valid value is kept); <code>mass_ratio = 0</code> is read as "no
+value yet" (masters that start connections at 0) and ignored with a warning.</p>
+<h2>Variables</h2>
+<table><tr><th>name</th><th>causality</th><th>type</th><th>start</th><th>unit</th>
+<th>range</th><th>description</th></tr>
+{rows}
+</table>
+</body></html>
+"""
+
+
+def _slave_module():
+    sys.path.insert(0, str(FMU_SRC))
+    try:
+        import propulsion_slave
+    finally:
+        sys.path.remove(str(FMU_SRC))
+    return propulsion_slave
+
+
+def documentation_html():
+    """documentation/index.html, generated from the slave's variable table."""
+    rows = []
+    for v in _slave_module().VARIABLES:
+        rng = ""
+        if v.min is not None or v.max is not None:
+            rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
+            v.name, v.causality, v.type, "" if v.start is None else v.start, v.unit or "",
+            rng, v.description)) + "</tr>")
+    return _DOC.format(rows="\n".join(rows))
+
+
+def build_propulsion(dest=DEFAULT_FMU, shim=True):
+    """Write Propulsion.fmu to dest and return its path."""
+    from pythonfmu.builder import FmuBuilder
+
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="propulsion_build_") as tmp:
+        tmp = Path(tmp)
+        doc = tmp / "documentation"
+        doc.mkdir()
+        (doc / "index.html").write_text(documentation_html())
+        out = tmp / "out"
+        fmu = FmuBuilder.build_FMU(
+            FMU_SRC / "propulsion_fmu.py", dest=out,
+            project_files=[FMU_SRC / "propulsion_slave.py"],
+            documentation_folder=doc,
+            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+        if shim and sys.platform.startswith("linux"):
+            from .shim import install_shim
+
+            install_shim(Path(fmu), "Propulsion")
+        shutil.move(str(fmu), dest)
+    return dest
