@@ -4,11 +4,18 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import commands, ssp
+
 
 def _build(args):
-    from .build import build_tav
+    if args.fmi3:  # the same model as an FMI 3.0 Co-Simulation FMU (README "FMI 3.0")
+        from .build3 import DEFAULT_FMU3, build_tav3
 
-    path = build_tav(Path(args.output))
+        path = build_tav3(Path(args.output or DEFAULT_FMU3))
+    else:
+        from .build import build_tav
+
+        path = build_tav(Path(args.output or "build/TAV.fmu"))
     print(f"wrote {path}")
 
 
@@ -38,7 +45,10 @@ def parser():
     p = argparse.ArgumentParser(prog="tav", description="Trans-atmospheric vehicle model tools")
     sub = p.add_subparsers(dest="command", required=True)
     b = sub.add_parser("build", help="build the TAV FMU (build/TAV.fmu)")
-    b.add_argument("--output", "-o", default="build/TAV.fmu", help="FMU file to write")
+    b.add_argument("--output", "-o", default=None,
+                   help="FMU file to write (default build/TAV.fmu, with --fmi3 build/fmi3/TAV.fmu)")
+    b.add_argument("--fmi3", action="store_true",
+                   help="build the FMI 3.0 Co-Simulation FMU instead of the FMI 2.0 one")
     b.set_defaults(func=_build)
     r = sub.add_parser("run", help="build the FMU if needed and fly the default Earth "
                                    "boost-glide mission; writes a CSV and a PNG plot")
@@ -46,6 +56,8 @@ def parser():
     r.add_argument("--rebuild", action="store_true", help="rebuild the FMU first")
     r.add_argument("--output-dir", default="results")
     r.set_defaults(func=_run)
+    ssp.add_commands(sub)
+    commands.add_commands(sub)  # simulate, plot, sweep, info, map, vh
     return p
 
 

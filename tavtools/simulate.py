@@ -1,0 +1,513 @@
+"""Missions from a small TOML file (or command-line flags), run through TAV.fmu with fmpy.
+
+A mission file:
+
+    [mission]
+    planet = "Earth"          # or 0 for non-dimensional (time tau), 1-4, Earth/Mars/Venus/Titan
+    dynamics = 2              # the FMU's `dynamics` parameter
+    stop_time = 4000.0        # in the FMU's time unit: s in planet mode, tau when planet = 0
+    output_interval = 1.0     # fmpy's communication step and output interval
+    title = "..."             # optional, used by plots
+
+    [parameters]              # any FMU parameter, by its FMU name
+    V_0 = 2000.0
+    ballistic_coefficient = 400.0
+
+    [[schedule]]              # piecewise-constant inputs: a step at time t
+    t = 0
+    eta = 0.6
+    Lambda = 4
+    [[schedule]]
+    t = 300
+    eta = 0.0                 # an input not given at a step keeps its value
+
+Every name is checked against the FMU's model description (parameters by causality, inputs,
+types, min/max), and every refusal is a MissionError: one line naming the file, the key and the
+value. Before the first step the inputs hold their FMU start values.
+
+Runs go through fmpy.simulate_fmu with our own logger always (fmpy's log proxy has one global
+target, see tests/test_fmu.py), on a .fmu file or an already-extracted directory.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import difflib
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - python < 3.11
+    import tomli as tomllib
+
+from tavmodel import planets as _planets
+
+MISSION_KEYS = ("planet", "dynamics", "stop_time", "output_interval", "title")
+TOP_LEVEL = ("mission", "parameters", "schedule", "sweep")
+#: the FMU's `planet` parameter by name (0 is the non-dimensional mode)
+PLANET_INDEX = {"non-dimensional": 0, **{p.name.lower(): i for i, p in _planets.BY_INDEX.items()}}
+PLANET_NAME = {0: "non-dimensional", **{i: p.name for i, p in _planets.BY_INDEX.items()}}
+#: steps above which `tav simulate` shows a progress bar by default (on a terminal)
+LONG_RUN_STEPS = 2000
+
+
+class MissionError(ValueError):
+    """A mission that cannot run: one line naming the key and the value."""
+
+
+class SimulationError(RuntimeError):
+    """The FMU refused or failed: one line, with the FMU's own error message when it logged one."""
+
+
+# --- the FMU's model description ---------------------------------------------------------------
+
+def model_description(fmu):
+    """fmpy's ModelDescription of a .fmu file or an extracted FMU directory."""
+    from fmpy import read_model_description
+
+    path = Path(fmu)
+    if not path.exists():
+        raise FileNotFoundError(f"FMU {str(fmu)!r} not found (build it with `tav build`)")
+    return read_model_description(str(path))
+
+
+def variables(md):
+    return {v.name: v for v in md.modelVariables}
+
+
+def input_names(md):
+    return [v.name for v in md.modelVariables if v.causality == "input"]
+
+
+def output_names(md):
+    return [v.name for v in md.modelVariables if v.causality == "output"]
+
+
+def _suggest(name, names):
+    close = difflib.get_close_matches(name, list(names), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _limits(var):
+    lo = float(var.min) if var.min is not None else -math.inf
+    hi = float(var.max) if var.max is not None else math.inf
+    return lo, hi
+
+
+def coerce_value(name, value, var, where=""):
+    """value converted to the variable's FMI type and checked against its min/max."""
+    at = f" in {where}" if where else ""
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            value = int(text) if var.type == "Integer" else float(text)
+        except ValueError:
+            raise MissionError(f"{name} = {value!r}{at} is not "
+                               f"{'an integer' if var.type == 'Integer' else 'a number'}") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise MissionError(f"{name} = {value!r}{at} is not a number")
+    if var.type == "Integer":
+        if float(value) != int(value):
+            raise MissionError(f"{name} = {value!r}{at} is not an integer")
+        value = int(value)
+    elif var.type == "Real":
+        value = float(value)
+    else:
+        raise MissionError(f"{name}{at} is a {var.type} variable; only Real and Integer are set")
+    if not math.isfinite(value):
+        raise MissionError(f"{name} = {value!r}{at} is not a finite number")
+    lo, hi = _limits(var)
+    if not lo <= value <= hi:
+        raise MissionError(f"{name} = {value!r}{at} is outside the FMU's range "
+                           f"[{var.min if var.min is not None else '-inf'}, "
+                           f"{var.max if var.max is not None else 'inf'}]")
+    return value
+
+
+def planet_index(value, where=""):
+    """The FMU's planet index from a name (case-insensitive), 0 or 1-4."""
+    at = f" in {where}" if where else ""
+    names = ", ".join(PLANET_NAME[i] for i in range(1, 5))
+    if isinstance(value, str):
+        key = value.strip().lower()
+        if key in PLANET_INDEX:
+            return PLANET_INDEX[key]
+        if not key.isdigit():
+            raise MissionError(f"planet = {value!r}{at} is not one of 0 (non-dimensional), "
+                               f"{names}{_suggest(value.strip().capitalize(), PLANET_NAME.values())}")
+        value = int(key)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value not in PLANET_NAME:
+        raise MissionError(f"planet = {value!r}{at} is not one of 0 (non-dimensional), 1-4 or "
+                           f"{names}")
+    return int(value)
+
+
+# --- missions ----------------------------------------------------------------------------------
+
+@dataclass
+class Mission:
+    """What one FMU run needs. Times are in the FMU's unit (s in planet mode, tau otherwise)."""
+
+    parameters: dict = field(default_factory=dict)  # FMU name -> value (planet, dynamics too)
+    schedule: list = field(default_factory=list)  # [{"t": 0.0, "eta": 0.6, ...}], t increasing
+    constants: dict = field(default_factory=dict)  # inputs held over the whole flight
+    stop_time: float | None = None
+    output_interval: float | None = None
+    title: str | None = None
+    source: str = "mission"  # where it came from, for error messages
+
+    @property
+    def planet(self):
+        return int(self.parameters.get("planet", 0))
+
+    @property
+    def time_unit(self):
+        return "tau" if self.planet == 0 else "s"
+
+    def copy(self):
+        return copy.deepcopy(self)
+
+    def unreached_steps(self):
+        """Schedule steps at or after stop_time (they never act)."""
+        return [s for s in self.schedule if self.stop_time is not None and
+                s["t"] >= self.stop_time]
+
+    def hold_input(self, name, value):
+        """Hold input `name` at `value` for the whole flight (drops it from the schedule)."""
+        self.constants[name] = value
+        for step in self.schedule:
+            step.pop(name, None)
+
+    def set(self, name, value, md):
+        """Set a mission key, an FMU parameter or (held constant) an FMU input by name."""
+        if name in ("stop_time", "output_interval"):
+            setattr(self, name, _positive_time(name, value, self.source))
+        elif name == "title":
+            self.title = str(value)
+        elif name == "planet":
+            self.parameters["planet"] = planet_index(value)
+        else:
+            kind = _kind(name, md, self.source)
+            if kind == "input":
+                self.hold_input(name, coerce_value(name, value, variables(md)[name], self.source))
+            else:
+                self.parameters[name] = coerce_value(name, value, variables(md)[name], self.source)
+
+
+def _kind(name, md, where):
+    vs = variables(md)
+    if name not in vs:
+        known = list(vs) + list(MISSION_KEYS)
+        raise MissionError(f"unknown name {name!r} in {where}: not a variable of "
+                           f"{md.modelName}{_suggest(name, known)}")
+    c = vs[name].causality
+    if c not in ("parameter", "input"):
+        raise MissionError(f"{name!r} in {where} is {_a(c)} of {md.modelName}, not a parameter "
+                           f"or an input: it cannot be set")
+    return c
+
+
+def _a(word):
+    return ("an " if word[0] in "aeiou" else "a ") + word
+
+
+def _positive_time(name, value, where):
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise MissionError(f"{name} = {value!r} in {where} is not a number")
+    try:
+        x = float(value)
+    except ValueError:
+        raise MissionError(f"{name} = {value!r} in {where} is not a number") from None
+    if not (x > 0 and math.isfinite(x)):
+        raise MissionError(f"{name} = {value!r} in {where} is outside the valid range (0, inf)")
+    return x
+
+
+def read_toml(path):
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"mission file {str(path)!r} not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise MissionError(f"{path}: not valid TOML: {e}") from None
+
+
+def mission_from_dict(data, md, source="mission", allow_sweep=False):
+    """A validated Mission from the parsed TOML tables; returns (mission, sweep table or None)."""
+    for key in data:
+        if key not in TOP_LEVEL or (key == "sweep" and not allow_sweep):
+            if key == "sweep":
+                raise MissionError(f"{source} has a [sweep] table: run it with `tav sweep`")
+            raise MissionError(f"unknown table or key {key!r} in {source}; expected "
+                               f"[mission], [parameters], [[schedule]]"
+                               f"{', [sweep]' if allow_sweep else ''}{_suggest(key, TOP_LEVEL)}")
+    m = Mission(source=str(source))
+    head = data.get("mission", {})
+    if not isinstance(head, dict):
+        raise MissionError(f"[mission] in {source} must be a table")
+    for key, value in head.items():
+        if key not in MISSION_KEYS:
+            raise MissionError(f"unknown key {key!r} in [mission] of {source}; expected one of "
+                               f"{', '.join(MISSION_KEYS)}{_suggest(key, MISSION_KEYS)}")
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        raise MissionError(f"[parameters] in {source} must be a table")
+    for key in ("planet", "dynamics"):
+        if key in head and key in params:
+            raise MissionError(f"{key} is given both in [mission] and in [parameters] of {source}")
+    where = f"[mission] of {source}"
+    for key, value in head.items():
+        if key == "planet":
+            m.parameters["planet"] = planet_index(value, where)
+        elif key == "dynamics":
+            m.parameters["dynamics"] = coerce_value("dynamics", value, variables(md)["dynamics"],
+                                                    where)
+        elif key == "title":
+            m.title = str(value)
+        else:
+            setattr(m, key, _positive_time(key, value, where))
+    where = f"[parameters] of {source}"
+    for key, value in params.items():
+        if _kind(key, md, where) == "input":
+            raise MissionError(f"{key!r} in {where} is an input of {md.modelName}: give it in "
+                               f"[[schedule]] steps")
+        if key == "planet":
+            m.parameters["planet"] = planet_index(value, where)
+        else:
+            m.parameters[key] = coerce_value(key, value, variables(md)[key], where)
+    m.schedule = _schedule(data.get("schedule", []), md, source)
+    return m, data.get("sweep")
+
+
+def _schedule(steps, md, source):
+    if not isinstance(steps, list):
+        raise MissionError(f"schedule in {source} must be an array of tables [[schedule]]")
+    inputs = input_names(md)
+    out, last = [], -math.inf
+    for i, step in enumerate(steps, start=1):
+        where = f"[[schedule]] step {i} of {source}"
+        if not isinstance(step, dict):
+            raise MissionError(f"{where} must be a table")
+        if "t" not in step:
+            raise MissionError(f"{where} has no time t")
+        t = step["t"]
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
+            raise MissionError(f"t = {t!r} in {where} is not a time >= 0")
+        if not t > last:
+            raise MissionError(f"t = {t!r} in {where} is not after the previous step's t = {last!r}")
+        last = float(t)
+        row = {"t": float(t)}
+        for key, value in step.items():
+            if key == "t":
+                continue
+            if key not in inputs:
+                kind = _kind(key, md, where)  # unknown names fail here, with a suggestion
+                raise MissionError(f"{key!r} in {where} is {_a(kind)}, not an input: give it "
+                                   f"in [parameters]")
+            row[key] = coerce_value(key, value, variables(md)[key], where)
+        out.append(row)
+    return out
+
+
+def load_mission(path, md, allow_sweep=False):
+    """(Mission, sweep table or None) from a TOML file, validated against the FMU."""
+    return mission_from_dict(read_toml(path), md, source=str(path), allow_sweep=allow_sweep)
+
+
+def finish(mission, md):
+    """Fill the defaults from the FMU's default experiment; returns the mission (changed in
+    place). Schedule steps at or after the stop time are kept but never act (unreached_steps)."""
+    de = md.defaultExperiment
+    if mission.stop_time is None:
+        mission.stop_time = float(de.stopTime) if de is not None and de.stopTime else 1.0
+    if mission.output_interval is None:
+        mission.output_interval = (float(de.stepSize) if de is not None and de.stepSize
+                                   else mission.stop_time / 500)
+    if mission.output_interval > mission.stop_time:
+        raise MissionError(f"output_interval = {mission.output_interval!r} in {mission.source} "
+                           f"is longer than stop_time = {mission.stop_time!r}")
+    return mission
+
+
+def input_signal(mission, md):
+    """fmpy's input signal: every FMU input, piecewise constant, a repeated time stamp is a step."""
+    names = input_names(md)
+    vs = variables(md)
+    value = {n: float(vs[n].start) for n in names}
+    value.update(mission.constants)
+    rows = []
+    steps = [s for s in mission.schedule if s["t"] < mission.stop_time]
+    if not steps or steps[0]["t"] > 0.0:
+        rows.append((0.0, *(value[n] for n in names)))
+    for step in steps:
+        if rows:
+            rows.append((step["t"], *(value[n] for n in names)))
+        value.update({k: v for k, v in step.items() if k != "t"})
+        rows.append((step["t"], *(value[n] for n in names)))
+    rows.append((mission.stop_time, *(value[n] for n in names)))
+    return np.array(rows, dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+
+
+def fmpy_arguments(mission, md):
+    """The keyword arguments of fmpy.simulate_fmu for this mission (plain data, picklable)."""
+    finish(mission, md)
+    return dict(start_values=dict(mission.parameters), input=input_signal(mission, md),
+                start_time=0.0, stop_time=mission.stop_time,
+                output_interval=mission.output_interval,
+                output=output_names(md) + input_names(md))
+
+
+# --- running ----------------------------------------------------------------------------------
+
+class _Log:
+    """Our own fmpy logger: collects (status, category, message) of every FMU log call."""
+
+    def __init__(self):
+        self.lines = []
+
+    def __call__(self, component, instance, status, category, message):
+        dec = (lambda b: b.decode(errors="replace") if isinstance(b, bytes) else str(b))
+        self.lines.append((int(status), dec(category), dec(message)))
+
+    def errors(self):
+        return [m for s, _, m in self.lines if s >= 3]
+
+    def messages(self):
+        return [m for _, _, m in self.lines]
+
+
+def run_fmpy(fmu, md, kwargs, step_finished=None):
+    """One fmpy.simulate_fmu run; returns (structured result, log lines). fmu is a .fmu file
+    or an extracted directory; md its model description (not read again)."""
+    from fmpy import simulate_fmu
+    from fmpy.fmi1 import FMICallException
+
+    log = _Log()
+    try:
+        result = simulate_fmu(str(fmu), model_description=md, logger=log, debug_logging=True,
+                              step_finished=step_finished, **kwargs)
+    except FMICallException as e:
+        errors = log.errors()
+        raise SimulationError(f"{errors[-1]} ({e})" if errors else str(e)) from None
+    except Exception as e:
+        errors = log.errors()
+        msg = " ".join(str(e).split())
+        raise SimulationError(f"{errors[-1]} ({msg})" if errors else msg) from None
+    return result, log.messages()
+
+
+def _progress_bar(mission, progress):
+    """A tqdm bar over simulated time, or None. progress: True, False or None (auto: long runs,
+    on a terminal)."""
+    steps = mission.stop_time / mission.output_interval
+    if progress is False or (progress is None and steps < LONG_RUN_STEPS):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=mission.stop_time, unit=mission.time_unit, file=sys.stderr,
+                disable=None if progress is None else False, leave=False,
+                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} {unit} [{elapsed}<{remaining}]")
+
+
+def run(fmu, mission, md=None, progress=False):
+    """Run a mission through the FMU; returns (result, log messages). progress: show a tqdm bar
+    (True), never (False) or on long runs on a terminal (None)."""
+    md = md if md is not None else model_description(fmu)
+    kwargs = fmpy_arguments(mission, md)
+    bar = _progress_bar(mission, progress)
+    if bar is None:
+        return run_fmpy(fmu, md, kwargs)
+    done = [0.0]
+
+    def step_finished(time, recorder):
+        bar.update(time - done[0])
+        done[0] = time
+        return True
+
+    try:
+        return run_fmpy(fmu, md, kwargs, step_finished=step_finished)
+    finally:
+        bar.close()
+
+
+EVENT_NAMES = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+
+
+def stop_summary(result, mission):
+    """One line: how the flight ended."""
+    last = result[-1]
+    ev = int(last["event"]) if "event" in result.dtype.names else 0
+    unit = mission.time_unit
+    if ev:
+        head = f"{EVENT_NAMES.get(ev, ev)} at t = {last['event_time']:.6g} {unit}"
+    else:
+        head = f"flying at t = {last['time']:.6g} {unit} (stop_time)"
+    parts = [head, f"upsilon = {last['upsilon']:.5g}", f"mu = {last['mu']:.5g}",
+             f"Delta = {last['Delta']:.6g}"]
+    if mission.planet:
+        parts += [f"V = {last['V']:.1f} m/s", f"h = {last['h'] / 1e3:.2f} km",
+                  f"D = {last['D'] / 1e3:.1f} km"]
+    parts.append(f"m/m0 = {last['mass_ratio']:.4f}")
+    return "  ".join(parts)
+
+
+# --- tables ------------------------------------------------------------------------------------
+
+def write_table(columns, path):
+    """Write a CSV: a structured array or a dict of equal-length columns. Floats as repr (they
+    read back bit for bit), integers as integers, anything else as text."""
+    if isinstance(columns, np.ndarray) and columns.dtype.names:
+        columns = {n: columns[n] for n in columns.dtype.names}
+    names = list(columns)
+    cols = [np.asarray(columns[n]) for n in names]
+    n = len(cols[0]) if cols else 0
+    for name, c in zip(names, cols):
+        if len(c) != n:
+            raise ValueError(f"column {name!r} has {len(c)} rows, not {n}")
+    fmt = []
+    for c in cols:
+        if c.dtype.kind == "f":
+            fmt.append(lambda x: repr(float(x)))
+        elif c.dtype.kind in "iub":
+            fmt.append(lambda x: str(int(x)))
+        else:
+            fmt.append(str)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        for i in range(n):
+            w.writerow([f_(c[i]) for f_, c in zip(fmt, cols)])
+    return path
+
+
+def read_table(path):
+    """A CSV written by write_table (or tav simulate) as a dict of numpy columns (float where
+    every value parses as a number, else str)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"table {str(path)!r} not found")
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise ValueError(f"{path} is empty")
+    head, body = rows[0], rows[1:]
+    for i, r in enumerate(body, start=2):
+        if len(r) != len(head):
+            raise ValueError(f"{path} line {i} has {len(r)} fields, the header {len(head)}")
+    out = {}
+    for j, name in enumerate(head):
+        col = [r[j] for r in body]
+        try:
+            out[name] = np.array([float(x) for x in col], dtype=float)
+        except ValueError:
+            out[name] = np.array(col, dtype=str)
+    return out

@@ -1,0 +1,180 @@
+"""The assumption under III.12: the scale speed V_H varies slowly beside the speed V.
+
+The non-dimensional model holds V_H = sqrt(2 g H) fixed (one isothermal scale height). Along an
+Earth trajectory from the FMU in planet mode (outputs time, tau, V, h), this evaluates the real
+atmosphere's V_H(h) = sqrt(2 g(h) H(h)) from the U.S. Standard Atmosphere 1976
+(tavmodel.atmosphere.US1976: gravity(h), scale_height(h) = -1/(d ln p/dh)) and compares
+
+    r = |d ln V_H / d tau| / |d ln V / d tau|
+
+along the flight; the assumption fails where r > threshold (0.1). Derivatives are taken on the
+FMU's samples against its exact tau output (np.gradient, second order), one input segment at a
+time: where the schedule steps eta, dV/dtau jumps, and a difference across the step would
+average the two sides into a spurious zero.
+
+Altitude: the FMU's h is the altitude of the trajectory's pressure in the isothermal Earth
+atmosphere. `altitude="geometric"` (default) evaluates US1976 at that h; `altitude="pressure"`
+at the US1976 altitude of the same pressure p = p0 exp(-h/H), the altitude the vehicle would
+fly at for the same mu in the standard atmosphere.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tavmodel import planets as _planets
+from tavmodel.atmosphere import US1976
+
+from .plots import columns, time_axis
+
+THRESHOLD = 0.1
+
+
+def _segments(time, step_times):
+    """Index ranges [a, b] (inclusive) between input steps; neighbours share their boundary row."""
+    n = len(time)
+    cuts = [0]
+    for ts in sorted(step_times):
+        k = int(np.searchsorted(time, ts, side="left"))
+        if 0 < k < n - 1 and k > cuts[-1]:
+            cuts.append(k)
+    cuts.append(n - 1)
+    return list(zip(cuts[:-1], cuts[1:]))
+
+
+def _gradient(y, x, segments):
+    d = np.empty_like(y)
+    for a, b in segments:
+        seg = slice(a, b + 1)
+        if b - a >= 2:
+            d[seg] = np.gradient(y[seg], x[seg], edge_order=2)
+        elif b > a:
+            d[seg] = (y[b] - y[a]) / (x[b] - x[a])
+        else:
+            d[seg] = np.nan
+    return d
+
+
+def study(result, step_times=(), threshold=THRESHOLD, altitude="geometric"):
+    """Columns along the trajectory: time, tau, h, V, h_US1976 (where V_H is evaluated), g, H,
+    V_H, dlnV_dtau, dlnVH_dtau, ratio, fails. step_times: the schedule's step times (FMU time)."""
+    c = columns(result)
+    for name in ("time", "tau", "V", "h"):
+        if name not in c:
+            raise ValueError(f"the trajectory has no {name!r} column")
+    if not np.any(np.asarray(c["V"], float) > 0):
+        raise ValueError("the trajectory is not in planet mode (V = 0): the V_H study needs "
+                         "planet = Earth")
+    if altitude not in ("geometric", "pressure"):
+        raise ValueError(f"altitude = {altitude!r} is not one of 'geometric', 'pressure'")
+    if not threshold > 0:
+        raise ValueError(f"threshold = {threshold!r} is outside the valid range (0, inf)")
+    t, _ = time_axis(c, "t")
+    tau = np.asarray(c["tau"], float)
+    keep = np.concatenate([[True], np.diff(tau) > 0])  # the stop row repeats a time stamp
+    t, tau = t[keep], tau[keep]
+    V = np.asarray(c["V"], float)[keep]
+    h = np.asarray(c["h"], float)[keep]
+    atm = US1976()
+    if altitude == "pressure":
+        iso = _planets.EARTH.atmosphere()
+        h_us = np.array([atm.altitude_from_pressure(min(max(iso.pressure(x), atm.p_min),
+                                                        atm.p_max)) for x in h])
+    else:
+        h_us = np.clip(h, atm.h_min, atm.h_max)
+    g = np.array([atm.gravity(x) for x in h_us])
+    H = np.array([atm.scale_height(x) for x in h_us])
+    V_H = np.sqrt(2.0 * g * H)
+    segs = _segments(np.asarray(c["time"], float)[keep], step_times)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dlnV = _gradient(np.log(V), tau, segs)
+        dlnVH = _gradient(np.log(V_H), tau, segs)
+        ratio = np.abs(dlnVH) / np.abs(dlnV)
+    return {"time": t, "tau": tau, "h": h, "V": V, "h_US1976": h_us, "g": g, "H": H, "V_H": V_H,
+            "dlnV_dtau": dlnV, "dlnVH_dtau": dlnVH, "ratio": ratio,
+            "fails": (ratio > threshold).astype(int), "threshold": threshold}
+
+
+def intervals(s):
+    """The stretches of the flight where the assumption fails: [(i0, i1)] inclusive indices."""
+    f = np.asarray(s["fails"], bool)
+    out, start = [], None
+    for i, bad in enumerate(f):
+        if bad and start is None:
+            start = i
+        if not bad and start is not None:
+            out.append((start, i - 1))
+            start = None
+    if start is not None:
+        out.append((start, len(f) - 1))
+    return out
+
+
+def summary_lines(s, max_intervals=8):
+    """A short report: the ratio's range, the share of the flight where it fails and where."""
+    tau, r = s["tau"], s["ratio"]
+    dtau = np.diff(tau)
+    mid_fail = (s["fails"][:-1] + s["fails"][1:]) / 2.0
+    share = float(np.sum(dtau * mid_fail) / (tau[-1] - tau[0])) if len(tau) > 1 else 0.0
+    finite = np.isfinite(r)
+    k = int(np.nanargmax(np.where(finite, r, -np.inf))) if finite.any() else 0
+    lines = [
+        f"III.12 along {len(tau)} samples, t = {s['time'][0]:.0f}-{s['time'][-1]:.0f} s, "
+        f"h = {s['h'].min() / 1e3:.1f}-{s['h'].max() / 1e3:.1f} km: "
+        f"|dlnV_H/dtau| / |dlnV/dtau| median {np.nanmedian(r):.3g}, max {r[k]:.3g} at "
+        f"t = {s['time'][k]:.0f} s (h = {s['h'][k] / 1e3:.1f} km)",
+        f"ratio > {s['threshold']:g} (V_H not slow beside V) over {100 * share:.1f} % of the "
+        f"flight time",
+    ]
+    iv = intervals(s)
+    for a, b in iv[:max_intervals]:
+        lines.append(f"  fails t = {s['time'][a]:.0f}-{s['time'][b]:.0f} s, "
+                     f"h = {s['h'][a:b + 1].min() / 1e3:.1f}-{s['h'][a:b + 1].max() / 1e3:.1f} km, "
+                     f"V = {s['V'][a:b + 1].min():.0f}-{s['V'][a:b + 1].max():.0f} m/s, "
+                     f"max ratio {np.nanmax(s['ratio'][a:b + 1]):.3g}")
+    if len(iv) > max_intervals:
+        lines.append(f"  ... and {len(iv) - max_intervals} more stretches")
+    return lines
+
+
+def figure(s, title=None):
+    """Four panels against t: h and V; V_H from US 1976 beside the isothermal model's constant
+    V_H; |d ln V/d tau| and |d ln V_H/d tau|; their ratio with the threshold, the failing
+    stretches shaded. In the standard's isothermal layers (11-20 km, 47-51 km) V_H is constant
+    and its log-derivative is 0 (drawn at the panel's floor)."""
+    from .plots import _pyplot
+
+    plt = _pyplot()
+    fig, (ax1, ax2, ax3, ax4) = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    t = s["time"]
+    ax1.plot(t, s["h"] / 1e3, color="C0", label="h [km]")
+    ax1.set_ylabel("altitude h [km]")
+    ax1b = ax1.twinx()
+    ax1b.plot(t, s["V"] / 1e3, color="C1", label="V [km/s]")
+    ax1b.set_ylabel("V [km/s]")
+    ax1.legend(handles=ax1.get_lines() + ax1b.get_lines(), fontsize="small", loc="upper right")
+    ax2.plot(t, s["V_H"], color="C2", label="V_H = sqrt(2 g(h) H(h)), US 1976")
+    ax2.axhline(_planets.EARTH.V_H, color="0.4", ls="--",
+                label=f"isothermal model: V_H = {_planets.EARTH.V_H:.0f} m/s")
+    ax2.set_ylabel("V_H [m/s]")
+    ax2.legend(fontsize="small")
+    floor = 1e-5
+    ax3.semilogy(t, np.maximum(np.abs(s["dlnV_dtau"]), floor), label="|d ln V / d tau|")
+    ax3.semilogy(t, np.maximum(np.abs(s["dlnVH_dtau"]), floor),
+                 label="|d ln V_H / d tau| (US 1976)")
+    ax3.set_ylim(bottom=floor / 2)
+    ax3.set_ylabel("log-derivative per tau")
+    ax3.legend(fontsize="small")
+    rfloor = 1e-3
+    ax4.semilogy(t, np.maximum(s["ratio"], rfloor), color="k", label="ratio")
+    ax4.axhline(s["threshold"], color="r", ls="--", label=f"threshold {s['threshold']:g}")
+    for a, b in intervals(s):
+        ax4.axvspan(t[a], t[b], color="r", alpha=0.15, lw=0)
+    ax4.set_ylim(bottom=rfloor / 2)
+    ax4.set_ylabel("|dlnV_H| / |dlnV|")
+    ax4.set_xlabel("t [s]")
+    ax4.legend(fontsize="small", loc="lower left")
+    for ax in (ax1, ax2, ax3, ax4):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title or "Assumption III.12: V_H varies slowly beside V (Earth, US 1976)")
+    fig.tight_layout()
+    return fig
