@@ -119,35 +119,32 @@ class TavLogic:
 
     # -- stepping ------------------------------------------------------------------------------
     def step(self, current_time, step_size):
-        """One communication step; False asks the master to terminate."""
+        """One communication step; False asks the master to terminate. (One frame, not two: it
+        is the hot path of every co-simulation step.)"""
         try:
-            return self._step(current_time, step_size)
+            flight = self.flight
+            if flight is None:
+                self.log_error(self.failure or "doStep before initialisation")
+                return False
+            if flight.reason is not None:
+                self.log_error(f"the flight has already stopped ({flight.reason}); reset the FMU")
+                return False
+            if not (step_size > 0.0 and step_size < math.inf):  # also refuses NaN
+                self.log_error(f"communication step size = {step_size!r} is outside the valid "
+                               f"range (0, inf)")
+                return True
+            try:
+                reason = flight.advance((current_time + step_size - self.t_start) / self.t_scale)
+            except IntegrationError as e:
+                self.log_error(f"integration failed, state kept at t = {current_time!r}: {e}")
+                return True
+            self._copy_outputs()
+            if reason is not None or (not flight.theta_warned and flight.theta_is_large()):
+                self._log_stop_or_warning()
+            return reason is None
         except Exception as e:  # a bug must not become a fatal error and lose the instance
             self.log_error(f"doStep at t = {current_time!r} failed: {type(e).__name__}: {e}")
             return False
-
-    def _step(self, current_time, step_size):
-        flight = self.flight
-        if flight is None:
-            self.log_error(self.failure or "doStep before initialisation")
-            return False
-        if flight.reason is not None:
-            self.log_error(f"the flight has already stopped ({flight.reason}); reset the FMU")
-            return False
-        if not (step_size > 0.0 and math.isfinite(step_size)):
-            self.log_error(f"communication step size = {step_size!r} is outside the valid range "
-                           f"(0, inf)")
-            return True
-        tau_end = (current_time + step_size - self.t_start) / self.t_scale
-        try:
-            reason = flight.advance(tau_end)
-        except IntegrationError as e:
-            self.log_error(f"integration failed, state kept at t = {current_time!r}: {e}")
-            return True
-        self._copy_outputs()
-        if reason is not None or flight.theta_is_large():
-            self._log_stop_or_warning()
-        return reason is None
 
     def _log_stop_or_warning(self):
         flight = self.flight

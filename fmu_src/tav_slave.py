@@ -88,30 +88,30 @@ class TavSlave(TavLogic, Fmi2Slave):
 class TAV(TavSlave):
     """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
 
-    initializing = False
-
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.t_start = start_time
 
+    # In initialisation mode the getters first compute the outputs from the parameters set so
+    # far. They are instance attributes only while that mode lasts (pythonfmu looks the method
+    # up by name on every call), so the getters of the stepping hot path stay pythonfmu's own.
     def enter_initialization_mode(self):
-        self.initializing = True
+        self.get_real = self._preview_get_real
+        self.get_integer = self._preview_get_integer
 
     def exit_initialization_mode(self):
-        self.initializing = False
+        self.__dict__.pop("get_real", None)
+        self.__dict__.pop("get_integer", None)
         self.initialize(self.t_start)
 
-    def get_real(self, vrs):
-        if self.initializing:
-            self.preview_outputs()
-        return super().get_real(vrs)
+    def _preview_get_real(self, vrs):
+        self.preview_outputs()
+        return TavSlave.get_real(self, vrs)
 
-    def get_integer(self, vrs):
-        if self.initializing:
-            self.preview_outputs()
-        return super().get_integer(vrs)
+    def _preview_get_integer(self, vrs):
+        self.preview_outputs()
+        return TavSlave.get_integer(self, vrs)
 
-    def do_step(self, current_time, step_size):
-        return self.step(current_time, step_size)
+    do_step = TavLogic.step
 
 
 KEEP_ALIVE = []  # see tav_fmu.py

@@ -157,7 +157,13 @@ class Flight:
         Raises IntegrationError if the solver cannot continue; the state is then unchanged."""
         if self.reason is not None:
             return self.reason
-        y, event = self.solver.advance(tau)
+        s = self.solver
+        if tau <= s.t and s.event is None:  # inside the last solver step: dense output only
+            self.tau = tau
+            self.y = s.solution_at(tau)
+            self._set_outputs()
+            return None
+        y, event = s.advance(tau)
         if event is not None:
             self._stop(event, y)
         else:
