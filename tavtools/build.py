@@ -11,6 +11,9 @@ import tavmodel
 FMU_SRC = Path(fmu_src.__file__).resolve().parent
 TAVMODEL = Path(tavmodel.__file__).resolve().parent
 DEFAULT_FMU = Path("build") / "TAV.fmu"  # relative to the working directory, like `tav build`
+#: FmuBuilder.build_FMU capability flags of the pythonfmu (FMI 2.0) FMUs
+PYTHONFMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                         needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
 
 
 def _interface():
@@ -46,25 +49,35 @@ def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
     """Build a pythonfmu FMU on TAV's FMI layer (tavmodel and fmu_src bundled)."""
     from pythonfmu.builder import FmuBuilder
 
+    from .shim import install_shim
+
+    return run_fmu_builder(
+        FmuBuilder, entry_script, dest,
+        project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
+                       FMU_SRC / "interface.py",
+                       *map(Path, extra_files)],
+        documentation=documentation_html(),
+        install=(lambda fmu: install_shim(fmu, model_identifier)) if shim else None,
+        **PYTHONFMU_OPTIONS)
+
+
+def run_fmu_builder(builder, entry_script, dest, project_files, documentation, install=None,
+                    **options):
+    """Build an FMU with ``builder`` (pythonfmu's or pythonfmu3's FmuBuilder) from
+    ``entry_script`` and ``project_files``, with the text ``documentation`` as
+    documentation/index.html and the builder's ``options``; on Linux ``install(fmu_path)`` (if
+    given) then installs the status shim. Writes the FMU to ``dest`` and returns ``dest``."""
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="tav_build_") as tmp:
         tmp = Path(tmp)
         doc = tmp / "documentation"
         doc.mkdir()
-        (doc / "index.html").write_text(documentation_html())
+        (doc / "index.html").write_text(documentation)
         out = tmp / "out"
-        fmu = FmuBuilder.build_FMU(
-            Path(entry_script), dest=out,
-            project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
-                           FMU_SRC / "interface.py",
-                           *map(Path, extra_files)],
-            documentation_folder=doc,
-            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
-        if shim and sys.platform.startswith("linux"):
-            from .shim import install_shim
-
-            install_shim(Path(fmu), model_identifier)
+        fmu = builder.build_FMU(Path(entry_script), dest=out, project_files=project_files,
+                                documentation_folder=doc, **options)
+        if install is not None and sys.platform.startswith("linux"):
+            install(Path(fmu))
         shutil.move(str(fmu), dest)
     return dest

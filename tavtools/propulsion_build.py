@@ -1,9 +1,7 @@
 """Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
 with the same status shim as TAV.fmu."""
 import html
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 import fmu_src
@@ -74,23 +72,12 @@ def build_propulsion(dest=DEFAULT_FMU, shim=True):
     """Write Propulsion.fmu to dest and return its path."""
     from pythonfmu.builder import FmuBuilder
 
-    dest = Path(dest)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="propulsion_build_") as tmp:
-        tmp = Path(tmp)
-        doc = tmp / "documentation"
-        doc.mkdir()
-        (doc / "index.html").write_text(documentation_html())
-        out = tmp / "out"
-        fmu = FmuBuilder.build_FMU(
-            FMU_SRC / "propulsion_fmu.py", dest=out,
-            project_files=[FMU_SRC / "propulsion_slave.py"],
-            documentation_folder=doc,
-            canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
-        if shim and sys.platform.startswith("linux"):
-            from .shim import install_shim
+    from .build import PYTHONFMU_OPTIONS, run_fmu_builder
+    from .shim import install_shim
 
-            install_shim(Path(fmu), "Propulsion")
-        shutil.move(str(fmu), dest)
-    return dest
+    return run_fmu_builder(
+        FmuBuilder, FMU_SRC / "propulsion_fmu.py", dest,
+        project_files=[FMU_SRC / "propulsion_slave.py"],
+        documentation=documentation_html(),
+        install=(lambda fmu: install_shim(fmu, "Propulsion")) if shim else None,
+        **PYTHONFMU_OPTIONS)

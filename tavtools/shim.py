@@ -18,7 +18,7 @@ import sysconfig
 import tempfile
 import zipfile
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Dict, Optional, Sequence
 
 __all__ = [
     "INNER_LIBRARY",
@@ -40,13 +40,19 @@ _SOURCE_NAME = "fmi2_shim.c"
 
 def shim_source() -> Path:
     """Path of fmi2_shim.c (source checkout first, then the installed ``fmu_src`` package)."""
-    candidate = Path(__file__).resolve().parent.parent / "fmu_src" / "shim" / _SOURCE_NAME
+    return _shim_file(_SOURCE_NAME)
+
+
+def _shim_file(name: str) -> Path:
+    """Path of fmu_src/shim/<name> (source checkout first, then the installed ``fmu_src``
+    package). The shims #include shim_common.h from the same directory."""
+    candidate = Path(__file__).resolve().parent.parent / "fmu_src" / "shim" / name
     if candidate.is_file():
         return candidate
     try:
         from importlib import resources
 
-        ref = resources.files("fmu_src").joinpath("shim", _SOURCE_NAME)
+        ref = resources.files("fmu_src").joinpath("shim", name)
         if ref.is_file():
             # an installed (non-zipped) package is a real file on disk
             path = Path(str(ref))
@@ -55,7 +61,7 @@ def shim_source() -> Path:
     except (ImportError, ModuleNotFoundError, TypeError, AttributeError):
         pass
     raise FileNotFoundError(
-        f"{_SOURCE_NAME} not found (looked at {candidate} and in the fmu_src package)"
+        f"{name} not found (looked at {candidate} and in the fmu_src package)"
     )
 
 
@@ -65,14 +71,19 @@ def compile_shim(dest: Path) -> Path:
     Runs ``${CC:-gcc} -std=c99 -O2 -shared -fPIC -o dest fmi2_shim.c -ldl``.
     Raises RuntimeError naming the command when no compiler exists or it fails.
     """
+    return _compile(shim_source(), dest, [], "FMI shim")
+
+
+def _compile(src: Path, dest: Path, flags: Sequence[str], what: str) -> Path:
+    """``${CC:-gcc} -std=c99 -O2 -shared -fPIC *flags -o dest src -ldl``; returns ``dest``.
+    Raises RuntimeError naming the command (and ``what``) when no compiler exists or it fails."""
     dest = Path(dest)
-    src = shim_source()
     cc = shlex.split(os.environ.get("CC") or "gcc")
-    cmd = [*cc, "-std=c99", "-O2", "-shared", "-fPIC", "-o", str(dest), str(src), "-ldl"]
+    cmd = [*cc, "-std=c99", "-O2", "-shared", "-fPIC", *flags, "-o", str(dest), str(src), "-ldl"]
     printable = " ".join(shlex.quote(c) for c in cmd)
     if not cc or shutil.which(cc[0]) is None:
         raise RuntimeError(
-            f"cannot compile the FMI shim: compiler {cc[0] if cc else '<empty $CC>'!r} not found "
+            f"cannot compile the {what}: compiler {cc[0] if cc else '<empty $CC>'!r} not found "
             f"(command: {printable}); install gcc or set $CC"
         )
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -82,7 +93,7 @@ def compile_shim(dest: Path) -> Path:
         raise RuntimeError(f"cannot run the C compiler: {printable}: {exc}") from exc
     if proc.returncode != 0 or not dest.is_file():
         raise RuntimeError(
-            f"compiling the FMI shim failed (exit {proc.returncode}): {printable}\n"
+            f"compiling the {what} failed (exit {proc.returncode}): {printable}\n"
             f"{proc.stdout}{proc.stderr}"
         )
     return dest
@@ -122,17 +133,36 @@ def install_shim(fmu_path: Path, model_identifier: str) -> None:
     entries, win64 binaries included, are copied byte-identical; the archive is
     replaced atomically.
     """
-    fmu_path = Path(fmu_path)
-    lib_name = f"{_PLATFORM_DIR}/{model_identifier}.so"
-    inner_name = f"{_PLATFORM_DIR}/{INNER_LIBRARY}"
-    txt_name = f"{_PLATFORM_DIR}/{LIBPYTHON_TXT}"
+    _replace_binary(fmu_path, _PLATFORM_DIR, model_identifier, INNER_LIBRARY, compile_shim)
 
+
+def _check_fmu(fmu_path: Path, platform_dir: str, model_identifier: str,
+               inner_library: str) -> None:
+    """ValueError unless ``fmu_path`` has <platform_dir>/<id>.so and no shim installed yet."""
+    lib_name = f"{platform_dir}/{model_identifier}.so"
+    inner_name = f"{platform_dir}/{inner_library}"
     with zipfile.ZipFile(fmu_path) as zin:
         names = zin.namelist()
-        if lib_name not in names:
-            raise ValueError(f"{fmu_path}: no {lib_name} in the FMU")
-        if inner_name in names:
-            raise ValueError(f"{fmu_path}: the shim is already installed ({inner_name} exists)")
+    if lib_name not in names:
+        raise ValueError(f"{fmu_path}: no {lib_name} in the FMU")
+    if inner_name in names:
+        raise ValueError(f"{fmu_path}: the shim is already installed ({inner_name} exists)")
+
+
+def _replace_binary(fmu_path: Path, platform_dir: str, model_identifier: str, inner_library: str,
+                    compile_to: Callable[[Path], Path],
+                    rewrite: Optional[Dict[str, Callable[[bytes], bytes]]] = None) -> None:
+    """Install a shim into ``fmu_path`` (in place, atomically): ``<platform_dir>/<id>.so``
+    becomes ``<platform_dir>/<inner_library>``, the shim that ``compile_to(dest)`` compiles takes
+    its place, and ``<platform_dir>/libpython.txt`` names the running interpreter's libpython
+    (omitted when none is found). Other entries are copied byte-identical, but for those named in
+    ``rewrite`` (entry name -> function of its bytes)."""
+    fmu_path = Path(fmu_path)
+    rewrite = rewrite or {}
+    lib_name = f"{platform_dir}/{model_identifier}.so"
+    inner_name = f"{platform_dir}/{inner_library}"
+    txt_name = f"{platform_dir}/{LIBPYTHON_TXT}"
+    _check_fmu(fmu_path, platform_dir, model_identifier, inner_library)
 
     libpython = find_libpython()
     fd, tmp_name = tempfile.mkstemp(prefix=f".{fmu_path.name}.", suffix=".tmp", dir=fmu_path.parent)
@@ -140,7 +170,7 @@ def install_shim(fmu_path: Path, model_identifier: str) -> None:
     tmp = Path(tmp_name)
     try:
         with tempfile.TemporaryDirectory(prefix="tav_shim_") as build_dir:
-            shim_so = compile_shim(Path(build_dir) / f"{model_identifier}.so")
+            shim_so = compile_to(Path(build_dir) / f"{model_identifier}.so")
             with zipfile.ZipFile(fmu_path) as zin, zipfile.ZipFile(tmp, "w") as zout:
                 for info in zin.infolist():
                     if info.filename == lib_name:
@@ -151,7 +181,7 @@ def install_shim(fmu_path: Path, model_identifier: str) -> None:
                     elif info.filename == txt_name:
                         continue  # replaced above
                     else:
-                        _copy_entry(zin, zout, info)
+                        _copy_entry(zin, zout, info, transform=rewrite.get(info.filename))
         shutil.copymode(fmu_path, tmp)
         os.replace(tmp, fmu_path)
     except BaseException:
@@ -160,9 +190,13 @@ def install_shim(fmu_path: Path, model_identifier: str) -> None:
 
 
 def _copy_entry(zin: zipfile.ZipFile, zout: zipfile.ZipFile, info: zipfile.ZipInfo,
-                rename: Optional[str] = None) -> None:
-    """Copy one entry; the stored bytes (and so the extracted file) are identical."""
+                rename: Optional[str] = None,
+                transform: Optional[Callable[[bytes], bytes]] = None) -> None:
+    """Copy one entry; the stored bytes (and so the extracted file) are identical unless
+    ``transform`` (a function of the bytes) is given."""
     data = zin.read(info)
+    if transform is not None:
+        data = transform(data)
     new_info = zipfile.ZipInfo(rename or info.filename, date_time=info.date_time)
     new_info.compress_type = info.compress_type
     new_info.external_attr = info.external_attr

@@ -15,3 +15,12 @@ def tav_fmu():
     tav = Path(sys.executable).parent / "tav"
     subprocess.run([str(tav), "build", "-o", str(path)], check=True, cwd=ROOT)
     return path
+
+
+@pytest.fixture(scope="session")
+def tav3_fmu():
+    """build/fmi3/TAV.fmu (FMI 3.0), made by `tav build --fmi3` as a user makes it."""
+    path = ROOT / "build" / "fmi3" / "TAV.fmu"
+    tav = Path(sys.executable).parent / "tav"
+    subprocess.run([str(tav), "build", "--fmi3", "-o", str(path)], check=True, cwd=ROOT)
+    return path

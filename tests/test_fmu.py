@@ -1,33 +1,22 @@
 """TAV.fmu through fmpy: the interface contract, the oracles, events, errors, planet mode.
 
-Every test loads build/TAV.fmu (built once per session by `tav build`, see conftest.py)."""
+Every test loads build/TAV.fmu (built once per session by `tav build`, see conftest.py). The
+oracle cases are shared with the FMI 3.0 FMU's tests (test_fmi3.py): fmu_oracles.py."""
 import math
 import subprocess
 import sys
 import zipfile
 import xml.etree.ElementTree as ET
+from functools import partial
 
-import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from tavmodel import closed_forms as cf
+import fmu_oracles as oracles
 from tavmodel import planets
-
-V_O = 19.4  # the FMU's default upsilon_o
 
 
 def simulate(fmu, stop, dt=0.1, inputs=None, **start):
-    from fmpy import simulate_fmu
-
-    log = []
-
-    def logger(c, inst, status, cat, msg):
-        log.append((status, msg.decode()))
-
-    res = simulate_fmu(str(fmu), start_values=start, stop_time=stop, output_interval=dt,
-                       input=inputs, logger=logger, debug_logging=True)
-    return res, log
+    return oracles.simulate(fmu, stop, dt, inputs, **start)
 
 
 class Slave:
@@ -165,94 +154,28 @@ print(sorted(n for n in names - set(sys.stdlib_module_names) if not n.startswith
 
 # --- dynamics 1 against the closed forms --------------------------------------------------
 
-@pytest.mark.parametrize("v0, Lambda, eta", [(3.0, 4.0, 0.5), (15.0, 3.0, 0.0), (5.0, 4.0, 0.25),
-                                             (5.0, 4.0, 0.2), (18.0, 4.0, 0.2)],
-                         ids=["boost", "glide", "neutral", "weak-thrust", "weak-above-steady"])
+@pytest.mark.parametrize("v0, Lambda, eta", oracles.DYNAMICS1_CASES, ids=oracles.DYNAMICS1_IDS)
 def test_dynamics1_against_closed_forms(tav_fmu, v0, Lambda, eta):
-    end = min(cf.time_to_orbit(v0, Lambda, eta, V_O),
-              cf.tau_from_upsilon(0.01, v0, Lambda, eta, V_O))
-    stop = float(end) + 1.0 if np.isfinite(end) else 60.0
-    res, log = simulate(tav_fmu, stop, 0.05, dynamics=1, upsilon_0=v0, Lambda=Lambda, eta=eta)
-    t = res["time"]
-    flying = res["event"] == 0
-    np.testing.assert_allclose(res["upsilon"][flying], cf.upsilon(t[flying], v0, Lambda, eta, V_O),
-                               rtol=1e-8)
-    np.testing.assert_allclose(res["Delta"][flying][1:],
-                               cf.distance(t[flying][1:], v0, Lambda, eta, V_O), rtol=1e-8)
-    np.testing.assert_allclose(res["tau"][flying], t[flying], rtol=1e-15)  # time is tau here
-    if np.isfinite(end):
-        last = res[-1]
-        assert last["event"] in (1, 2)
-        assert last["event_time"] == pytest.approx(float(end), rel=1e-9)
-        assert last["upsilon"] == (V_O if last["event"] == 1 else 0.01)
-        assert any(("orbit" if last["event"] == 1 else "rest") in m for _, m in log)
+    oracles.dynamics1(partial(simulate, tav_fmu), v0, Lambda, eta)
 
 
 def test_boost_cut_off_to_glide_through_an_input_signal(tav_fmu):
-    v0, Lambda, eta, t_cut, stop = 3.0, 4.0, 0.5, 12.0, 35.0  # rest comes at 37.6
-    signal = np.array([(0.0, eta, Lambda), (t_cut, eta, Lambda), (t_cut, 0.0, Lambda),
-                       (stop, 0.0, Lambda)],
-                      dtype=[("time", float), ("eta", float), ("Lambda", float)])
-    res, _ = simulate(tav_fmu, stop, 0.1, inputs=signal, dynamics=1, upsilon_0=v0)
-    t = res["time"]
-    boost = t <= t_cut
-    v_cut = float(cf.upsilon(t_cut, v0, Lambda, eta, V_O))
-    d_cut = float(cf.distance(t_cut, v0, Lambda, eta, V_O))
-    expected_v = np.where(boost, cf.upsilon(np.minimum(t, t_cut), v0, Lambda, eta, V_O),
-                          cf.upsilon(np.maximum(t - t_cut, 0), v_cut, Lambda, 0.0, V_O))
-    expected_d = np.where(boost, cf.distance(np.minimum(t, t_cut), v0, Lambda, eta, V_O),
-                          d_cut + cf.distance(np.maximum(t - t_cut, 0), v_cut, Lambda, 0.0, V_O))
-    assert res["event"][-1] == 0 and t[-1] == pytest.approx(stop)
-    np.testing.assert_allclose(res["upsilon"], expected_v, rtol=1e-8)
-    np.testing.assert_allclose(res["Delta"][1:], expected_d[1:], rtol=1e-8)
-    assert res["mass_ratio"][-1] == pytest.approx(math.exp(-eta * t_cut / 10.0), rel=1e-10)
+    oracles.boost_cut_off_to_glide(partial(simulate, tav_fmu))
 
 
 # --- dynamics 2 and 3 ------------------------------------------------------------------------
 
-@pytest.mark.parametrize("v0, Lambda, eta", [(3.0, 4.0, 0.5), (12.0, 3.0, 0.0), (4.0, 4.0, 0.25)])
+@pytest.mark.parametrize("v0, Lambda, eta", oracles.DYNAMICS2_CASES)
 def test_dynamics2_against_exact_quadrature(tav_fmu, v0, Lambda, eta):
-    res, _ = simulate(tav_fmu, 20.0, 0.1, dynamics=2, upsilon_0=v0, Lambda=Lambda, eta=eta,
-                      i_sp=1e300)
-    ok = (res["event"] == 0) & (res["time"] > 0)
-    tau, delta = cf.equilibrium_quadrature(res["upsilon"][ok], v0, Lambda, eta, V_O)
-    np.testing.assert_allclose(tau, res["time"][ok], rtol=1e-8)
-    np.testing.assert_allclose(delta, res["Delta"][ok], rtol=1e-8)
+    oracles.dynamics2(partial(simulate, tav_fmu), v0, Lambda, eta)
 
 
 def test_dynamics3_against_scipy(tav_fmu):
-    v0, th0, mu0, Lambda, eta, i_sp, g = 9.0, 0.03, 0.01, 3.0, 0.3, 8.0, 1.0
-
-    def rhs(t, y):  # IV.4, IV.5 with centrifugal relief, IV.9 with '+', as EQUATIONS.md has them
-        v, th, lnmu, D, lnm = y
-        mu = np.exp(lnmu)
-        return [eta - mu * v * v - np.sin(th),
-                (Lambda * mu * v * v - (1 - v * v / V_O ** 2) * np.cos(th)) / v,
-                g * eta / i_sp - 2 * v * np.sin(th), v * np.cos(th), -g * eta / i_sp]
-
-    res, _ = simulate(tav_fmu, 20.0, 0.1, dynamics=3, upsilon_0=v0, theta_0=th0, mu_0=mu0,
-                      Lambda=Lambda, eta=eta, i_sp=i_sp)
-    sol = solve_ivp(rhs, (0, 20), [v0, th0, np.log(mu0), 0, 0], method="DOP853", rtol=1e-12,
-                    atol=1e-14, t_eval=res["time"])
-    np.testing.assert_allclose(res["upsilon"], sol.y[0], rtol=1e-8)
-    np.testing.assert_allclose(res["theta"], sol.y[1], rtol=1e-7, atol=1e-10)
-    np.testing.assert_allclose(np.log(res["mu"]), sol.y[2], rtol=1e-8, atol=1e-9)
-    np.testing.assert_allclose(res["Delta"], sol.y[3], rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(res["load_factor"],
-                               res["mu"] * res["upsilon"] ** 2 * math.sqrt(1 + Lambda ** 2),
-                               rtol=1e-12)
+    oracles.dynamics3(partial(simulate, tav_fmu))
 
 
 def test_dynamics3_started_on_the_glide_follows_it_on_average(tav_fmu):
-    v0, Lambda = 15.0, 4.0
-    mu0 = (1 / v0 ** 2 - 1 / V_O ** 2) / Lambda  # V.7
-    th0 = -1 / Lambda / (1 + v0 ** 2)  # V.14, eta = 0
-    res, _ = simulate(tav_fmu, 40.0, 0.01, dynamics=3, upsilon_0=v0, theta_0=th0, mu_0=mu0,
-                      Lambda=Lambda, eta=0.0)
-    v_eq = cf.upsilon(res["time"], v0, Lambda, 0.0, V_O)
-    k = np.ones(400) / 400
-    rel = np.abs(np.convolve(res["upsilon"], k, "valid") - np.convolve(v_eq, k, "valid"))
-    assert (rel / np.convolve(v_eq, k, "valid")).max() < 0.02
+    oracles.dynamics3_on_the_glide(partial(simulate, tav_fmu))
 
 
 # --- events --------------------------------------------------------------------------------
@@ -260,12 +183,8 @@ def test_dynamics3_started_on_the_glide_follows_it_on_average(tav_fmu):
 def test_each_terminal_event_discards_with_terminated(tav_fmu):
     from fmpy.fmi2 import fmi2Terminated
 
-    cases = {  # name: (params, event code)
-        "orbit": (dict(dynamics=1, upsilon_0=5.0, eta=0.8, Lambda=4.0), 1),
-        "rest": (dict(dynamics=2, upsilon_0=3.0, eta=0.0, Lambda=2.0, upsilon_rest=0.5), 2),
-        "ground": (dict(dynamics=1, planet=1, V_0=1500.0, eta=0.0, Lambda=3.0), 3),
-    }
-    for name, (params, code) in cases.items():
+    for name, params in oracles.TERMINAL_EVENTS.items():
+        code = oracles.EVENT_CODES[name]
         s = Slave(tav_fmu, **params)
         s.fmu.exitInitializationMode()
         t, status = 0.0, 0
@@ -280,6 +199,9 @@ def test_each_terminal_event_discards_with_terminated(tav_fmu):
         assert t <= s.get("event_time") <= t + 1.0, name
         for out in ("upsilon", "theta", "mu", "Delta", "h", "V", "q", "Mach", "load_factor"):
             assert math.isfinite(s.get(out)), (name, out)
+        expected, rel = oracles.expected_event(name)  # the outputs hold the event point
+        for out, value in expected.items():
+            assert s.get(out) == pytest.approx(value, rel=rel, abs=0), (name, out)
         # a further step is refused, not run past the limit
         assert status_of(lambda: s.fmu.doStep(t, 1.0)) >= 2
         s.fmu.terminate()
@@ -288,18 +210,12 @@ def test_each_terminal_event_discards_with_terminated(tav_fmu):
 
 # --- bad input ------------------------------------------------------------------------------
 
-BAD_PARAMETERS = [
-    ("upsilon_0", 0.0), ("upsilon_0", -2.0), ("upsilon_0", 19.4), ("upsilon_0", math.nan),
-    ("upsilon_o", 0.5), ("upsilon_o", math.inf), ("i_sp", 0.0), ("i_sp", -1.0), ("mu_0", 0.0),
-    ("theta_0", 2.0), ("rtol", 0.0), ("rtol", 0.5), ("g_ratio", 0.0), ("upsilon_rest", 0.0),
-    ("upsilon_rest", 12.0), ("dynamics", 0), ("dynamics", 4), ("planet", 5), ("planet", -1),
-    ("Lambda", 0.0), ("eta", -1.0), ("gamma", 1.0),
-]
+BAD_PARAMETERS = oracles.BAD_PARAMETERS
 
 
 @pytest.mark.parametrize("name, value", BAD_PARAMETERS)
 def test_bad_parameter_fails_initialisation_with_error(tav_fmu, name, value):
-    params = {"dynamics": 3} if name in ("mu_0", "theta_0") else {}
+    params = {"dynamics": 3} if name in oracles.NEEDS_DYNAMICS_3 else {}
     s = Slave(tav_fmu, **params)
     s.log = []
     if name in ("Lambda", "eta"):  # an input out of range is refused at once
@@ -320,9 +236,7 @@ def test_bad_parameter_log_names_parameter_value_and_range(tav_fmu):
     assert "upsilon_0 = 25.0 is outside the valid range (0, 19.4)" in text
 
 
-@pytest.mark.parametrize("name, value", [("Lambda", 0.0), ("Lambda", -3.0), ("Lambda", math.nan),
-                                         ("Lambda", math.inf), ("eta", -0.5), ("eta", math.nan),
-                                         ("eta", -math.inf), ("eta", 1e9)])
+@pytest.mark.parametrize("name, value", oracles.BAD_INPUTS)
 @pytest.mark.parametrize("dynamics", [1, 3])
 def test_bad_input_during_a_step_is_refused_and_state_kept(tav_fmu, name, value, dynamics):
     s = Slave(tav_fmu, dynamics=dynamics, upsilon_0=8.0, eta=0.3, Lambda=3.0)
@@ -357,38 +271,11 @@ def test_bad_step_size_is_an_error_and_keeps_the_state(tav_fmu):
 @pytest.mark.parametrize("index", [1, 2, 3, 4])
 @pytest.mark.parametrize("dynamics", [1, 3])
 def test_planet_mode_scales(tav_fmu, index, dynamics):
-    p = planets.get(index)
-    beta = 300.0
-    V0 = 0.5 * p.upsilon_o * p.V_H
-    res, _ = simulate(tav_fmu, 60.0, 1.0, planet=index, dynamics=dynamics, V_0=V0, h_0=60e3,
-                      ballistic_coefficient=beta, Lambda=3.0, eta=0.2, I_sp=350.0)
-    t = res["time"]
-    np.testing.assert_allclose(res["V"], p.V_H * res["upsilon"], rtol=1e-13)
-    np.testing.assert_allclose(res["D"], 2 * p.H * res["Delta"], rtol=1e-13)
-    np.testing.assert_allclose(res["tau"], t[: len(res)] / p.t_H, rtol=1e-12)
-    # q = p upsilon^2 with p from the isothermal atmosphere at h, and = 1/2 rho V^2
-    atm = p.atmosphere()
-    pres = np.array([atm.pressure(h) for h in res["h"]])
-    rho = np.array([atm.density(h) for h in res["h"]])
-    np.testing.assert_allclose(res["q"], pres * res["upsilon"] ** 2, rtol=1e-9)
-    np.testing.assert_allclose(res["q"], 0.5 * rho * res["V"] ** 2, rtol=1e-9)
-    np.testing.assert_allclose(res["Mach"], res["V"] / np.array([atm.speed_of_sound(h) for h in res["h"]]),
-                               rtol=1e-12)
-    # mu is the air mass above in ballistic coefficients of the current mass
-    np.testing.assert_allclose(res["mu"], pres / p.g / (beta * res["mass_ratio"]), rtol=1e-9)
-    # mass flow with I_sp in seconds: m/m0 = exp(-g eta t / (g0 I_sp))
-    np.testing.assert_allclose(res["mass_ratio"], np.exp(-p.g * 0.2 * t / (9.80665 * 350.0)),
-                               rtol=1e-10)
-    if dynamics == 1:  # in time seconds the closed form: tau = g t / V_H
-        np.testing.assert_allclose(res["upsilon"],
-                                   cf.upsilon(t * p.g / p.V_H, V0 / p.V_H, 3.0, 0.2, p.upsilon_o),
-                                   rtol=1e-8)
+    oracles.planet_scales(partial(simulate, tav_fmu), index, dynamics)
 
 
 def test_planet_mode_rejects_orbital_start_and_bad_dimensional_parameters(tav_fmu):
-    for params in [dict(planet=1, V_0=8000.0), dict(planet=1, V_0=-1.0),
-                   dict(planet=2, ballistic_coefficient=0.0), dict(planet=1, I_sp=0.0),
-                   dict(planet=1, dynamics=3, h_0=-5.0)]:
+    for params in oracles.BAD_PLANET_PARAMETERS:
         s = Slave(tav_fmu, **params)
         assert status_of(s.fmu.exitInitializationMode) == 3, params
 

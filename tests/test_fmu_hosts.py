@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import fmu_oracles as oracles
 from tavmodel import closed_forms
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -405,21 +406,9 @@ res = dict(names=OUT_NAMES, head=head, at_k=at_k, reference=reference, restored=
 print("RESULT " + json.dumps(res), flush=True)
 '''
 
-# variable communication step sizes, 50 steps (tau ~ 8)
-STEPS = [[0.1, 0.37, 0.05, 0.2, 0.013][i % 5] for i in range(50)]
-K = 20  # the state is taken after 20 steps, then 30 more are replayed
-
-STATE_CASES = {
-    # inputs held constant
-    "constant": dict(changes={}),
-    # eta set to a new value right after getFMUstate (a step change at the state's time), and
-    # Lambda changed half-way through the replayed steps
-    "eta-step-change": dict(changes={str(K): {"eta": 0.8}, str(K + 15): {"Lambda": 3.0}}),
-    # eta set to the new value before getFMUstate, the state taken between the input change and
-    # the next doStep: restoring it must restore the new eta (it is not set again)
-    "state-after-eta-change": dict(changes={str(K): {"eta": 0.8}, str(K + 15): {"Lambda": 3.0}},
-                                   state_after_change=True),
-}
+# the replay cases (variable step sizes, input changes around the state) are shared with
+# test_fmi3.py
+STEPS, K, STATE_CASES = oracles.STATE_STEPS, oracles.STATE_K, oracles.STATE_CASES
 
 
 @pytest.mark.parametrize("case", list(STATE_CASES))

@@ -1,0 +1,298 @@
+"""TAV.fmu's FMI 3.0 binding (pythonfmu3): the variables of interface.py as FMI 3.0 types (Real ->
+Float64 with its unit, the coded Integers -> Enumeration), units, ranges, logging and FMU state;
+the behaviour is tav_logic.TavLogic, shared with the FMI 2.0 binding (tav_slave.py).
+
+What pythonfmu3 0.3.4 does not carry, and how this binding copes:
+- min/max: its Float64/Int32/Enumeration write neither; to_xml() adds them from the table.
+- Enumeration get/set: broken in pythonfmu3 0.3.4 (see _Enumeration), mended here.
+- the start time: fmi3EnterInitializationMode's startTime never reaches Python (no
+  setup_experiment call). On Linux the shim sets the independent variable `time` to it in
+  initialisation mode (the only time this binding accepts a set of `time`); without the shim,
+  FMI 3.0 making the first fmi3DoStep start at startTime, the first step fixes t_start.
+- statuses: only do_step can choose its status (Fmi3StepResult.status); any other call answers
+  OK or, on a Python exception, Fatal (and the Python instance is gone). So no exception leaves
+  this class; refusals are logged errors, and on Linux the FMU's C shim (shim/fmi3_shim.c)
+  turns an error logged during a call into fmi3Error and reports the exact stop time of a
+  terminating step as lastSuccessfulTime.
+- a serialized FMU state that does not decode: pythonfmu3's _fmu_state_from_bytes raising would
+  be fatal; here it yields a marker that fmi3SetFMUState refuses with an error, state kept.
+- outputs in initialisation mode: as in the FMI 2.0 binding, the getters compute them from the
+  parameters set so far (TavLogic.preview_outputs).
+Standard library only: this file is bundled into the FMU.
+"""
+import ctypes
+import json
+import math
+
+from pythonfmu3 import (DefaultExperiment, Enumeration, EnumerationType, Float64, Fmi3Causality,
+                        Fmi3Initial, Fmi3Slave, Fmi3Status, Fmi3StepResult, Fmi3Variability,
+                        Int32, Unit)
+
+from interface import DEFAULT_EXPERIMENT, EVENTS, UNITS, VARIABLES
+from tav_logic import TavLogic
+from tavmodel import planets
+
+_BY_NAME = {v.name: v for v in VARIABLES}
+INDEPENDENT = "time"  # FMI 3.0's independent variable (no unit: tau or s, as the mode says)
+
+
+def _coded_items(text):
+    """{code: description} from a table description written as 'N = text; M = text'."""
+    items = {}
+    for part in text.split(";"):
+        code, sep, rest = part.strip().partition(" = ")
+        if sep and code.strip().isdigit():
+            items[int(code)] = rest.strip()
+    return items
+
+
+def _enumerations():
+    """variable name -> (type name, [(item name, value, description)]), all from the table
+    except the short item names of `dynamics`, which the table does not have (FMI 3.0 needs
+    identifiers)."""
+    dyn = _coded_items(_BY_NAME["dynamics"].description)
+    dynamics = [("equilibrium", 1, dyn.get(1, "")), ("equilibrium_theta", 2, dyn.get(2, "")),
+                ("point_mass", 3, dyn.get(3, ""))]
+    planet = [("nondimensional", 0, "non-dimensional mode: time tau, the non-dimensional "
+                                    "parameters apply")]
+    planet += [(p.name, i, f"{p.name} (time in s, dimensional parameters)")
+               for i, p in sorted(planets.BY_INDEX.items())]
+    event = [(name, code, "flying" if code == 0 else f"the flight stopped: {name}")
+             for code, name in sorted(EVENTS.items())]
+    return {"dynamics": ("DynamicsType", dynamics), "planet": ("PlanetType", planet),
+            "event": ("EventType", event)}
+
+
+ENUMERATIONS = _enumerations()
+
+# which FMI 3.0 type each interface type becomes (Integer: Enumeration when it is coded)
+FMI3_TYPE = {v.name: ("Float64" if v.type == "Real" else
+                      "Enumeration" if v.name in ENUMERATIONS else "Int32") for v in VARIABLES}
+
+
+class _EnumType(EnumerationType):
+    def __init__(self, name, items):
+        super().__init__(name, values=[])
+        for item, value, description in items:
+            self.add_value(item, value, description)
+
+
+class _Enumeration(Enumeration):
+    """pythonfmu3 0.3.4's Enumeration lacks the scalar interface its get_int64/set_int64 use
+    (AttributeError: no `dimensions`, no `size`): every get or set of one would be fatal."""
+
+    dimensions = ()
+
+    def size(self, variables):
+        return 1
+
+
+class Tav3Slave(TavLogic, Fmi3Slave):
+    """FMI 3.0 Co-Simulation layer: variables from the interface table, logging, XML, state."""
+
+    log_categories = dict(Fmi3Slave.log_categories,
+                          logEvents="Flight events: orbit, rest, ground (the FMU asks to "
+                                    "terminate)")
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.author = "tavmodel developers"
+        self.description = ("Trans-atmospheric vehicle flight dynamics in the non-dimensional form "
+                            "(upsilon-number, mu-ratio) of the seed paper")
+        self.version = "0.1.0"
+        self.license = "MIT"
+        self.default_experiment = DefaultExperiment(
+            start_time=DEFAULT_EXPERIMENT["startTime"], stop_time=DEFAULT_EXPERIMENT["stopTime"],
+            step_size=DEFAULT_EXPERIMENT["stepSize"])
+        self.init_logic()
+        self._worst = Fmi3Status.ok  # worst status logged during the current do_step
+        self._started = False  # has a step been taken since initialisation (fixes t_start)
+        self._initialized = False  # past fmi3ExitInitializationMode: parameters are fixed
+        self._initializing = False  # in initialisation mode: getters preview the outputs
+        self.register_units([Unit(name, **exps) for name, exps in UNITS.items()])
+        types = {}
+        for v in VARIABLES:
+            var, enum = self._make_variable(v)
+            if enum is not None:
+                type_name, items = enum
+                types.setdefault(type_name, _EnumType(type_name, items))
+                self.register_variable(var, var_type=types[type_name])
+            else:
+                self.register_variable(var)
+        # FMI 3.0 wants exactly one independent variable; last, so that the table's variables
+        # keep the value references they have in the FMI 2.0 FMU
+        self.register_variable(Float64(
+            INDEPENDENT, causality=Fmi3Causality.independent,
+            variability=Fmi3Variability.continuous, getter=self._time,
+            setter=self._rebase,
+            description="the FMU's time: tau (planet = 0) or s (planet mode)"))
+
+    def _make_variable(self, v):
+        kw = dict(causality=getattr(Fmi3Causality, v.causality),
+                  variability=getattr(Fmi3Variability, v.variability),
+                  description=v.description)
+        if v.causality in ("output", "calculatedParameter"):
+            kw["initial"] = Fmi3Initial.calculated
+        if v.causality == "input":
+            kw["setter"] = lambda value, name=v.name: self.set_input(name, value)
+        kind = FMI3_TYPE[v.name]
+        if kind == "Float64":
+            return Float64(v.name, unit=v.unit, **kw), None
+        if kind == "Enumeration":
+            return _Enumeration(v.name, **kw), ENUMERATIONS[v.name]
+        return Int32(v.name, **kw), None
+
+    # -- logging: an error logged during a call makes the shim return fmi3Error ---------------
+    def log_error(self, message):
+        self._worst = max(self._worst, Fmi3Status.error)
+        self.log(message, Fmi3Status.error, "logStatusError")
+
+    def log_warning(self, message):
+        self._worst = max(self._worst, Fmi3Status.warning)
+        self.log(message, Fmi3Status.warning, "logStatusWarning")
+
+    def log_event(self, message):
+        self.log(message, Fmi3Status.ok, "logEvents")
+
+    # -- the XML pythonfmu3 does not write -----------------------------------------------------
+    def to_xml(self, model_options=dict()):
+        root = super().to_xml(model_options)
+        cs = root.find("CoSimulation")
+        # pythonfmu3 0.3.4 writes this flag from the wrong option; the build sets it again
+        cs.set("canHandleVariableCommunicationStepSize", "true")
+        for sv in root.find("ModelVariables"):
+            v = _BY_NAME.get(sv.get("name"))
+            if v is None:
+                continue
+            for attr in ("min", "max"):
+                bound = getattr(v, attr)
+                if bound is not None:
+                    sv.set(attr, repr(float(bound)) if v.type == "Real" else str(int(bound)))
+        return root
+
+    # -- the FMI calls -------------------------------------------------------------------------
+    def enter_initialization_mode(self):
+        self._started = False
+        self._initializing = True
+
+    def exit_initialization_mode(self):
+        self._initializing = False
+        try:
+            self.initialize(self.t_start)
+        except Exception as e:  # a bug must not become a fatal error and lose the instance
+            self.flight = None
+            self.failure = f"initialisation failed: {type(e).__name__}: {e}"
+            self.log_error(self.failure)
+        self._initialized = True
+
+    def do_step(self, current_time, step_size):
+        self._worst = Fmi3Status.ok
+        if not self._started and -math.inf < current_time < math.inf:
+            # FMI 3.0: the first step starts at startTime (pythonfmu3 does not pass it on; the
+            # shim sets it in initialisation mode, so this only matters without the shim)
+            self._started = True
+            self._rebase(current_time)
+        go_on = self.step(current_time, step_size)
+        stopped = self.flight is not None and self.flight.reason is not None
+        return Fmi3StepResult(status=self._worst, terminateSimulation=stopped or not go_on)
+
+    def _time(self):
+        tau = self.flight.tau if self.flight is not None else 0.0
+        return self.t_start + tau * self.t_scale
+
+    def _rebase(self, start_time):
+        if not -math.inf < start_time < math.inf:  # every time after it would be NaN or inf
+            self.log_error(f"start time = {start_time!r} is not a finite number; the valid range "
+                           f"is (-inf, inf); keeping t_start = {self.t_start!r}")
+            return
+        if start_time == self.t_start:
+            return
+        if self.flight is not None and self.flight.reason is not None:
+            self.event_time += start_time - self.t_start  # stopped during initialisation
+        self.t_start = start_time
+
+    def _not_settable(self, var):
+        causality = var.causality.name
+        if causality == "independent" and self._initializing and not self._started:
+            return None  # the start time, set by the shim (see shim/fmi3_shim.c)
+        if causality in ("output", "calculatedParameter", "independent"):
+            return f"not settable (causality {causality})"
+        if causality == "parameter" and self._initialized:
+            return "a fixed parameter: settable only before fmi3ExitInitializationMode"
+        return None
+
+    # -- FMU state: the whole flight, not only the registered variables ----------------------
+    def _get_fmu_state(self):
+        state = self.logic_state()
+        state["started"] = self._started
+        # a JSON round trip: the in-memory snapshot then behaves exactly like a serialised one
+        return json.loads(json.dumps(state))
+
+    @staticmethod
+    def _fmu_state_from_bytes(data):
+        # pythonfmu3 calls this on the class: an exception here would be fatal (the instance
+        # released), so a blob that is not a state becomes a marker that fmi3SetFMUState refuses
+        try:
+            state = json.loads(bytes(data).decode("utf-8"))
+        except Exception as e:
+            return {"not_a_state": f"{type(e).__name__}: {e}"}
+        return state if isinstance(state, dict) else {"not_a_state": "not a JSON object"}
+
+    def _set_fmu_state(self, state):
+        saved = self._get_fmu_state()
+        try:
+            state = json.loads(json.dumps(state))
+            if "not_a_state" in state:
+                raise ValueError(f"the serialized state does not decode ({state['not_a_state']})")
+            started = state.pop("started", True)
+            self.restore_logic_state(state)
+            self._started = started
+        except Exception as e:
+            self.restore_logic_state({k: v for k, v in saved.items() if k != "started"})
+            self.log_error(f"fmi3SetFMUState refused, state kept: {type(e).__name__}: {e}")
+
+
+def _guard_get(kind, default):
+    """pythonfmu3's getter with a wrong value reference raises, which is fatal; this logs. In
+    initialisation mode the outputs are first computed from the parameters set so far
+    (preview_outputs), as in the FMI 2.0 FMU: masters read them there to initialise inputs."""
+    base = getattr(Fmi3Slave, f"get_{kind}")
+
+    def get(self, vrs):
+        try:
+            if self._initializing:
+                self.preview_outputs()
+            return base(self, vrs)
+        except Exception as e:
+            self.log_error(f"fmi3Get{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
+            return [default() for _ in vrs]
+    return get
+
+
+def _guard_set(kind):
+    """pythonfmu3's setter, refusing what FMI 3.0 forbids (outputs, calculated parameters, the
+    independent variable, fixed parameters after initialisation) and never raising."""
+    def set_(self, vrs, values):
+        try:
+            for vr in vrs:
+                why = self._not_settable(self.vars[vr])
+                if why:
+                    self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused, nothing was set: "
+                                   f"{self.vars[vr].name} is {why}")
+                    return
+            getattr(Fmi3Slave, f"set_{kind}")(self, vrs, values)
+        except Exception as e:
+            self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
+    return set_
+
+
+_FMI_NAME = {"float64": "Float64", "int32": "Int32", "int64": "Int64", "uint64": "UInt64",
+             "boolean": "Boolean", "string": "String"}
+_DEFAULTS = {"float64": float, "int32": int, "int64": int, "uint64": ctypes.c_uint64,
+             "boolean": bool, "string": str}
+for _kind, _default in _DEFAULTS.items():
+    setattr(Tav3Slave, f"get_{_kind}", _guard_get(_kind, _default))
+    setattr(Tav3Slave, f"set_{_kind}", _guard_set(_kind))
+
+
+KEEP_ALIVE = []  # see tav3_fmu.py
