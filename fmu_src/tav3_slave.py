@@ -29,7 +29,7 @@ from pythonfmu3 import (DefaultExperiment, Enumeration, EnumerationType, Float64
                         Int32, Unit)
 
 from interface import DEFAULT_EXPERIMENT, EVENTS, UNITS, VARIABLES
-from tav_logic import TavLogic
+from tav_logic import TavLogic, decode_state
 from tavmodel import planets
 
 _BY_NAME = {v.name: v for v in VARIABLES}
@@ -177,12 +177,7 @@ class Tav3Slave(TavLogic, Fmi3Slave):
 
     def exit_initialization_mode(self):
         self._initializing = False
-        try:
-            self.initialize(self.t_start)
-        except Exception as e:  # a bug must not become a fatal error and lose the instance
-            self.flight = None
-            self.failure = f"initialisation failed: {type(e).__name__}: {e}"
-            self.log_error(self.failure)
+        self.initialize(self.t_start)
         self._initialized = True
 
     def do_step(self, current_time, step_size):
@@ -229,14 +224,8 @@ class Tav3Slave(TavLogic, Fmi3Slave):
         return json.loads(json.dumps(state))
 
     @staticmethod
-    def _fmu_state_from_bytes(data):
-        # pythonfmu3 calls this on the class: an exception here would be fatal (the instance
-        # released), so a blob that is not a state becomes a marker that fmi3SetFMUState refuses
-        try:
-            state = json.loads(bytes(data).decode("utf-8"))
-        except Exception as e:
-            return {"not_a_state": f"{type(e).__name__}: {e}"}
-        return state if isinstance(state, dict) else {"not_a_state": "not a JSON object"}
+    def _fmu_state_from_bytes(data):  # fmi3DeserializeFMUState; never raises
+        return decode_state(data)
 
     def _set_fmu_state(self, state):
         saved = self._get_fmu_state()

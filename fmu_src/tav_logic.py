@@ -8,6 +8,7 @@ a fatal error and destroys the instance; the FMU's C shim instead returns an Err
 call during which an error was logged, so the instance and its last valid state survive.
 Standard library only: this file is bundled into the FMU.
 """
+import json
 import math
 
 from interface import EVENTS, VARIABLES
@@ -17,8 +18,21 @@ from tavmodel.scales import Scales, i_sp, mach_from_upsilon, upsilon
 
 _EVENT_CODE = {name: code for code, name in EVENTS.items()}
 _TOP_OF_ATMOSPHERE = 1e-9  # p/p0 where h stops rising: mu = 0 at orbit has no finite altitude
+# kg/m2: parachutes ~1, capsules ~300, slender darts ~1e4; far outside, mu overflows (dynamics 3)
+BALLISTIC_COEFFICIENT_RANGE = (1e-3, 1e7)
 
 PARAMETERS = [v.name for v in VARIABLES if v.causality == "parameter"]
+
+
+def decode_state(data):
+    """An FMU state from its serialised bytes (both FMI bindings). An exception here would be
+    fatal (pythonfmu releases the instance), so bytes that are not a state become a marker that
+    the binding's set-state refuses with an Error."""
+    try:
+        state = json.loads(bytes(data).decode("utf-8"))
+    except Exception as e:
+        return {"not_a_state": f"{type(e).__name__}: {e}"}
+    return state if isinstance(state, dict) else {"not_a_state": "not a JSON object"}
 
 
 class TavLogic:
@@ -59,24 +73,25 @@ class TavLogic:
         out of range leaves them as they were; exiting initialisation reports it."""
         try:
             self.flight = self._new_flight()
-        except ValueError:
-            self.flight = None
-            return
-        self._copy_outputs()
+            self._copy_outputs()
+        except Exception:  # ValueError, or a bug: never fatal here; exiting initialisation logs
+            pass
         self.flight = None
 
     def initialize(self, start_time):
-        """Build the flight from the parameters (exit of initialisation mode)."""
+        """Build the flight from the parameters (exit of initialisation mode). Never raises: a
+        refusal (ValueError) or a bug is a logged error, and every later step refuses too."""
         self.t_start = start_time
         try:
             self.flight = self._new_flight()
             self.failure = None
-        except ValueError as e:
+            self._copy_outputs()
+        except Exception as e:
             self.flight = None
-            self.failure = f"initialisation failed: {e}"
+            why = str(e) if isinstance(e, ValueError) else f"{type(e).__name__}: {e}"
+            self.failure = f"initialisation failed: {why}"
             self.log_error(self.failure)
             return
-        self._copy_outputs()
         self._log_stop_or_warning()
 
     def _new_flight(self):
@@ -94,7 +109,8 @@ class TavLogic:
                           g_ratio=self.g_ratio, mu_0=self.mu_0, upsilon_rest=self.upsilon_rest,
                           **common)
         body = planets.get(self.planet)
-        checks.positive("ballistic_coefficient", self.ballistic_coefficient, " kg/m2")
+        checks.in_range("ballistic_coefficient", self.ballistic_coefficient,
+                        *BALLISTIC_COEFFICIENT_RANGE, unit=" kg/m2")
         checks.positive("V_0", self.V_0, " m/s")
         checks.positive("I_sp", self.I_sp, " s")
         checks.positive("V_rest", self.V_rest, " m/s")
@@ -133,8 +149,14 @@ class TavLogic:
                 self.log_error(f"communication step size = {step_size!r} is outside the valid "
                                f"range (0, inf)")
                 return True
+            tau = (current_time + step_size - self.t_start) / self.t_scale
+            if not -math.inf < tau < math.inf:  # a NaN or infinite current time, an overflow
+                self.log_error(f"communication point t + h = {current_time + step_size!r} is not "
+                               f"a finite number; the valid range is (-inf, inf) (t = "
+                               f"{current_time!r}, h = {step_size!r}); state kept")
+                return True
             try:
-                reason = flight.advance((current_time + step_size - self.t_start) / self.t_scale)
+                reason = flight.advance(tau)
             except IntegrationError as e:
                 self.log_error(f"integration failed, state kept at t = {current_time!r}: {e}")
                 return True

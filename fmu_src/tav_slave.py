@@ -1,6 +1,7 @@
 """TAV.fmu's FMI 2.0 binding (pythonfmu): the variables of interface.py, the XML pythonfmu does
 not write, logging and FMU state; the behaviour is tav_logic.TavLogic."""
 import json
+import math
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -8,7 +9,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from interface import DEFAULT_EXPERIMENT, UNITS, VARIABLES
-from tav_logic import TavLogic
+from tav_logic import TavLogic, decode_state
 
 
 class TavSlave(TavLogic, Fmi2Slave):
@@ -28,6 +29,17 @@ class TavSlave(TavLogic, Fmi2Slave):
         self.init_logic()
         for v in VARIABLES:
             self.register_variable(self._make_variable(v))
+        by_type = {cls: [vr for vr, var in self.vars.items() if isinstance(var, cls)]
+                   for cls in (Real, Integer)}
+        self._gettable = {cls: frozenset(vrs) for cls, vrs in by_type.items()}
+        self._settable_before_init = {cls: frozenset(
+            vr for vr in vrs if self.vars[vr].causality in (Fmi2Causality.input,
+                                                            Fmi2Causality.parameter))
+            for cls, vrs in by_type.items()}
+        self._settable_after_init = {cls: frozenset(
+            vr for vr in vrs if self.vars[vr].causality == Fmi2Causality.input)
+            for cls, vrs in by_type.items()}
+        self._settable = self._settable_before_init
 
     def _make_variable(self, v):
         cls = Real if v.type == "Real" else Integer
@@ -81,14 +93,83 @@ class TavSlave(TavLogic, Fmi2Slave):
         # a JSON round trip: the in-memory snapshot then behaves exactly like a serialised one
         return json.loads(json.dumps(self.logic_state()))
 
+    @staticmethod
+    def _fmu_state_from_bytes(data):  # fmi2DeSerializeFMUstate; never raises
+        return decode_state(data)
+
     def _set_fmu_state(self, state):
-        self.restore_logic_state(json.loads(json.dumps(state)))
+        # an exception here would be fatal (pythonfmu releases the instance): refuse, keep state
+        saved = self._get_fmu_state()
+        try:
+            if "not_a_state" in state:
+                raise ValueError(f"the serialized state does not decode ({state['not_a_state']})")
+            self.restore_logic_state(json.loads(json.dumps(state)))
+        except Exception as e:
+            self.restore_logic_state(saved)
+            self.log_error(f"fmi2SetFMUstate refused, state kept: {type(e).__name__}: {e}")
+
+    # -- get/set: pythonfmu raises on a bad value reference (fmi2Fatal, the instance is lost) and
+    # sets anything, outputs and fixed parameters after initialisation included. These replace
+    # pythonfmu's loops at the same cost: one set lookup per call decides; a refusal is logged
+    # (fmi2Error) and sets nothing.
+    def get_real(self, vrs):
+        if not self._gettable[Real].issuperset(vrs):
+            return self._refuse(vrs, Real, "fmi2GetReal refused: ", 0.0)
+        v = self.vars
+        return [float(v[vr].getter()) for vr in vrs]
+
+    def get_integer(self, vrs):
+        if not self._gettable[Integer].issuperset(vrs):
+            return self._refuse(vrs, Integer, "fmi2GetInteger refused: ", 0)
+        v = self.vars
+        return [int(v[vr].getter()) for vr in vrs]
+
+    def set_real(self, vrs, values):
+        if not self._settable[Real].issuperset(vrs):
+            return self._refuse(vrs, Real, "fmi2SetReal refused, nothing was set: ")
+        v = self.vars
+        for vr, value in zip(vrs, values):
+            v[vr].setter(value)
+
+    def set_integer(self, vrs, values):
+        if not self._settable[Integer].issuperset(vrs):
+            return self._refuse(vrs, Integer, "fmi2SetInteger refused, nothing was set: ")
+        v = self.vars
+        for vr, value in zip(vrs, values):
+            v[vr].setter(value)
+
+    def _refuse(self, vrs, cls, prefix, default=None):
+        kind = cls.__name__
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                why = f"no variable with value reference {vr}"
+            elif not isinstance(var, cls):
+                article = "an" if kind[0] in "AEIOU" else "a"
+                why = f"value reference {vr} ({var.name}) is not {article} {kind}"
+            elif default is not None or vr in self._settable[cls]:
+                continue
+            elif var.causality in (Fmi2Causality.output, Fmi2Causality.calculatedParameter):
+                article = "an" if var.causality == Fmi2Causality.output else "a"
+                why = f"{var.name} cannot be set: it is {article} {var.causality.name}"
+            else:
+                why = (f"{var.name} cannot be set after initialisation (a fixed parameter: set "
+                       f"it before fmi2ExitInitializationMode)")
+            break
+        else:
+            why = f"value references {list(vrs)}"
+        self.log_error(prefix + why)
+        return None if default is None else [default] * len(vrs)
 
 
 class TAV(TavSlave):
     """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        if not math.isfinite(start_time):  # every time after it would be NaN or inf
+            self.log_error(f"start time = {start_time!r} is not a finite number; the valid range "
+                           f"is (-inf, inf); keeping t_start = {self.t_start!r}")
+            return
         self.t_start = start_time
 
     # In initialisation mode the getters first compute the outputs from the parameters set so
@@ -101,6 +182,7 @@ class TAV(TavSlave):
     def exit_initialization_mode(self):
         self.__dict__.pop("get_real", None)
         self.__dict__.pop("get_integer", None)
+        self._settable = self._settable_after_init  # parameters are fixed from now on
         self.initialize(self.t_start)
 
     def _preview_get_real(self, vrs):

@@ -24,15 +24,19 @@ DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
 #: Valid input ranges. Lambda <= 0 has no equilibrium (V.7); the upper ends are far beyond any
 #: vehicle (L/D ~ 1-10, thrust ~ 0-10 g) and keep the equations away from overflow.
 ETA_RANGE = (0.0, 100.0)
-LAMBDA_RANGE = (0.0, 100.0)  # open at 0
+LAMBDA_RANGE = (1e-6, 100.0)  # > 0; below 1e-6 mu = (1/v^2 - 1/v_o^2)/Lambda [V.7] overflows
+UPSILON_REST_MIN = 1e-6  # the slowest glide: keeps 1/v^2 in V.7 finite
 
 HALF_PI = math.pi / 2
+I_SP_MIN = 1e-6  # non-dimensional specific impulse: real engines give 0.1-100
+G_RATIO_MAX = 1e3  # g/g0: real planets 0.1-3
+MU_0_RANGE = (1e-100, 1e100)  # initial mu-ratio of dynamics 3: beyond, mu v^2 in IV.4 overflows
 THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubtful
 
 
 def check_inputs(eta, Lambda):
     checks.in_range("eta", eta, *ETA_RANGE)
-    checks.in_range("Lambda", Lambda, *LAMBDA_RANGE, low_open=True)
+    checks.in_range("Lambda", Lambda, *LAMBDA_RANGE)
 
 
 class Flight:
@@ -49,14 +53,16 @@ class Flight:
         checks.positive("upsilon_o", upsilon_o)
         checks.in_range("upsilon_o", upsilon_o, 1.0, 1e4, low_open=True)
         checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
-        checks.in_range("upsilon_rest", upsilon_rest, 0.0, upsilon_0, low_open=True, high_open=True)
-        checks.positive("i_sp", i_sp)
-        checks.positive("g_ratio", g_ratio)
+        checks.in_range("upsilon_rest", upsilon_rest, UPSILON_REST_MIN, upsilon_0, high_open=True)
+        # finite ranges that keep every term of IV.8, IV.9 and V.11 finite (a subnormal i_sp or a
+        # huge g_ratio made the mass flow and theta overflow: inf, NaN, ZeroDivisionError)
+        checks.in_range("i_sp", i_sp, I_SP_MIN, math.inf, high_open=True)
+        checks.in_range("g_ratio", g_ratio, 0.0, G_RATIO_MAX, low_open=True)
         checks.in_range("rtol", rtol, 1e-14, 1e-3)
         check_inputs(eta, Lambda)
         if dynamics == POINT_MASS:
             checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
-            checks.in_range("mu_0", mu_0, 1e-300, 1e300)
+            checks.in_range("mu_0", mu_0, *MU_0_RANGE)
         if mu_ground is not None:
             checks.positive("mu_ground", mu_ground)
         self.dynamics = dynamics
@@ -107,11 +113,14 @@ class Flight:
                 if lnmu > 700.0 or v == 0.0:  # a trial stage far outside: reject the step
                     return inf5
                 mu = math.exp(lnmu)
-                return [eq.dv_dtau_IV4(v, theta, mu, eta),
-                        eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o),
-                        eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g),
-                        eq.dDelta_dtau(v, theta),
-                        dlnm]
+                try:
+                    return [eq.dv_dtau_IV4(v, theta, mu, eta),
+                            eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o),
+                            eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g),
+                            eq.dDelta_dtau(v, theta),
+                            dlnm]
+                except ValueError:  # sin/cos of an infinite theta in a trial stage: reject
+                    return inf5
         return f
 
     def _events(self):

@@ -18,6 +18,10 @@ from . import _dop853_tableau as T
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
+#: Work budget of one advance() call. One FMU communication step must come back: past it the
+#: call raises IntegrationError with the state unchanged (a point-mass flight looping at low speed
+#: while its mass burns away was seen to need millions of steps). ~1-5 s here.
+MAX_STEPS_PER_ADVANCE = 100_000
 ERROR_EXPONENT = -1.0 / 8.0
 
 
@@ -48,8 +52,10 @@ class Solver:
     set_state() copy it for FMU rollback and serialisation.
     """
 
-    def __init__(self, fun, t0, y0, rtol=1e-10, atol=1e-12, events=(), max_step=math.inf):
+    def __init__(self, fun, t0, y0, rtol=1e-10, atol=1e-12, events=(), max_step=math.inf,
+                 max_steps_per_advance=MAX_STEPS_PER_ADVANCE):
         self.fun = fun
+        self.max_steps_per_advance = max_steps_per_advance
         self.rtol = rtol
         self.atol = atol
         self.events = list(events)
@@ -114,13 +120,28 @@ class Solver:
         """State at t_target, or at the first event before it."""
         if t_target <= self.t and self.event is None:  # the common case: inside the last step
             return self.solution_at(t_target), None
+        saved = None
+        steps = 0
         while True:
             if self.event is not None and self.event_time <= t_target:
                 return self.event_y, self.event
             if t_target <= self.t or self.event is not None:
                 # an event pending beyond t_target lies in the current step, as t_target does
                 return self.solution_at(t_target), None
-            self._step()
+            if saved is None:
+                # steps only replace attributes, never mutate them: a shallow copy restores all
+                saved = self.__dict__.copy()
+            if steps >= self.max_steps_per_advance:
+                self.__dict__.update(saved)
+                raise IntegrationError(
+                    f"more than {self.max_steps_per_advance} integrator steps on the way to "
+                    f"{t_target!r} (a stiff or endless flight); use shorter steps")
+            try:
+                self._step()
+            except IntegrationError:
+                self.__dict__.update(saved)  # the caller keeps the state before this call
+                raise
+            steps += 1
 
     def solution_at(self, t):
         """Dense output on the last step [t_old, t] (7th order)."""

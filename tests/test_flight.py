@@ -192,6 +192,23 @@ def test_solver_raises_on_a_blow_up():
         s.advance(2.0)
 
 
+def test_solver_work_budget_raises_and_leaves_the_state_as_it_was():
+    """dy/dt = -y: an advance needing more steps than the budget raises IntegrationError and
+    the solver is exactly as before, so a shorter advance then equals one that never failed."""
+    def make():
+        return Solver(lambda y: [-y[0]], 0.0, [1.0], rtol=1e-12, max_steps_per_advance=20)
+
+    s, ref = make(), make()
+    y_half, _ = s.advance(0.5)
+    assert ref.advance(0.5)[0] == y_half
+    before = s.get_state()
+    with pytest.raises(IntegrationError, match="more than 20 integrator steps"):
+        s.advance(50.0)
+    assert s.get_state() == before
+    assert s.advance(0.6) == ref.advance(0.6)
+    assert math.isclose(s.advance(0.6)[0][0], math.exp(-0.6), rel_tol=1e-11)
+
+
 @pytest.mark.parametrize("kwargs, name", [
     (dict(Lambda=0.0), "Lambda"), (dict(Lambda=-1.0), "Lambda"), (dict(eta=-0.1), "eta"),
     (dict(eta=math.nan), "eta"), (dict(Lambda=math.inf), "Lambda"), (dict(upsilon_0=0.0), "upsilon_0"),

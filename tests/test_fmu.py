@@ -5,6 +5,7 @@ oracle cases are shared with the FMI 3.0 FMU's tests (test_fmi3.py): fmu_oracles
 import math
 import subprocess
 import sys
+import time
 import zipfile
 import xml.etree.ElementTree as ET
 from functools import partial
@@ -264,6 +265,28 @@ def test_bad_step_size_is_an_error_and_keeps_the_state(tav_fmu):
     assert status_of(lambda: s.fmu.doStep(0.5, -0.1)) == 3
     assert status_of(lambda: s.fmu.doStep(0.5, math.nan)) == 3
     assert s.get("upsilon") == v
+
+
+def test_a_step_beyond_the_work_budget_is_an_error_and_keeps_the_state(tav_fmu):
+    """Found by the reliability fuzzing: a point-mass flight at 25 g of thrust and low speed
+    loops (theta grows without bound) while its mass burns away; a step of 466 tau would need
+    millions of integrator steps. The FMU refuses it after its budget (100 000 steps, seconds
+    here) with fmi2Error, the reason logged, the state as before; shorter steps go on."""
+    s = Slave(tav_fmu, dynamics=3, upsilon_0=2.333127346749295, upsilon_o=9.998875595648773,
+              i_sp=495.14631619900416, Lambda=0.3, mu_0=0.004)
+    s.fmu.exitInitializationMode()
+    s.fmu.doStep(0.0, 6.0)
+    s.set("eta", 25.082670906619448)
+    s.set("Lambda", 2.7104104847856427)
+    s.fmu.doStep(6.0, 0.5)
+    before = [s.get(n) for n in ("upsilon", "theta", "mu", "Delta", "mass_ratio", "tau")]
+    t0 = time.perf_counter()
+    assert status_of(lambda: s.fmu.doStep(6.5, 466.0)) == 3
+    assert time.perf_counter() - t0 < 60.0
+    assert any(st == 3 and "integrator steps" in m and "shorter steps" in m for st, m in s.log)
+    assert [s.get(n) for n in ("upsilon", "theta", "mu", "Delta", "mass_ratio", "tau")] == before
+    s.fmu.doStep(6.5, 0.1)  # the instance goes on from where it was
+    assert s.get("tau") == 6.6
 
 
 # --- planet mode --------------------------------------------------------------------------
