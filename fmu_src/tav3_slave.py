@@ -196,9 +196,7 @@ class Tav3Slave(TavLogic, Fmi3Slave):
         return self.t_start + tau * self.t_scale
 
     def _rebase(self, start_time):
-        if not -math.inf < start_time < math.inf:  # every time after it would be NaN or inf
-            self.log_error(f"start time = {start_time!r} is not a finite number; the valid range "
-                           f"is (-inf, inf); keeping t_start = {self.t_start!r}")
+        if not self.start_time_ok(start_time):
             return
         if start_time == self.t_start:
             return
@@ -228,17 +226,10 @@ class Tav3Slave(TavLogic, Fmi3Slave):
         return decode_state(data)
 
     def _set_fmu_state(self, state):
-        saved = self._get_fmu_state()
-        try:
-            state = json.loads(json.dumps(state))
-            if "not_a_state" in state:
-                raise ValueError(f"the serialized state does not decode ({state['not_a_state']})")
-            started = state.pop("started", True)
-            self.restore_logic_state(state)
+        state = dict(state)  # decode_state and _get_fmu_state give dicts; keep the caller's
+        started = state.pop("started", True)
+        if self.set_state_or_refuse(state, "fmi3SetFMUState"):
             self._started = started
-        except Exception as e:
-            self.restore_logic_state({k: v for k, v in saved.items() if k != "started"})
-            self.log_error(f"fmi3SetFMUState refused, state kept: {type(e).__name__}: {e}")
 
 
 def _guard_get(kind, default):

@@ -14,7 +14,7 @@ import math
 from interface import EVENTS, VARIABLES
 from tavmodel import checks, planets
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
-from tavmodel.scales import Scales, i_sp, mach_from_upsilon, upsilon
+from tavmodel.scales import Scales, dynamic_pressure, i_sp, mach_from_upsilon, upsilon
 
 _EVENT_CODE = {name: code for code, name in EVENTS.items()}
 _TOP_OF_ATMOSPHERE = 1e-9  # p/p0 where h stops rising: mu = 0 at orbit has no finite altitude
@@ -195,8 +195,8 @@ class TavLogic:
             mu = max(f.mu, self._mu_floor)
             d = s.to_dimensional(f.upsilon, mu, f.tau, f.Delta, f.mass_ratio)
             self.V, self.h, self.D = d["V"], max(d["h"], 0.0), d["D"]
-            # q = p upsilon^2 [III.5] with p = g m/(C_D S) mu, exactly 0 at orbit
-            self.q = f.mu * s.planet.g * s.ballistic_coefficient * f.mass_ratio * f.upsilon ** 2
+            # q = p upsilon^2 [III.5] with the unclamped mu: exactly 0 at orbit
+            self.q = dynamic_pressure(s.pressure(f.mu, f.mass_ratio), f.upsilon)
 
     # -- rollback ------------------------------------------------------------------------------
     def logic_state(self):
@@ -206,6 +206,29 @@ class TavLogic:
                       "event_time": self.event_time, "failure": self.failure,
                       "flight": None if self.flight is None else self.flight.get_state()})
         return state
+
+    def set_state_or_refuse(self, state, call):
+        """Restore an FMU state (both bindings). An exception would be fatal (the instance
+        released), so a state that does not decode or restore is refused with a logged error
+        and the current state is kept. Returns whether the state was taken."""
+        saved = json.loads(json.dumps(self.logic_state()))
+        try:
+            if "not_a_state" in state:
+                raise ValueError(f"the serialized state does not decode ({state['not_a_state']})")
+            self.restore_logic_state(json.loads(json.dumps(state)))
+            return True
+        except Exception as e:
+            self.restore_logic_state(saved)
+            self.log_error(f"{call} refused, state kept: {type(e).__name__}: {e}")
+            return False
+
+    def start_time_ok(self, start_time):
+        """False (and a logged error) for a start time that would make every later time NaN."""
+        if -math.inf < start_time < math.inf:
+            return True
+        self.log_error(f"start time = {start_time!r} is not a finite number; the valid range is "
+                       f"(-inf, inf); keeping t_start = {self.t_start!r}")
+        return False
 
     def restore_logic_state(self, s):
         for name in PARAMETERS:

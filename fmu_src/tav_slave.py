@@ -1,7 +1,6 @@
 """TAV.fmu's FMI 2.0 binding (pythonfmu): the variables of interface.py, the XML pythonfmu does
 not write, logging and FMU state; the behaviour is tav_logic.TavLogic."""
 import json
-import math
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -98,15 +97,7 @@ class TavSlave(TavLogic, Fmi2Slave):
         return decode_state(data)
 
     def _set_fmu_state(self, state):
-        # an exception here would be fatal (pythonfmu releases the instance): refuse, keep state
-        saved = self._get_fmu_state()
-        try:
-            if "not_a_state" in state:
-                raise ValueError(f"the serialized state does not decode ({state['not_a_state']})")
-            self.restore_logic_state(json.loads(json.dumps(state)))
-        except Exception as e:
-            self.restore_logic_state(saved)
-            self.log_error(f"fmi2SetFMUstate refused, state kept: {type(e).__name__}: {e}")
+        self.set_state_or_refuse(state, "fmi2SetFMUstate")
 
     # -- get/set: pythonfmu raises on a bad value reference (fmi2Fatal, the instance is lost) and
     # sets anything, outputs and fixed parameters after initialisation included. These replace
@@ -166,11 +157,8 @@ class TAV(TavSlave):
     """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        if not math.isfinite(start_time):  # every time after it would be NaN or inf
-            self.log_error(f"start time = {start_time!r} is not a finite number; the valid range "
-                           f"is (-inf, inf); keeping t_start = {self.t_start!r}")
-            return
-        self.t_start = start_time
+        if self.start_time_ok(start_time):
+            self.t_start = start_time
 
     # In initialisation mode the getters first compute the outputs from the parameters set so
     # far. They are instance attributes only while that mode lasts (pythonfmu looks the method

@@ -107,10 +107,15 @@ class Scales:
             "mass_ratio": mass_ratio,
         }
 
+    def pressure(self, mu, mass_ratio=1.0):
+        """The pressure at a mu-ratio, p = g m/(C_D S) mu, inverting mu_ratio for the current
+        mass m = mass_ratio m0."""
+        return mu * self.planet.g * self.ballistic_coefficient * mass_ratio
+
     def to_dimensional(self, upsilon, mu, tau=0.0, Delta=0.0, mass_ratio=1.0):
         checks.positive("mu", mu)
         checks.positive("mass_ratio", mass_ratio)
-        p = mu * self.planet.g * self.ballistic_coefficient * mass_ratio
+        p = self.pressure(mu, mass_ratio)
         return {
             "V": upsilon * self.V_H,
             "h": self.atmosphere.altitude_from_pressure(p),

@@ -168,7 +168,7 @@ def compute(Lambda, eta, upsilon_0, planets=("Earth",), theta_limit=THETA_LIMIT,
                        np.inf)
         # the load factor with V.7's mu at v0, and its limit v -> 0 at rest
         n_v0 = load_factor(cf.mu_V7(v0_, L_, vo_), v0_, L_)
-        n_rest = np.sqrt(1.0 + L_ * L_) / L_
+        n_rest = load_factor(1.0 / L_, 1.0, L_)  # V.7: mu v^2 -> 1/Lambda as v -> 0
         peak = np.where(rests, n_rest, n_v0)
         if i_sp is None:
             th = cf.theta_V14(v0_, e_, L_, vo_)

@@ -23,6 +23,7 @@ import numpy as np
 
 from tavmodel import planets as _planets
 from tavmodel.atmosphere import US1976
+from tavmodel.scales import scale_speed
 
 from .plots import columns, time_axis
 
@@ -83,7 +84,7 @@ def study(result, step_times=(), threshold=THRESHOLD, altitude="geometric"):
         h_us = np.clip(h, atm.h_min, atm.h_max)
     g = np.array([atm.gravity(x) for x in h_us])
     H = np.array([atm.scale_height(x) for x in h_us])
-    V_H = np.sqrt(2.0 * g * H)
+    V_H = scale_speed(g, H)
     segs = _segments(np.asarray(c["time"], float)[keep], step_times)
     with np.errstate(divide="ignore", invalid="ignore"):
         dlnV = _gradient(np.log(V), tau, segs)
