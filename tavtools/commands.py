@@ -15,8 +15,8 @@ from argparse import Namespace
 from pathlib import Path
 from typing import Any, Callable, Optional
 
+from . import interrupt, paths
 from . import limits as _limits
-from . import paths
 from .tables import FIGURE, TABLE, TABLE_OR_PARQUET, plan, plan_folder
 
 DEFAULT_FMU = paths.TAV_FMU
@@ -208,9 +208,10 @@ def tav_simulate(args: Namespace) -> None:
                   f"{mission.rows()} rows, at t = {t_end!r} {mission.time_unit}")
     else:
         print(stop_summary(result, mission))
-    write_csv(result, out, units=table_units(md, mission.planet), status=status,
-              notes=_notes("simulate", mission, fmu))
-    print(f"wrote {out} ({len(result)} rows{', partial' if stopped else ''})")
+    with interrupt.shielded():
+        write_csv(result, out, units=table_units(md, mission.planet), status=status,
+                  notes=_notes("simulate", mission, fmu))
+        print(f"wrote {out} ({len(result)} rows{', partial' if stopped else ''})")
     if stopped is not None:
         raise stopped
     if png:
@@ -320,16 +321,17 @@ def tav_sweep(args: Namespace) -> None:
                                                  f"{done} of {n} points")
     notes = [f"tav sweep: {base.source} through {fmu}, {n} points ({mode})"]
     summary = sw.summary_table(points, missions, outcomes)
-    write_csv(summary, out, units=sw.summary_units(summary, md, base.planet, spec), notes=notes,
-              status=status)
-    print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
-    if stream is not None:
-        if stream.names is None:
-            stream.discard()
-            print("no point ran: no trajectory table written", file=sys.stderr)
-        else:
-            units = sw.trajectories_units(md, base.planet, missions)
-            print(f"wrote {stream.finish(units=units, notes=notes, status=status)}")
+    with interrupt.shielded():  # the tables of the points done are written whole
+        write_csv(summary, out, units=sw.summary_units(summary, md, base.planet, spec),
+                  notes=notes, status=status)
+        print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
+        if stream is not None:
+            if stream.names is None:
+                stream.discard()
+                print("no point ran: no trajectory table written", file=sys.stderr)
+            else:
+                units = sw.trajectories_units(md, base.planet, missions)
+                print(f"wrote {stream.finish(units=units, notes=notes, status=status)}")
     if stopped is not None:
         raise stopped
     if png:

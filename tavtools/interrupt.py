@@ -5,6 +5,11 @@ files). While an FMU runs in this process (pythonfmu runs the model's Python on 
 an exception raised there would become an FMU error ("Fatal py exception"), so inside
 `deferred()` the handler only records the signal: the loops that drive the FMU poll
 `requested()` between communication steps, stop, keep what was finished and then raise.
+
+Only the first signal stops the command: once it is under way, later signals (an impatient
+second Ctrl-C) are recorded and nothing more, so that the partial result is written whole and
+the command still ends with one line. `shielded()` marks a section that must not be cut (the
+rename of a written file): a first signal arriving there is raised at its end.
 """
 from __future__ import annotations
 
@@ -32,6 +37,8 @@ class Interrupted(BaseException):
 
 
 def _handler(signum, frame):
+    if _state["signum"] is not None:  # a stop is under way: it finishes what it writes
+        return
     _state["signum"] = signum
     if _state["defer"] == 0:
         raise Interrupted(signum)
@@ -50,8 +57,10 @@ def handling() -> Iterator[None]:
     try:
         yield
     finally:
+        # after an interruption the process is ending: one more signal on the way out (Python
+        # restores the default action of a signal with a Python handler at exit) is ignored
         for s, h in old.items():
-            signal.signal(s, h)
+            signal.signal(s, h if _state["signum"] is None else signal.SIG_IGN)
         _state["defer"] = 0
 
 
@@ -63,6 +72,17 @@ def deferred() -> Iterator[None]:
         yield
     finally:
         _state["defer"] -= 1
+
+
+@contextlib.contextmanager
+def shielded() -> Iterator[None]:
+    """A section that runs whole (renaming a finished file): a signal arriving in it is raised
+    at its end, unless a stop was already under way before it."""
+    before = _state["signum"]
+    with deferred():
+        yield
+    if before is None and _state["signum"] is not None and _state["defer"] == 0:
+        raise Interrupted(_state["signum"])
 
 
 def requested() -> Optional[int]:

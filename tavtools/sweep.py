@@ -40,7 +40,7 @@ from . import interrupt, progress as _progress
 from .limits import Limits
 from .mission import PLANET_NAME, Mission, finish
 from .model_description import table_units
-from .simulate import EVENT_NAMES, PartialRun, SimulationError, run_fmpy
+from .simulate import EVENT_NAMES, SimulationError, run_fmpy
 
 PathLike = Union[str, Path]
 OnResult = Optional[Callable[[int, dict], Any]]
@@ -225,15 +225,15 @@ class _Sink:
         self.out, self.waiting, self.next = [], {}, 0
 
     def put(self, i, outcome):
-        self.waiting[i] = outcome
-        while self.next in self.waiting:
-            o = self.waiting.pop(self.next)
-            if self.on_result is not None:
-                with interrupt.deferred():  # a point is written whole, or not at all
+        with interrupt.deferred():  # a point is written and counted whole, or not at all
+            self.waiting[i] = outcome
+            while self.next in self.waiting:
+                o = self.waiting.pop(self.next)
+                if self.on_result is not None:
                     self.on_result(self.next, o)
-                o = {k: v for k, v in o.items() if k not in ("result", "log")}
-            self.out.append(o)
-            self.next += 1
+                    o = {k: v for k, v in o.items() if k not in ("result", "log")}
+                self.out.append(o)
+                self.next += 1
 
     def fill_unfinished(self):
         for i in range(self.next, self.n):
@@ -253,14 +253,13 @@ def run_serial(fmu: PathLike, kwargs_list: Sequence[dict], progress: Optional[bo
     sink = _Sink(len(kwargs_list), on_result)
     try:
         for i, kw in enumerate(kwargs_list):
-            try:
-                sink.put(i, run_point(digest, blob, kw))
-            except PartialRun as e:
-                raise SweepInterrupted(e.signum, sink.fill_unfinished()) from None
+            sink.put(i, run_point(digest, blob, kw))
             if bar is not None:
                 bar.update(1)
             if interrupt.requested() is not None:
-                raise SweepInterrupted(interrupt.requested(), sink.fill_unfinished())
+                raise interrupt.Interrupted(interrupt.requested())
+    except interrupt.Interrupted as e:  # in a point (PartialRun, dropped) or between two
+        raise SweepInterrupted(e.signum, sink.fill_unfinished()) from None
     finally:
         if bar is not None:
             bar.close()

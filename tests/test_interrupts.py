@@ -10,6 +10,7 @@ against the closed forms (tavmodel.closed_forms, dynamics 1), or against a compl
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
@@ -72,6 +73,19 @@ def interrupt(proc, sig, group):
     return out, family
 
 
+def flood(proc, sig):
+    """An impatient user: the signal again and again, every 5 ms, until the command exits (the
+    later ones arrive while the partial result is written)."""
+    family = [proc.pid] + [c.pid for c in psutil.Process(proc.pid).children(recursive=True)]
+    end = time.monotonic() + 60
+    while proc.poll() is None and time.monotonic() < end:
+        with contextlib.suppress(ProcessLookupError):
+            proc.send_signal(sig)
+        time.sleep(0.005)
+    out, _ = proc.communicate(timeout=120)
+    return out, family
+
+
 def assert_clean(proc, out, cwd, tmpdir, family, code, command):
     err = (Path(cwd) / "stderr.txt").read_text()
     lines = [x for x in err.replace("\r", "\n").splitlines()
@@ -100,16 +114,17 @@ def place(tmp_path):
 
 
 @pytest.mark.parametrize("sig, group, code", [(signal.SIGINT, True, 130),
-                                               (signal.SIGTERM, False, 143)])
+                                               (signal.SIGTERM, False, 143),
+                                               (signal.SIGINT, "flood", 130)])
 def test_simulate_keeps_the_rows_flown(tav_fmu, place, sig, group, code):
     work, tmp = place
     glide = GLIDE.replace("eta = 0.5", "eta = 0.0").replace("Lambda = 2.0", "Lambda = 50.0")
     (work / "m.toml").write_text(glide.replace("upsilon_0 = 3.0", "upsilon_0 = 15.0"))
     (work / "out.csv").write_text("the previous run\n")
     proc = start(["simulate", "m.toml", "--fmu", tav_fmu, "-o", "out.csv", "--progress"], work,
-                 tmp, group)
+                 tmp, group is True)
     wait_for(work, r"[1-9]\d{3,}/\d+", proc)
-    out, family = interrupt(proc, sig, group)
+    out, family = flood(proc, sig) if group == "flood" else interrupt(proc, sig, group)
     assert_clean(proc, out, work, tmp, family, code, "simulate")
     meta = comments(work / "out.csv")
     t = read_csv(work / "out.csv")
@@ -125,18 +140,25 @@ def test_simulate_keeps_the_rows_flown(tav_fmu, place, sig, group, code):
 
 
 @pytest.mark.parametrize("sig, group, code, serial", [(signal.SIGINT, True, 130, False),
-                                                       (signal.SIGTERM, False, 143, True)])
+                                                       (signal.SIGINT, True, 130, True),
+                                                       (signal.SIGTERM, False, 143, True),
+                                                       (signal.SIGINT, "flood", 130, True),
+                                                       (signal.SIGINT, "flood", 130, False)])
 def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
+    """serial: --serial, or with --workers 1 the Dask path; "flood": the signal every 5 ms until
+    the command exits, to the command alone."""
     work, tmp = place
     (work / "m.toml").write_text(GLIDE.replace("stop_time = 300.0", "stop_time = 12.0"))
     grid = ",".join(str(2.0 + 0.1 * i) for i in range(12))
     args = ["sweep", "m.toml", "--fmu", tav_fmu, "--grid", f"upsilon_0={grid}", "-o", "s.csv",
-            "--trajectories", "t.csv", "--progress"] + (["--serial"] if serial else [])
-    proc = start(args, work, tmp, group)
+            "--trajectories", "t.csv", "--progress"]
+    args += ["--serial"] if serial else ["--workers", "1" if group == "flood" else "2"]
+    proc = start(args, work, tmp, group is True)
     wait_for(work, r"\b[1-9]\d*/12\b", proc)
-    out, family = interrupt(proc, sig, group)
+    out, family = flood(proc, sig) if group == "flood" else interrupt(proc, sig, group)
     if not serial:
-        assert len(family) > 3  # the Dask cluster's processes are counted too
+        # the Dask cluster's processes are counted too (more with 2 workers than with 1)
+        assert len(family) >= (3 if group == "flood" else 4)
     assert_clean(proc, out, work, tmp, family, code, "sweep")
     s = read_csv(work / "s.csv")
     status = s["status"].tolist()
