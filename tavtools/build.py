@@ -88,5 +88,8 @@ def run_fmu_builder(builder, entry_script, dest, project_files, documentation, i
                                 documentation_folder=doc, **options)
         if install is not None and sys.platform.startswith("linux"):
             install(Path(fmu))
-        shutil.move(str(fmu), dest)
+        from .tables import atomic
+
+        with atomic(dest) as tmp_dest:
+            shutil.copyfile(fmu, tmp_dest)
     return dest

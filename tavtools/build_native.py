@@ -100,5 +100,8 @@ def build_native(dest=None, fmi3=False, defines=(), sanitize=False):
             for path in sorted(root.rglob("*")):
                 if path.is_file():
                     z.write(path, path.relative_to(root).as_posix())
-        shutil.move(str(tmp_fmu), dest)
+        from .tables import atomic
+
+        with atomic(dest) as tmp_dest:
+            shutil.copyfile(tmp_fmu, tmp_dest)
     return dest

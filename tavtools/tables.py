@@ -25,11 +25,14 @@ from __future__ import annotations
 import contextlib
 import csv
 import os
+import shutil
+import tempfile
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
 
+from . import interrupt
 from .limits import Limits
 
 PathLike = Union[str, Path]
@@ -116,18 +119,31 @@ def plan_folder(flag: str, folder: PathLike) -> Path:
     return folder
 
 
+def _file_mode():
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextlib.contextmanager
 def atomic(path: PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside path (same suffix); renamed to path on success, removed
-    on any failure or interruption."""
+    """Yield a new temporary file (tempfile.mkstemp) in path's folder, ending in path's suffix;
+    renamed to path on success (with the mode a new file gets), removed on any failure or
+    interruption. Every file the tav commands write goes through here."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    with interrupt.shielded():  # created and known, or not created
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
+                                    dir=path.parent)
+        os.close(fd)
+    tmp = Path(name)
     try:
         yield tmp
-        os.replace(tmp, path)
+        with interrupt.shielded():  # the rename is never cut short by a signal
+            os.chmod(tmp, _file_mode())
+            os.replace(tmp, path)
     finally:
-        with contextlib.suppress(FileNotFoundError):
+        with interrupt.deferred(), contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
 
 
@@ -241,22 +257,15 @@ class CsvStream:
                status: str = "complete") -> Path:
         """Write the header (comments first), then the rows streamed so far, and rename."""
         self._f.close()
-        final = self.tmp.with_name(self.tmp.name + ".h")
         try:
-            with open(final, "w", newline="") as out, open(self.tmp, newline="") as body:
-                for line in header_lines(notes, status, units, self.names or []):
-                    out.write(line + "\n")
-                csv.writer(out).writerow(self.names or [])
-                while True:
-                    chunk = body.read(1 << 20)
-                    if not chunk:
-                        break
-                    out.write(chunk)
-            os.replace(final, self.tmp)
+            with atomic(self.path) as final:
+                with open(final, "w", newline="") as out, open(self.tmp, newline="") as body:
+                    for line in header_lines(notes, status, units, self.names or []):
+                        out.write(line + "\n")
+                    csv.writer(out).writerow(self.names or [])
+                    shutil.copyfileobj(body, out, 1 << 20)
         finally:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(final)
-        self._ctx.__exit__(None, None, None)
+            self.discard()
         return self.path
 
     def discard(self) -> None:
