@@ -8,6 +8,7 @@ so that `tav --help` is quick and `tav ssp run` never imports tavmodel (tavtools
 """
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 import time
@@ -388,10 +389,11 @@ def tav_map(args: Namespace) -> None:
     bodies += [float(x) for x in args.upsilon_o or []]
     if not bodies:
         bodies = ["Earth"]
-    axes = [maps.parse_values("--Lambda", args.Lambda), maps.parse_values("--eta", args.eta),
-            maps.parse_values("--upsilon-0", args.upsilon_0)]
-    lim.check("cells", len(bodies) * axes[0].size * axes[1].size * axes[2].size,
-              f"grid cells ({len(bodies)} x {' x '.join(str(a.size) for a in axes)})")
+    flags = (("--Lambda", args.Lambda), ("--eta", args.eta), ("--upsilon-0", args.upsilon_0))
+    counts = [maps.value_count(flag, text) for flag, text in flags]
+    lim.check("cells", len(bodies) * math.prod(counts),
+              f"grid cells ({len(bodies)} x {' x '.join(map(str, counts))})")
+    axes = [maps.parse_values(flag, text) for flag, text in flags]
     out = Path(args.output_file or Path("results") / "map.csv")
     out, png = plan([("-o", out, TABLE_OR_PARQUET, "a table (CSV, or Parquet with pyarrow)"),
                      ("--plot", args.plot, FIGURE, "a figure")], [])

@@ -226,8 +226,8 @@ def default_quantity(m: Map) -> str:
     return "D_glide" if dimensional else "Delta_glide"
 
 
-def parse_values(name: str, text: Any) -> np.ndarray:
-    """'a:b:n' (n values from a to b), 'a,b,c' or 'a' as a float array; ValueError names it."""
+def _axis(name, text):
+    """(start, stop, count) of 'a:b:n', or the list of floats of 'a,b,c' or 'a'."""
     text = str(text).strip()
     try:
         if ":" in text:
@@ -235,8 +235,23 @@ def parse_values(name: str, text: Any) -> np.ndarray:
             n = int(n)
             if n < 1:
                 raise ValueError
-            return np.linspace(float(a), float(b), n)
-        return np.array([float(x) for x in text.split(",") if x.strip()], dtype=float)
+            return float(a), float(b), n
+        return [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise ValueError(f"{name} = {text!r} is not 'start:stop:count', 'a,b,c' or a "
                          f"number") from None
+
+
+def value_count(name: str, text: Any) -> int:
+    """How many values parse_values(name, text) gives, without making them (a map's cell
+    count is checked before any array is allocated)."""
+    axis = _axis(name, text)
+    return axis[2] if isinstance(axis, tuple) else len(axis)
+
+
+def parse_values(name: str, text: Any) -> np.ndarray:
+    """'a:b:n' (n values from a to b), 'a,b,c' or 'a' as a float array; ValueError names it."""
+    axis = _axis(name, text)
+    if isinstance(axis, tuple):
+        return np.linspace(*axis)
+    return np.array(axis, dtype=float)

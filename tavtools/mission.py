@@ -151,9 +151,12 @@ class Mission:
     def copy(self) -> "Mission":
         return copy.deepcopy(self)
 
-    def rows(self) -> int:
-        """Rows of the run's table: the start and one per communication step."""
-        return math.ceil(self.stop_time / self.output_interval * (1 - 1e-12)) + 1
+    def rows(self) -> Union[int, float]:
+        """Rows of the run's table: the start and one per communication step; inf when the
+        count overflows a float (stop_time = 1e308, output_interval = 1e-308), so that the
+        bound on rows refuses it before anything is allocated."""
+        steps = self.stop_time / self.output_interval * (1 - 1e-12)
+        return math.ceil(steps) + 1 if math.isfinite(steps) else math.inf
 
     def unreached_steps(self) -> list:
         """Schedule steps at or after stop_time (they never act)."""

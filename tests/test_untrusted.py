@@ -178,8 +178,13 @@ def test_runaway_simulations_are_refused_upfront(tav_fmu, tmp_path):
     (work / "tiny.toml").write_text(MISSION.replace("output_interval = 0.25",
                                                     "output_interval = 1e-300"))
     (work / "long.toml").write_text(MISSION.replace("stop_time = 2.0", "stop_time = 1e12"))
+    # the count itself overflows a float: refused as inf rows, not a conversion error
+    (work / "overflow.toml").write_text(MISSION.replace("stop_time = 2.0", "stop_time = 1e308")
+                                        .replace("output_interval = 0.25",
+                                                 "output_interval = 1e-308"))
     before = snapshot(tmp_path)
-    for name, shown in (("tiny.toml", "2e+300"), ("long.toml", "4e+12")):
+    for name, shown in (("tiny.toml", "2e+300"), ("long.toml", "4e+12"),
+                        ("overflow.toml", "inf")):
         start = time.perf_counter()
         p = tav("simulate", name, "--fmu", tav_fmu, "-o", "out.csv", cwd=work, tmpdir=tmp)
         one_line_error(p, name, f"= {shown} exceeds the limit rows = 500000",
@@ -228,6 +233,11 @@ def test_ssp_steps_and_map_cells_and_titles_are_bounded(fmus, tav_fmu, tmp_path)
             cwd=work, tmpdir=tmp)
     one_line_error(p, "grid cells (1 x 2000 x 2000 x 2000) = 8000000000 exceeds the limit "
                 "cells = 2000000", "--limit cells=N")
+    # one axis of 10^11 values: refused from the counts, before an array is made (numpy would
+    # refuse to allocate 745 GiB with a message that names no bound)
+    p = tav("map", "--Lambda", "1:10:100000000000", cwd=work, tmpdir=tmp)
+    one_line_error(p, "grid cells (1 x 100000000000 x 1 x 91) = 9.1e+12 exceeds the limit "
+                   "cells = 2000000", "--limit cells=N")
     assert time.perf_counter() - start < 20
     (work / "t.toml").write_text(MISSION.replace('title = "a glide"', f'title = "{"x" * 5000}"'))
     p = tav("simulate", "t.toml", "--fmu", tav_fmu, "--plot", "t.png", cwd=work, tmpdir=tmp)
