@@ -226,7 +226,7 @@ def default_quantity(m: Map) -> str:
     return "D_glide" if dimensional else "Delta_glide"
 
 
-def _axis(name, text):
+def _axis_text(name, text):
     """(start, stop, count) of 'a:b:n', or the list of floats of 'a,b,c' or 'a'."""
     text = str(text).strip()
     try:
@@ -245,13 +245,13 @@ def _axis(name, text):
 def value_count(name: str, text: Any) -> int:
     """How many values parse_values(name, text) gives, without making them (a map's cell
     count is checked before any array is allocated)."""
-    axis = _axis(name, text)
+    axis = _axis_text(name, text)
     return axis[2] if isinstance(axis, tuple) else len(axis)
 
 
 def parse_values(name: str, text: Any) -> np.ndarray:
     """'a:b:n' (n values from a to b), 'a,b,c' or 'a' as a float array; ValueError names it."""
-    axis = _axis(name, text)
+    axis = _axis_text(name, text)
     if isinstance(axis, tuple):
         return np.linspace(*axis)
     return np.array(axis, dtype=float)
