@@ -7,7 +7,9 @@ An archive is refused, with one line naming it and the entry, when an entry
   * is encrypted, or its name appears twice (after normalising ./ and \\),
   * lies below an entry that is a file,
 or when the archive has more entries than `entries`, unpacks to more than `unpacked_mb` MiB in
-total, or holds an entry above 1 MiB that is compressed more than `ratio`:1 (limits.LIMITS).
+total (both read from the central directory's headers before zipfile builds its structures;
+an archive file read whole is at most `unpacked_mb` MiB too), or holds an entry above 1 MiB
+that is compressed more than `ratio`:1 (limits.LIMITS).
 
 Extraction is ours (`extract`): each entry is written below the target folder as a new file,
 at most its declared size, with its CRC checked. Importers (fmpy, libcosim) get only a checked
@@ -20,6 +22,7 @@ import os
 import re
 import shutil
 import stat
+import struct
 import tempfile
 import zipfile
 import zlib
@@ -27,6 +30,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any, Callable, Iterator, Optional, Union
 
 from .limits import LimitError, Limits
+from .limits import show as _limits_show
 
 PathLike = Union[str, Path]
 
@@ -67,28 +71,153 @@ def _kind(info):
     return None
 
 
-def open_zip(path: Any, label: Optional[str] = None) -> zipfile.ZipFile:
-    """zipfile.ZipFile of path; a one-line ArchiveError naming it when it is no archive."""
-    label = label or str(path)
+def _bounded(limits, name, size, what):
     try:
-        return zipfile.ZipFile(path)
+        limits.check(name, size, what)
+    except LimitError as e:
+        raise ArchiveError(str(e)) from None
+
+
+def _opened(path, label):
+    """The archive file at path opened for reading; its errors as one line naming it."""
+    try:
+        return open(path, "rb")
     except FileNotFoundError:
         raise ArchiveError(f"{label}: no such file") from None
     except IsADirectoryError:
         raise ArchiveError(f"{label}: is a directory, not an archive") from None
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as e:
+    except OSError as e:
+        raise ArchiveError(f"{label}: cannot be read ({e.strerror})") from None
+
+
+def read_bounded(path: PathLike, label: str, limits: Optional[Limits] = None) -> bytes:
+    """The bytes of an archive file, read once (they are what is checked, then used): at most
+    `unpacked_mb` MiB, whatever its size said when it was looked at."""
+    limits = limits or Limits()
+    bound = int(limits["unpacked_mb"] * MIB)
+    with _opened(path, label) as f:
+        blob = f.read(bound + 1)
+        size = max(len(blob), os.fstat(f.fileno()).st_size)  # a pipe has no size
+    if len(blob) > bound:
+        _bounded(limits, "unpacked_mb", size / MIB, f"{label}: file size in MiB")
+    return blob
+
+
+_EOCD = struct.Struct("<4s4H2LH")  # end of central directory record
+_EOCD64 = struct.Struct("<4sQ2H2L4Q")  # its zip64 form
+_LOCATOR64 = struct.Struct("<4sLQL")
+_CENTRAL = struct.Struct("<4s4s4HL2L5H2L")  # one central directory header
+
+
+def _directory(f):
+    """(entries, central directory's offset and size) from the end of the archive, or None
+    (then zipfile says what is wrong)."""
+    f.seek(0, os.SEEK_END)
+    size = f.tell()
+    n = min(size, _EOCD.size + 0xFFFF)
+    f.seek(size - n)
+    tail = f.read(n)
+    at = tail.rfind(b"PK\x05\x06")
+    if at < 0 or len(tail) - at < _EOCD.size:
+        return None
+    _, _, _, _, count, cd_size, cd_offset, _ = _EOCD.unpack_from(tail, at)
+    end = size - n + at
+    if at >= _LOCATOR64.size and tail[at - _LOCATOR64.size:at - _LOCATOR64.size + 4] == \
+            b"PK\x06\x07":
+        end64 = end - _LOCATOR64.size - _EOCD64.size
+        if end64 >= 0:
+            f.seek(end64)
+            rec = f.read(_EOCD64.size)
+            if len(rec) == _EOCD64.size and rec[:4] == b"PK\x06\x06":
+                _, _, _, _, _, _, _, count, cd_size, cd_offset = _EOCD64.unpack(rec)
+                end = end64
+    return count, max(0, end - cd_size), cd_size
+
+
+def _scan(f, start, cd_size, label, limits):
+    """Count the central directory's headers and sum their declared uncompressed sizes (the
+    zip64 ones too), header by header as zipfile will read them (up to the directory's end,
+    whatever the record's count says), stopping at the first bound exceeded."""
+    count, total, pos, stop = 0, 0, start, start + cd_size
+    while pos < stop:
+        f.seek(pos)
+        head = f.read(_CENTRAL.size)
+        if len(head) < _CENTRAL.size or head[:4] != b"PK\x01\x02":
+            return  # zipfile refuses it, naming what is wrong
+        count += 1
+        if count > limits["entries"]:
+            bound = _limits_show(limits["entries"])
+            raise ArchiveError(f"{label}: number of entries = more than {bound} (in its "
+                               f"central directory) exceeds the limit entries = {bound} (raise "
+                               f"it with --limit entries=N)")
+        usize, name_len, extra_len, comment_len = _CENTRAL.unpack(head)[8:12]
+        if usize == 0xFFFFFFFF:
+            f.seek(pos + _CENTRAL.size + name_len)
+            extra = f.read(extra_len)
+            i = 0
+            while i + 4 <= len(extra):
+                tag, length = struct.unpack_from("<2H", extra, i)
+                if tag == 1 and length >= 8:
+                    usize = struct.unpack_from("<Q", extra, i + 4)[0]
+                    break
+                i += 4 + length
+        total += usize
+        pos += _CENTRAL.size + name_len + extra_len + comment_len
+    _bounded(limits, "unpacked_mb", total / MIB, f"{label}: unpacked size in MiB")
+
+
+class _Zip(zipfile.ZipFile):
+    """A ZipFile on a file that open_zip opened: closing it closes the file."""
+
+    def __init__(self, f):
+        self._owned = f
+        super().__init__(f)
+
+    def close(self):
+        try:
+            super().close()
+        finally:
+            self._owned.close()
+
+
+def open_zip(source: Any, label: Optional[str] = None,
+             limits: Optional[Limits] = None) -> zipfile.ZipFile:
+    """zipfile.ZipFile of source (a path or a binary file), after its entry count and total
+    unpacked size were read from the end of central directory record and the central
+    directory's headers and found within the bounds (before zipfile builds an entry's
+    structures); a one-line ArchiveError naming it when it is no archive or beyond a bound."""
+    label = label or str(source)
+    limits = limits or Limits()
+    f = _opened(source, label) if isinstance(source, (str, os.PathLike)) else source
+    try:
+        found = _directory(f)
+        if found is not None:
+            _bounded(limits, "entries", found[0], f"{label}: number of entries")
+            _scan(f, found[1], found[2], label, limits)
+        f.seek(0, os.SEEK_END)  # zipfile reads its central directory whole
+        _bounded(limits, "unpacked_mb", f.tell() / MIB, f"{label}: file size in MiB")
+        f.seek(0)
+        if f is source:
+            return zipfile.ZipFile(f)
+        return _Zip(f)
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, struct.error) as e:
+        if f is not source:
+            f.close()
+        if isinstance(e, ArchiveError):
+            raise
         raise ArchiveError(f"{label}: not a zip archive ({e})") from None
+    except BaseException:
+        if f is not source:
+            f.close()
+        raise
 
 
 def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> list:
-    """Check every entry of an open ZipFile; returns [(info, normalised name)] in order."""
+    """Check every entry of a ZipFile from open_zip (which bounded their number and total
+    size); returns [(info, normalised name)] in order."""
     limits = limits or Limits()
-    infos = z.infolist()
-    try:
-        limits.check("entries", len(infos), f"{label}: number of entries")
-    except LimitError as e:
-        raise ArchiveError(str(e)) from None
-    seen, files, dirs, out, total = {}, set(), set(), [], 0
+    infos = z.infolist()  # counted and sized by open_zip already
+    seen, files, dirs, out = {}, set(), set(), []
     for info in infos:
         parts, why = _entry_parts(info.filename)
         if why is None:
@@ -117,12 +246,7 @@ def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> li
         seen[norm] = info.filename
         (dirs if info.is_dir() else files).add(norm)
         dirs.update("/".join(parts[:k]) for k in range(1, len(parts)))
-        total += info.file_size
         out.append((info, norm))
-    try:
-        limits.check("unpacked_mb", total / MIB, f"{label}: unpacked size in MiB")
-    except LimitError as e:
-        raise ArchiveError(str(e)) from None
     return out
 
 
@@ -149,7 +273,7 @@ def extract(path: PathLike, dest: PathLike, label: Optional[str] = None,
     """Check the archive, then write its entries below dest (created; must not exist)."""
     label = label or str(path)
     dest = Path(dest)
-    with open_zip(path, label) as z:
+    with open_zip(path, label, limits) as z:
         entries = check(z, label, limits)
         dest.mkdir(parents=True)
         root = dest.resolve()
@@ -183,7 +307,7 @@ def repack(path: PathLike, dest: PathLike, label: Optional[str] = None,
     under their normalised names. inner(name, data) may replace an entry's bytes (an SSP's
     FMUs get re-packed the same way)."""
     label = label or str(path)
-    with open_zip(path, label) as z, zipfile.ZipFile(dest, "x", zipfile.ZIP_STORED) as out:
+    with open_zip(path, label, limits) as z, zipfile.ZipFile(dest, "x", zipfile.ZIP_STORED) as out:
         for info, norm in check(z, label, limits):
             if info.is_dir():
                 continue

@@ -60,11 +60,11 @@ class Limits:
         if not size <= bound:  # also catches NaN
             shown = f"{size:.4g}" if isinstance(size, float) or abs(size) >= 1e10 else str(size)
             raise LimitError(f"{what or LIMITS[name].what} = {shown} exceeds the limit "
-                             f"{name} = {_show(bound)} (raise it with --limit {name}=N)")
+                             f"{name} = {show(bound)} (raise it with --limit {name}=N)")
         return size
 
 
-def _show(x):
+def show(x):
     return str(int(x)) if float(x).is_integer() else f"{x:g}"
 
 

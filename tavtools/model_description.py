@@ -30,7 +30,7 @@ def read_model_description(fmu: PathLike, limits: Optional[Limits] = None) -> An
     if not path.exists():
         raise FileNotFoundError(f"FMU {str(fmu)!r} not found (build it with `tav build`)")
     if path.is_file():
-        with archives.open_zip(path, f"FMU {fmu}") as z:
+        with archives.open_zip(path, f"FMU {fmu}", limits) as z:
             archives.check(z, f"FMU {fmu}", limits)
             if "modelDescription.xml" not in z.namelist():
                 raise archives.ArchiveError(f"FMU {fmu}: not an FMU (no modelDescription.xml "

@@ -202,7 +202,8 @@ def _unfinished():
 
 
 def _fmu_bytes(fmu, limits=None):
-    """(SHA-256, bytes) of the FMU file, checked as an untrusted archive."""
+    """(SHA-256, bytes) of the FMU file, read once with a size bound and checked as an
+    untrusted archive."""
     import io
 
     from . import archives
@@ -210,8 +211,8 @@ def _fmu_bytes(fmu, limits=None):
     path = Path(fmu)
     if not path.is_file():
         raise FileNotFoundError(f"FMU {str(fmu)!r} not found (build it with `tav build`)")
-    blob = path.read_bytes()
-    with archives.open_zip(io.BytesIO(blob), f"FMU {fmu}") as z:
+    blob = archives.read_bounded(path, f"FMU {fmu}", limits)
+    with archives.open_zip(io.BytesIO(blob), f"FMU {fmu}", limits) as z:
         archives.check(z, f"FMU {fmu}", limits)
     return hashlib.sha256(blob).hexdigest(), blob
 

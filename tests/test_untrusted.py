@@ -18,6 +18,8 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import struct
+import threading
 import time
 import zipfile
 from pathlib import Path
@@ -130,6 +132,58 @@ def test_archive_bounds_are_refused_with_the_flag_that_raises_them(fmus, tmp_pat
     p = tav("info", bomb, cwd=work, tmpdir=tmp)
     one_line_error(p, "bomb.fmu", "'resources/zeros.bin'", "ratio = 200", "--limit ratio=N")
     assert tav("info", bomb, "--limit", "ratio=10000", cwd=work).returncode == 0
+
+
+def test_archive_sizes_are_bounded_before_zipfile_reads_the_archive(fmus, tmp_path):
+    """The entry count of the end of central directory record, and the archive file's size,
+    are checked before zipfile builds its structures or a command reads the FMU whole."""
+    work, tmp = user_tree(tmp_path)
+    blob = (fmus / "TAV.fmu").read_bytes()
+    at = blob.rfind(b"PK\x05\x06")
+    # a record that says 60000 entries (zipfile itself reads the directory by its size)
+    lying = blob[:at + 8] + struct.pack("<2H", 60000, 60000) + blob[at + 12:]
+    (work / "lying.fmu").write_bytes(lying)
+    # 3 MiB of other bytes before a valid FMU: zipfile reads it, and it unpacks to < 1 MiB
+    (work / "padded.fmu").write_bytes(os.urandom(3 << 20) + blob)
+    # one that says 1 entry: the directory's headers are counted as zipfile reads them
+    (work / "low.fmu").write_bytes(blob[:at + 8] + struct.pack("<2H", 1, 1) + blob[at + 12:])
+    (work / "m.toml").write_text(MISSION)
+    before = snapshot(tmp_path)
+    p = tav("info", "lying.fmu", cwd=work, tmpdir=tmp)
+    one_line_error(p, "FMU lying.fmu: number of entries = 60000 exceeds the limit entries = "
+                      "10000", "--limit entries=N")
+    p = tav("info", "low.fmu", "--limit", "entries=10", cwd=work, tmpdir=tmp)
+    one_line_error(p, "FMU low.fmu: number of entries = more than 10", "--limit entries=N")
+    for args in (["simulate", "m.toml", "--fmu"], ["sweep", "m.toml", "--serial", "--grid",
+                                                   "upsilon_0=2,3", "--fmu"], ["info"]):
+        p = tav(*args, "padded.fmu", "--limit", "unpacked_mb=2", cwd=work, tmpdir=tmp)
+        one_line_error(p, "FMU padded.fmu: file size in MiB", "exceeds the limit unpacked_mb = 2")
+    assert snapshot(tmp_path) == before
+    p = tav("simulate", "m.toml", "--fmu", "padded.fmu", "-o", "out/ok.csv", cwd=work, tmpdir=tmp)
+    assert p.returncode == 0, p.stderr  # within the default bound, the padded FMU is an FMU
+
+
+def test_ssp_build_packs_the_bytes_it_checked(fmus, tmp_path):
+    """Each FMU is read once: from a named pipe, which gives its bytes once, the package gets
+    exactly those bytes (a second read of the path after the check would find nothing)."""
+    work, tmp = user_tree(tmp_path)
+    for name in ("TAV.fmu", "Propulsion.fmu"):
+        os.mkfifo(work / name)
+    blobs = {n: (fmus / n).read_bytes() for n in ("TAV.fmu", "Propulsion.fmu")}
+
+    def feed(name):
+        with open(work / name, "wb") as f:
+            f.write(blobs[name])
+
+    feeders = [threading.Thread(target=feed, args=(n,), daemon=True) for n in blobs]
+    for t in feeders:
+        t.start()
+    p = tav("ssp", "build", "--tav", "TAV.fmu", "--propulsion", "Propulsion.fmu", "-o",
+            "p.ssp", cwd=work, tmpdir=tmp, timeout=60)
+    assert p.returncode == 0, p.stderr
+    with zipfile.ZipFile(work / "p.ssp") as z:
+        for name, data in blobs.items():
+            assert z.read(f"resources/{name}") == data, name
 
 
 @pytest.mark.parametrize("importer", ["libcosim", "fmpy"])

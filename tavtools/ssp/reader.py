@@ -87,7 +87,7 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
     of an FMU inside a package), the FMU checked as an untrusted archive first."""
     source = io.BytesIO(fmu) if isinstance(fmu, bytes) else fmu
     try:
-        with archives.open_zip(source, label) as z:
+        with archives.open_zip(source, label, limits) as z:
             entries = dict((norm, info) for info, norm in archives.check(z, label, limits))
             if "modelDescription.xml" not in entries:
                 raise SspError(f"{label}: not an FMU (no modelDescription.xml at its root)")
@@ -130,9 +130,9 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
     if not ssp.is_file():
         raise SspError(f"{label}: no such file")
     try:
-        z = zipfile.ZipFile(ssp)
-    except (zipfile.BadZipFile, OSError) as e:
-        raise SspError(f"{label}: not an SSP package (not a zip file: {e})") from None
+        z = archives.open_zip(ssp, str(label), limits)
+    except archives.ArchiveError as e:
+        raise SspError(str(e)) from None
     with z:
         try:
             checked = {norm: info for info, norm in archives.check(z, str(label), limits)}

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Optional, Union
 from xml.etree import ElementTree as ET
 
-from .. import paths
+from .. import archives, paths
 from ..limits import Limits
 from ..tables import atomic
 from .errors import SspError
@@ -183,8 +183,14 @@ def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
         values[comp].update(p)
     exp = dict(EXPERIMENT, **(experiment or {}))
     _check_experiment(exp)
-    fmus = {"TAV": Path(tav_fmu), "Propulsion": Path(propulsion_fmu)}
-    variables = {comp: fmu_variables(path, f"FMU {path}", limits) for comp, path in fmus.items()}
+    fmus = {}  # the bytes read once: those checked are those packed
+    for comp, path in (("TAV", Path(tav_fmu)), ("Propulsion", Path(propulsion_fmu))):
+        try:
+            fmus[comp] = archives.read_bounded(path, f"FMU {path}", limits)
+        except archives.ArchiveError as e:
+            raise SspError(str(e)) from None
+    variables = {comp: fmu_variables(blob, f"FMU {path}", limits)
+                 for (comp, blob), path in zip(fmus.items(), (tav_fmu, propulsion_fmu))}
     entries = {SSD_NAME: _xml_bytes(_ssd(exp, variables))}
     for comp in COMPONENTS:
         entries[f"resources/{comp}.ssv"] = _xml_bytes(_ssv(comp, values[comp], variables[comp]))
@@ -193,6 +199,6 @@ def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in entries.items():
                 z.writestr(name, data)
-            for comp, path in fmus.items():
-                z.write(path, f"resources/{COMPONENTS[comp][0]}")
+            for comp, blob in fmus.items():
+                z.writestr(f"resources/{COMPONENTS[comp][0]}", blob)
     return dest
