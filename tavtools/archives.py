@@ -4,7 +4,10 @@ An archive is refused, with one line naming it and the entry, when an entry
   * has an empty name, a NUL, an absolute path (/x, \\x) or a drive (C:x),
   * climbs out of the folder: a `..` part, with / or \\ as the separator,
   * is not a regular file or a folder (a symlink, a device, a FIFO),
-  * is encrypted, or its name appears twice (after normalising ./ and \\),
+  * is encrypted, or its name appears twice (after normalising ./ and \\, case and the Unicode
+    form not counting: they name one file on macOS and Windows),
+  * has a ':', a part ending in a dot or a space, or a part that is a Windows device name
+    (CON, NUL, COM1, ...): Windows would write it elsewhere,
   * lies below an entry that is a file,
 or when the archive has more entries than `entries`, unpacks to more than `unpacked_mb` MiB in
 total (both read from the central directory's headers before zipfile builds its structures;
@@ -24,6 +27,7 @@ import shutil
 import stat
 import struct
 import tempfile
+import unicodedata
 import zipfile
 import zlib
 from pathlib import Path, PurePosixPath
@@ -36,6 +40,8 @@ PathLike = Union[str, Path]
 
 MIB = 1 << 20
 _DRIVE = re.compile(r"^[A-Za-z]:")
+_RESERVED = {"CON", "PRN", "AUX", "NUL", *(f"{d}{i}" for d in ("COM", "LPT") for i in range(10)),
+             "CONIN$", "CONOUT$"}
 _CHUNK = 1 << 16
 
 
@@ -44,7 +50,10 @@ class ArchiveError(ValueError):
 
 
 def _entry_parts(name):
-    """The path parts of an entry name (\\ counts as a separator), or a reason to refuse."""
+    """The path parts of an entry name (\\ counts as a separator), or a reason to refuse.
+    Names that Windows (or a case-insensitive file system) would write elsewhere are refused
+    too: a ':' (a drive, an alternate data stream), a part ending in a dot or a space (dropped
+    there), a reserved device name (CON, NUL, COM1, ...)."""
     if not name:
         return None, "has an empty name"
     if "\x00" in name:
@@ -53,12 +62,32 @@ def _entry_parts(name):
         return None, "is an absolute path"
     if _DRIVE.match(name):
         return None, "names a drive"
+    if ":" in name:
+        return None, "has a ':' in its name (a drive or a data stream on Windows)"
     parts = [p for p in re.split(r"[\\/]", name) if p not in ("", ".")]
     if ".." in parts:
         return None, "climbs out of the archive's folder (..)"
     if not parts:
         return None, "has an empty path"
+    for p in parts:
+        if p != p.rstrip(". "):
+            return None, f"has a part ending in a dot or a space ({p!r}; Windows drops it)"
+        if p.split(".")[0].rstrip(" ").upper() in _RESERVED:
+            return None, f"has a part that is a reserved device name on Windows ({p!r})"
     return parts, None
+
+
+def _key(norm):
+    """What two names that land on the same file share: the case-folded NFC form (macOS and
+    Windows file systems fold case, macOS normalises Unicode)."""
+    return unicodedata.normalize("NFC", norm).casefold()
+
+
+def entry_name(name: str) -> Optional[str]:
+    """The normalised form of an entry name (or of a reference to one, like an SSD's
+    `resources/./TAV.fmu`), as check() returns it; None when check() would refuse it."""
+    parts, why = _entry_parts(name)
+    return None if why else "/".join(parts)
 
 
 def _kind(info):
@@ -226,16 +255,18 @@ def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> li
             why = "is encrypted"
         if why is None:
             norm = "/".join(parts)
-            if norm in seen:
-                why = (f"appears twice (as {seen[norm]!r})" if seen[norm] != info.filename
+            key = _key(norm)
+            if key in seen:
+                why = (f"appears twice (as {seen[key]!r}, the same file where case or the "
+                       f"Unicode form does not count)" if seen[key] != info.filename
                        else "appears twice")
             else:
                 for k in range(1, len(parts)):
-                    if "/".join(parts[:k]) in files:
+                    if _key("/".join(parts[:k])) in files:
                         why = f"lies below the file {'/'.join(parts[:k])!r}"
                         break
         if why is None and not info.is_dir():
-            if norm in dirs:
+            if key in dirs:
                 why = "is a file and a folder"
             elif info.file_size > MIB and info.compress_size > 0 and \
                     info.file_size / info.compress_size > limits["ratio"]:
@@ -243,9 +274,9 @@ def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> li
                        f"the limit ratio = {limits['ratio']:g} (raise it with --limit ratio=N)")
         if why is not None:
             raise ArchiveError(f"{label}: entry {info.filename!r} {why}; refused")
-        seen[norm] = info.filename
-        (dirs if info.is_dir() else files).add(norm)
-        dirs.update("/".join(parts[:k]) for k in range(1, len(parts)))
+        seen[key] = info.filename
+        (dirs if info.is_dir() else files).add(key)
+        dirs.update(_key("/".join(parts[:k])) for k in range(1, len(parts)))
         out.append((info, norm))
     return out
 

@@ -134,6 +134,60 @@ def test_archive_bounds_are_refused_with_the_flag_that_raises_them(fmus, tmp_pat
     assert tav("info", bomb, "--limit", "ratio=10000", cwd=work).returncode == 0
 
 
+#: entries that name, on Windows or macOS, another file or something else than a file
+MERGED = [
+    ("resources/tav.SSV", "appears twice (as 'resources/TAV.ssv'"),  # case folded
+    ("resources/TAV.ssv:stream", "has a ':'"),
+    ("resources/x.txt.", "ending in a dot or a space"),
+    ("resources/x.txt ", "ending in a dot or a space"),
+    ("resources/NUL", "reserved device name"),
+    ("resources/com1.txt", "reserved device name"),
+    ("resources/Con .txt", "reserved device name"),
+]
+
+
+def test_names_that_merge_on_windows_or_macos_are_refused(fmus, tmp_path):
+    work, tmp = user_tree(tmp_path)
+    ssp = fmus / "BoostGlide.ssp"
+    for i, (name, why) in enumerate(MERGED):
+        add_entry(ssp, work / f"m{i}.ssp", name)
+    # the same name twice, once precomposed (NFC) and once decomposed (NFD)
+    add_entry(add_entry(ssp, work / "nfc.ssp.tmp", "resources/caf\u00e9.txt"), work / "nfd.ssp",
+              "resources/cafe\u0301.txt")
+    os.unlink(work / "nfc.ssp.tmp")
+    before = snapshot(tmp_path)
+    for i, (name, why) in enumerate(MERGED):
+        p = tav("ssp", "run", f"m{i}.ssp", "--importer", "fmpy", "--output-dir", "out",
+                cwd=work, tmpdir=tmp)
+        one_line_error(p, f"m{i}.ssp: entry {name!r}", why, "refused")
+    p = tav("ssp", "run", "nfd.ssp", "--output-dir", "out", cwd=work, tmpdir=tmp)
+    one_line_error(p, "nfd.ssp: entry 'resources/cafe\u0301.txt' appears twice (as "
+                      "'resources/caf\u00e9.txt'")
+    assert snapshot(tmp_path) == before
+
+
+def test_a_component_source_is_found_by_its_normal_form(fmus, tmp_path):
+    """An SSD may name its FMU `resources/./TAV.fmu`, stored under that name: the package runs,
+    as with the plain name."""
+    work, tmp = user_tree(tmp_path)
+    with zipfile.ZipFile(fmus / "BoostGlide.ssp") as z, \
+            zipfile.ZipFile(work / "dot.ssp", "w", zipfile.ZIP_DEFLATED) as out:
+        for info in z.infolist():
+            data = z.read(info)
+            if info.filename == "SystemStructure.ssd":
+                assert data.count(b'source="resources/TAV.fmu"') == 1
+                data = data.replace(b'source="resources/TAV.fmu"', b'source="resources/./TAV.fmu"')
+            name = info.filename.replace("resources/TAV.fmu", "resources/./TAV.fmu")
+            out.writestr(name, data)
+    for importer in ("fmpy", "libcosim"):
+        p = tav("ssp", "run", "dot.ssp", "--importer", importer, "--output-dir", "out",
+                "--stop-time", "1", cwd=work, tmpdir=tmp)
+        assert p.returncode == 0, p.stderr
+        t = read_csv(work / "out" / f"dot_{importer}.csv")
+        assert t["time"][-1] == 1.0 and len(t["time"]) == 16
+    assert os.listdir(tmp) == []
+
+
 def test_archive_sizes_are_bounded_before_zipfile_reads_the_archive(fmus, tmp_path):
     """The entry count of the end of central directory record, and the archive file's size,
     are checked before zipfile builds its structures or a command reads the FMU whole."""

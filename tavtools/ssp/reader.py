@@ -138,11 +138,11 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
             checked = {norm: info for info, norm in archives.check(z, str(label), limits)}
         except archives.ArchiveError as e:
             raise SspError(str(e)) from None
-        names = set(z.namelist())
+        names = set(checked)  # normalised: a reference is looked up by its normal form too
 
         def read(name):
             try:
-                return archives.read_entry(z, checked[name], str(label))
+                return archives.read_entry(z, checked[archives.entry_name(name)], str(label))
             except archives.ArchiveError as e:
                 raise SspError(str(e)) from None
 
@@ -158,7 +158,7 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
         types = {}
         for c in element.findall("ssd:Elements/ssd:Component", NS):
             name, source = c.get("name"), c.get("source")
-            if source not in names:
+            if source is None or archives.entry_name(source) not in names:
                 raise SspError(f"{label}: component {name!r}: {source!r} is not in the package")
             _check_bindings(c, names, read, label, f"component {name!r}")
             for con in c.findall("ssd:Connectors/ssd:Connector", NS):
@@ -166,15 +166,15 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
                 types[name, con.get("name")] = typed[0].tag.split("}")[1] if typed else None
         _check_bindings(element, names, read, label, "the system")
         start, stop, step = _experiment_of(root, label)
-        fmus = {c.get("source"): read(c.get("source"))
+        fmus = {archives.entry_name(c.get("source")): read(c.get("source"))
                 for c in element.findall("ssd:Elements/ssd:Component", NS)}
     ssd = _fmpy_ssd(ssp, label)
     components = {}
     for e in ssd.system.elements:
         if not hasattr(e, "source"):  # a signal dictionary reference or a sub-system
             continue
-        units = {n: u for n, (_, _, u) in fmu_variables(fmus[e.source], f"{label}: {e.source}",
-                                                        limits).items()}
+        units = {n: u for n, (_, _, u) in fmu_variables(fmus[archives.entry_name(e.source)],
+                                                        f"{label}: {e.source}", limits).items()}
         components[e.name] = Component(
             source=e.source, connectors=[(c.name, c.kind, types.get((e.name, c.name)))
                                          for c in e.connectors],
@@ -215,7 +215,7 @@ def _check_bindings(element: ET.Element, names: set, read, label: PathLike, owne
         src = b.get("source")
         if src is None:
             continue
-        if src not in names:
+        if archives.entry_name(src) not in names:
             raise SspError(f"{label}: {owner}: parameter values {src!r} are not in the package")
         _parse(read(src), src, label, "SystemStructureParameterValues.xsd")
 
