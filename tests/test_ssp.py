@@ -316,9 +316,14 @@ def test_bad_files_give_a_one_line_error(tmp_path, importer):
 def test_bad_parameter_in_a_package_gives_a_one_line_error(work, tmp_path, importer):
     """libcosim aborts the process (signal 6) when an FMU fails initialisation: the run is in a
     child process, so the command still reports the FMU's reason in one line."""
-    bad = tmp_path / "bad.ssp"
-    ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion", work / "Propulsion.fmu",
-           "-o", bad, "--set", "Propulsion.eta_0=-1", cwd=tmp_path))
+    bad = tmp_path / "bad.ssp"  # tav ssp build refuses eta_0 = -1 (below): edited afterwards
+    with zipfile.ZipFile(work / "BoostGlide.ssp") as z, zipfile.ZipFile(bad, "w") as out:
+        for info in z.infolist():
+            data = z.read(info)
+            if info.filename in ("resources/Propulsion.ssv", "resources/BoostGlide.ssv"):
+                assert data.count(b'value="0.8"') == 1  # eta_0, the only 0.8 of the sets
+                data = data.replace(b'value="0.8"', b'value="-1"')
+            out.writestr(info, data)
     line = _one_line_error(tav("ssp", "run", bad, "--importer", importer, "--output-dir", "out",
                                cwd=tmp_path))
     assert "eta_0 = -1.0" in line and "valid range" in line
@@ -357,6 +362,23 @@ def test_build_rejects_unknown_parameters(work, tmp_path):
                                work / "Propulsion.fmu", "-o", tmp_path / "x.ssp", "--set",
                                "TAV.no_such_parameter=1", cwd=tmp_path))
     assert "no_such_parameter" in line and not (tmp_path / "x.ssp").exists()
+
+
+def test_build_refuses_a_value_outside_the_fmus_range(work, tmp_path):
+    """--set is checked against the min and max of the FMU's modelDescription.xml (eta_0 in
+    [0, 100], dynamics in [1, 3] there), the variable's declared type's where it has none."""
+    for item, words in (("Propulsion.eta_0=-1", "Propulsion.eta_0 = '-1': outside the FMU's "
+                                                 "range [0.0, 100.0]"),
+                        ("TAV.dynamics=4", "TAV.dynamics = '4': outside the FMU's range [1, 3]"),
+                        ("TAV.upsilon_0=-0.5", "TAV.upsilon_0 = '-0.5': outside the FMU's range "
+                                               "[0.0, inf]")):
+        line = _one_line_error(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion",
+                                   work / "Propulsion.fmu", "-o", tmp_path / "x.ssp", "--set",
+                                   item, cwd=tmp_path))
+        assert words in line, line
+        assert not (tmp_path / "x.ssp").exists()
+    ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion", work / "Propulsion.fmu",
+           "-o", tmp_path / "x.ssp", "--set", "Propulsion.eta_0=100", cwd=tmp_path))
 
 
 def test_orbit_ends_a_libcosim_run_and_fails_an_fmpy_run(work, tmp_path):

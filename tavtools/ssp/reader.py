@@ -83,8 +83,9 @@ class System:
 
 def fmu_variables(fmu: Union[PathLike, bytes], label: str,
                   limits: Optional[Limits] = None) -> dict:
-    """{name: (type, causality, unit)} from an FMU's modelDescription.xml (a file, or the bytes
-    of an FMU inside a package), the FMU checked as an untrusted archive first."""
+    """{name: (type, causality, unit, (min, max))} from an FMU's modelDescription.xml (a file,
+    or the bytes of an FMU inside a package), the FMU checked as an untrusted archive first;
+    min and max are text, or None where the variable and its declared type give none."""
     source = io.BytesIO(fmu) if isinstance(fmu, bytes) else fmu
     try:
         with archives.open_zip(source, label, limits) as z:
@@ -96,11 +97,12 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
         raise SspError(f"{label}: modelDescription.xml is not well-formed XML ({e})") from None
     except archives.ArchiveError as e:
         raise SspError(str(e)) from None
-    units = {}
+    units, bounds = {}, {}
     for tdef in root.iter("SimpleType"):
         for t in tdef:
             if t.get("unit"):
                 units[tdef.get("name")] = t.get("unit")
+            bounds[tdef.get("name")] = (t.get("min"), t.get("max"))
     out = {}
     variables = root.find("ModelVariables")
     if variables is None:
@@ -109,8 +111,10 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
         if len(sv) == 0:
             raise SspError(f"{label}: variable {sv.get('name')!r} has no type element")
         t = sv[0]
+        declared = bounds.get(t.get("declaredType"), (None, None))
         out[sv.get("name")] = (t.tag, sv.get("causality", "local"),
-                               t.get("unit") or units.get(t.get("declaredType")))
+                               t.get("unit") or units.get(t.get("declaredType")),
+                               (t.get("min", declared[0]), t.get("max", declared[1])))
     return out
 
 
@@ -173,7 +177,7 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
     for e in ssd.system.elements:
         if not hasattr(e, "source"):  # a signal dictionary reference or a sub-system
             continue
-        units = {n: u for n, (_, _, u) in fmu_variables(fmus[archives.entry_name(e.source)],
+        units = {n: u for n, (_, _, u, _) in fmu_variables(fmus[archives.entry_name(e.source)],
                                                         f"{label}: {e.source}", limits).items()}
         components[e.name] = Component(
             source=e.source, connectors=[(c.name, c.kind, types.get((e.name, c.name)))

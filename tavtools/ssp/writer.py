@@ -61,17 +61,19 @@ for _prefix, _uri in NS.items():  # the literal prefixes libcosim reads
     ET.register_namespace(_prefix, _uri)
 
 
-def _format_value(type_, value):
-    if type_ == "Real":
+def _format_value(type_, value, bounds=(None, None)):
+    """The .ssv text of value, checked against the FMU's type and its (min, max) texts."""
+    if type_ in ("Real", "Integer"):
         x = float(value)
         if not math.isfinite(x):
             raise SspError(f"value {value!r} is not a finite number")
-        return repr(x)
-    if type_ == "Integer":
-        x = float(value)
-        if x != int(x):
+        if type_ == "Integer" and x != int(x):
             raise SspError(f"value {value!r} is not an integer")
-        return str(int(x))
+        lo, hi = bounds
+        if not (lo is None or float(lo) <= x) or not (hi is None or x <= float(hi)):
+            raise SspError(f"outside the FMU's range "
+                           f"[{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]")
+        return repr(x) if type_ == "Real" else str(int(x))
     if type_ == "Boolean":
         return "true" if str(value).lower() in ("1", "true") else "false"
     return str(value)
@@ -85,11 +87,11 @@ def _ssv(name: str, values: dict, variables: dict, prefix: str = "") -> ET.Eleme
     for var, value in values.items():
         if var not in variables:
             raise SspError(f"{name} has no variable {var!r}")
-        type_, causality, _ = variables[var]
+        type_, causality, _, bounds = variables[var]
         if causality not in ("parameter", "input"):
             raise SspError(f"{name}.{var} is an {causality}, not a parameter or input")
         try:
-            text = _format_value(type_, value)
+            text = _format_value(type_, value, bounds)
         except (TypeError, ValueError, SspError) as e:
             raise SspError(f"{name}.{var} = {value!r}: {e}") from None
         p = ET.SubElement(params, q("ssv", "Parameter"), {"name": prefix + var})
@@ -127,7 +129,7 @@ def _ssd(experiment: dict, variables: dict) -> ET.Element:
         for name, kind in connectors:
             if name not in variables[comp]:
                 raise SspError(f"{fmu_name} has no variable {name!r}")
-            type_, causality, _ = variables[comp][name]
+            type_, causality, _, _ = variables[comp][name]
             if causality != kind:
                 raise SspError(f"{comp}.{name} is an {causality} in {fmu_name}, not an {kind}")
             con = ET.SubElement(cs, q("ssd", "Connector"), {"name": name, "kind": kind})
