@@ -261,6 +261,9 @@ def mission_from_dict(data: dict, md: Any, source: str = "mission",
     head = data.get("mission", {})
     if not isinstance(head, dict):
         raise MissionError(f"[mission] in {source} must be a table")
+    if "mission" in data and not head:  # a table left empty is a mission not said
+        raise MissionError(f"[mission] in {source} is empty: give at least one of "
+                           f"{', '.join(MISSION_KEYS)}, or leave the table out")
     for key, value in head.items():
         if key not in MISSION_KEYS:
             raise MissionError(f"unknown key {key!r} in [mission] of {source}; expected one of "

@@ -438,6 +438,7 @@ def test_every_error_names_its_file(tav_fmu, tmp_path):
     work, tmp = user_tree(tmp_path)
     (work / "bin.toml").write_bytes(b"[mission]\nstop_time = 1\n\xff\xfe\x00garbage")
     (work / "empty.toml").write_text("# nothing but a comment\n")
+    (work / "head.toml").write_text("# the table, none of its keys\n[mission]\n")
     (work / "dir.toml").mkdir()
     (work / "text.fmu").write_text("not a zip\n")
     with zipfile.ZipFile(work / "nomd.fmu", "w") as z:
@@ -451,6 +452,10 @@ def test_every_error_names_its_file(tav_fmu, tmp_path):
         (["simulate", "bin.toml", "--fmu", tav_fmu], ("bin.toml line 3", "not a UTF-8")),
         (["simulate", "empty.toml", "--fmu", tav_fmu],
          ("empty.toml is empty", "[mission]", "[parameters]", "[[schedule]]")),
+        (["simulate", "head.toml", "--fmu", tav_fmu],
+         ("[mission] in head.toml is empty", "planet, dynamics, stop_time, output_interval")),
+        (["sweep", "head.toml", "--fmu", tav_fmu, "--grid", "upsilon_0=2,3"],
+         ("[mission] in head.toml is empty",)),
         (["simulate", "dir.toml", "--fmu", tav_fmu], ("dir.toml", "is a folder")),
         (["simulate", "m.toml", "--fmu", "text.fmu"], ("FMU text.fmu", "not a zip archive")),
         (["simulate", "m.toml", "--fmu", "nomd.fmu"], ("FMU nomd.fmu", "no modelDescription")),
