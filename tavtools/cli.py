@@ -12,10 +12,12 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-from . import commands, interrupt
+from . import interrupt
 from .limits import LIMITS
-from .ssp.writer import (DEFAULT_NATIVE_SSP, DEFAULT_NATIVE_TAV, DEFAULT_PROPULSION, DEFAULT_SSP,
-                         DEFAULT_TAV, EXPERIMENT)
+
+#: set by _load() (the parsers name them): main imports them with the signal handlers in place
+commands = DEFAULT_NATIVE_SSP = DEFAULT_NATIVE_TAV = DEFAULT_PROPULSION = DEFAULT_SSP = None
+DEFAULT_TAV = EXPERIMENT = None
 
 #: the co-simulation masters of `tav ssp run`
 IMPORTERS = ("libcosim", "fmpy")
@@ -256,8 +258,19 @@ def _vh_parser(sub) -> None:
     v.set_defaults(func=commands.tav_vh)
 
 
+def _load() -> None:
+    """Import what the parsers name: tavtools.commands (numpy with it, a quarter of a second)
+    and the package's defaults."""
+    global commands, DEFAULT_NATIVE_SSP, DEFAULT_NATIVE_TAV, DEFAULT_PROPULSION, DEFAULT_SSP
+    global DEFAULT_TAV, EXPERIMENT
+    from . import commands
+    from .ssp.writer import (DEFAULT_NATIVE_SSP, DEFAULT_NATIVE_TAV, DEFAULT_PROPULSION,
+                             DEFAULT_SSP, DEFAULT_TAV, EXPERIMENT)
+
+
 def parser() -> argparse.ArgumentParser:
     """The parser of the `tav` command: its sub-commands in the order `tav --help` lists them."""
+    _load()
     p = argparse.ArgumentParser(prog="tav", description="Trans-atmospheric vehicle model tools")
     p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", required=True)
@@ -269,19 +282,21 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run one `tav` command line; returns the exit code (0, 1 for an error, 130 or 143 when
-    interrupted by SIGINT or SIGTERM)."""
-    args = parser().parse_args(argv)
+    interrupted by SIGINT or SIGTERM). The handlers are in place before the heavy imports."""
     with interrupt.handling():
+        name = "tav"
         try:
+            args = parser().parse_args(argv)
+            name = f"tav {args.command}"
             args.func(args)
         except interrupt.Interrupted as e:  # what was finished is written; say so in one line
-            print(f"tav {args.command}: interrupted", file=sys.stderr)
+            print(f"{name}: interrupted", file=sys.stderr)
             return e.exit_code
         except KeyboardInterrupt:  # code that installed its own SIGINT handler
-            print(f"tav {args.command}: interrupted", file=sys.stderr)
+            print(f"{name}: interrupted", file=sys.stderr)
             return 130
         except Exception as e:  # one clear line, no traceback, for the user
-            print(f"tav {args.command}: error: {' '.join(str(e).split())}", file=sys.stderr)
+            print(f"{name}: error: {' '.join(str(e).split())}", file=sys.stderr)
             return 1
     return 0
 

@@ -91,7 +91,7 @@ def assert_clean(proc, out, cwd, tmpdir, family, code, command):
     lines = [x for x in err.replace("\r", "\n").splitlines()
              if x.strip() and "%|" not in x and "step/s" not in x and "point/s" not in x]
     assert proc.returncode == code, err
-    assert lines == [f"tav {command}: interrupted"], err
+    assert lines == [f"tav {command}: interrupted" if command else "tav: interrupted"], err
     assert "Traceback" not in err + out and "KeyboardInterrupt" not in err
     time.sleep(0.5)
     alive = []
@@ -211,3 +211,33 @@ def test_ssp_run_keeps_the_steps_done(tav_fmu, place, importer, sig, group, code
     for name in full:  # the steps kept are those of a run that was not interrupted
         assert np.array_equal(t[name][:1024], full[name]), name
     assert not (work / "out" / f"long_{importer}.png").exists()
+
+
+def _caught(pid):
+    """The signals a process catches (SigCgt of /proc/PID/status), as a set of numbers."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigCgt:"):
+            mask = int(line.split()[1], 16)
+            return {i + 1 for i in range(64) if mask >> i & 1}
+    return set()
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux's /proc")
+def test_a_signal_during_the_imports_is_one_line(place):
+    """The handlers go in before the heavy imports (numpy, a quarter of a second): the command
+    is stopped (SIGSTOP) as soon as it catches SIGTERM (Python itself catches only SIGINT), numpy
+    is not loaded yet, and a SIGINT then ends it with one line and 130."""
+    work, tmp = place
+    proc = start(["map", "--Lambda", "2", "--upsilon-0", "3", "-o", "map.csv"], work, tmp, False)
+    end = time.monotonic() + 60
+    while signal.SIGTERM not in _caught(proc.pid):
+        assert proc.poll() is None and time.monotonic() < end, "never caught SIGTERM"
+    os.kill(proc.pid, signal.SIGSTOP)
+    try:
+        maps = Path(f"/proc/{proc.pid}/maps").read_text()
+        assert "_multiarray_umath" not in maps, "numpy was imported before the handlers"
+        os.kill(proc.pid, signal.SIGINT)
+    finally:
+        os.kill(proc.pid, signal.SIGCONT)
+    out, _ = proc.communicate(timeout=60)
+    assert_clean(proc, out, work, tmp, [proc.pid], 130, "")
