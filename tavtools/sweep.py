@@ -165,7 +165,7 @@ def _work_folder():
         return work
 
 
-def extracted(digest: str, blob: bytes) -> tuple:
+def extracted(digest: str, blob: bytes, limits: Optional[Limits] = None) -> tuple:
     """(directory, model description) of the FMU with this SHA-256, extracted once per process
     (checked as an untrusted archive: tavtools.archives)."""
     if digest not in _CACHE:
@@ -178,15 +178,15 @@ def extracted(digest: str, blob: bytes) -> tuple:
         work = Path(_work_folder())
         fmu_file = work / "TAV.fmu"
         fmu_file.write_bytes(blob)
-        unzipped = archives.extract(fmu_file, work / "fmu", "the sweep's FMU")
+        unzipped = archives.extract(fmu_file, work / "fmu", "the sweep's FMU", limits)
         _CACHE[digest] = (str(unzipped), read_model_description(str(unzipped)))
     return _CACHE[digest]
 
 
-def run_point(digest: str, blob: bytes, kwargs: dict) -> dict:
+def run_point(digest: str, blob: bytes, kwargs: dict, limits: Optional[Limits] = None) -> dict:
     """Run one point (fmpy keyword arguments from simulate.fmpy_arguments) on the cached FMU;
     returns {"result", "log", "error", "seconds", "pid"}. FMU refusals come back in "error"."""
-    directory, md = extracted(digest, blob)
+    directory, md = extracted(digest, blob, limits)
     start = time.perf_counter()
     try:
         result, log = run_fmpy(directory, md, kwargs)
@@ -254,7 +254,7 @@ def run_serial(fmu: PathLike, kwargs_list: Sequence[dict], progress: Optional[bo
     sink = _Sink(len(kwargs_list), on_result)
     try:
         for i, kw in enumerate(kwargs_list):
-            sink.put(i, run_point(digest, blob, kw))
+            sink.put(i, run_point(digest, blob, kw, limits))
             if bar is not None:
                 bar.update(1)
             if interrupt.requested() is not None:
@@ -310,7 +310,7 @@ def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
                 config = dask.config.set({"temporary-directory": scratch})
                 own_cluster = local_cluster(n_workers, local_directory=scratch)
                 client = own_client = Client(own_cluster)
-        return _run_on(client, digest, blob, kwargs_list, progress, on_result, window)
+        return _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limits)
     finally:
         if own_client is not None:
             own_client.close()
@@ -321,7 +321,7 @@ def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
             shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_on(client, digest, blob, kwargs_list, progress, on_result, window):
+def _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limits=None):
     from dask.distributed import wait
 
     n = len(kwargs_list)
@@ -336,7 +336,7 @@ def _run_on(client, digest, blob, kwargs_list, progress, on_result, window):
     try:
         while sink.next < n:
             while submitted < n and submitted < sink.next + window:
-                f = client.submit(run_point, digest, blob_future, kwargs_list[submitted],
+                f = client.submit(run_point, digest, blob_future, kwargs_list[submitted], limits,
                                   pure=False, key=f"tav-point-{submitted}-{digest[:8]}-{stamp}")
                 running[f] = submitted
                 submitted += 1

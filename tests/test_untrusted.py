@@ -215,6 +215,14 @@ def test_archive_sizes_are_bounded_before_zipfile_reads_the_archive(fmus, tmp_pa
     assert snapshot(tmp_path) == before
     p = tav("simulate", "m.toml", "--fmu", "padded.fmu", "-o", "out/ok.csv", cwd=work, tmpdir=tmp)
     assert p.returncode == 0, p.stderr  # within the default bound, the padded FMU is an FMU
+    # a bound raised holds in the sweep's workers too, which extract the FMU again: an entry of
+    # 4 MiB of zeros (compressed ~1000:1) passes with --limit ratio=10000 everywhere
+    add_entry(fmus / "TAV.fmu", work / "zeros.fmu", "resources/zeros.bin", data=bytes(4 << 20))
+    for args in (["--serial"], ["--workers", "1"]):
+        p = tav("sweep", "m.toml", "--fmu", "zeros.fmu", "--grid", "upsilon_0=2,3", *args,
+                "--limit", "ratio=10000", "-o", "out/s.csv", cwd=work, tmpdir=tmp)
+        assert p.returncode == 0, p.stderr
+        assert read_csv(work / "out" / "s.csv")["status"].tolist() == ["ok", "ok"]
 
 
 def test_ssp_build_packs_the_bytes_it_checked(fmus, tmp_path):
