@@ -18,6 +18,8 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import struct
+import threading
 import time
 import zipfile
 from pathlib import Path
@@ -132,6 +134,120 @@ def test_archive_bounds_are_refused_with_the_flag_that_raises_them(fmus, tmp_pat
     assert tav("info", bomb, "--limit", "ratio=10000", cwd=work).returncode == 0
 
 
+#: entries that name, on Windows or macOS, another file or something else than a file
+MERGED = [
+    ("resources/tav.SSV", "appears twice (as 'resources/TAV.ssv'"),  # case folded
+    ("resources/TAV.ssv:stream", "has a ':'"),
+    ("resources/x.txt.", "ending in a dot or a space"),
+    ("resources/x.txt ", "ending in a dot or a space"),
+    ("resources/NUL", "reserved device name"),
+    ("resources/com1.txt", "reserved device name"),
+    ("resources/Con .txt", "reserved device name"),
+]
+
+
+def test_names_that_merge_on_windows_or_macos_are_refused(fmus, tmp_path):
+    work, tmp = user_tree(tmp_path)
+    ssp = fmus / "BoostGlide.ssp"
+    for i, (name, why) in enumerate(MERGED):
+        add_entry(ssp, work / f"m{i}.ssp", name)
+    # the same name twice, once precomposed (NFC) and once decomposed (NFD)
+    add_entry(add_entry(ssp, work / "nfc.ssp.tmp", "resources/caf\u00e9.txt"), work / "nfd.ssp",
+              "resources/cafe\u0301.txt")
+    os.unlink(work / "nfc.ssp.tmp")
+    before = snapshot(tmp_path)
+    for i, (name, why) in enumerate(MERGED):
+        p = tav("ssp", "run", f"m{i}.ssp", "--importer", "fmpy", "--output-dir", "out",
+                cwd=work, tmpdir=tmp)
+        one_line_error(p, f"m{i}.ssp: entry {name!r}", why, "refused")
+    p = tav("ssp", "run", "nfd.ssp", "--output-dir", "out", cwd=work, tmpdir=tmp)
+    one_line_error(p, "nfd.ssp: entry 'resources/cafe\u0301.txt' appears twice (as "
+                      "'resources/caf\u00e9.txt'")
+    assert snapshot(tmp_path) == before
+
+
+def test_a_component_source_is_found_by_its_normal_form(fmus, tmp_path):
+    """An SSD may name its FMU `resources/./TAV.fmu`, stored under that name: the package runs,
+    as with the plain name."""
+    work, tmp = user_tree(tmp_path)
+    with zipfile.ZipFile(fmus / "BoostGlide.ssp") as z, \
+            zipfile.ZipFile(work / "dot.ssp", "w", zipfile.ZIP_DEFLATED) as out:
+        for info in z.infolist():
+            data = z.read(info)
+            if info.filename == "SystemStructure.ssd":
+                assert data.count(b'source="resources/TAV.fmu"') == 1
+                data = data.replace(b'source="resources/TAV.fmu"', b'source="resources/./TAV.fmu"')
+            name = info.filename.replace("resources/TAV.fmu", "resources/./TAV.fmu")
+            out.writestr(name, data)
+    for importer in ("fmpy", "libcosim"):
+        p = tav("ssp", "run", "dot.ssp", "--importer", importer, "--output-dir", "out",
+                "--stop-time", "1", cwd=work, tmpdir=tmp)
+        assert p.returncode == 0, p.stderr
+        t = read_csv(work / "out" / f"dot_{importer}.csv")
+        assert t["time"][-1] == 1.0 and len(t["time"]) == 16
+    assert os.listdir(tmp) == []
+
+
+def test_archive_sizes_are_bounded_before_zipfile_reads_the_archive(fmus, tmp_path):
+    """The entry count of the end of central directory record, and the archive file's size,
+    are checked before zipfile builds its structures or a command reads the FMU whole."""
+    work, tmp = user_tree(tmp_path)
+    blob = (fmus / "TAV.fmu").read_bytes()
+    at = blob.rfind(b"PK\x05\x06")
+    # a record that says 60000 entries (zipfile itself reads the directory by its size)
+    lying = blob[:at + 8] + struct.pack("<2H", 60000, 60000) + blob[at + 12:]
+    (work / "lying.fmu").write_bytes(lying)
+    # 3 MiB of other bytes before a valid FMU: zipfile reads it, and it unpacks to < 1 MiB
+    (work / "padded.fmu").write_bytes(os.urandom(3 << 20) + blob)
+    # one that says 1 entry: the directory's headers are counted as zipfile reads them
+    (work / "low.fmu").write_bytes(blob[:at + 8] + struct.pack("<2H", 1, 1) + blob[at + 12:])
+    (work / "m.toml").write_text(MISSION)
+    before = snapshot(tmp_path)
+    p = tav("info", "lying.fmu", cwd=work, tmpdir=tmp)
+    one_line_error(p, "FMU lying.fmu: number of entries = 60000 exceeds the limit entries = "
+                      "10000", "--limit entries=N")
+    p = tav("info", "low.fmu", "--limit", "entries=10", cwd=work, tmpdir=tmp)
+    one_line_error(p, "FMU low.fmu: number of entries = more than 10", "--limit entries=N")
+    for args in (["simulate", "m.toml", "--fmu"], ["sweep", "m.toml", "--serial", "--grid",
+                                                   "upsilon_0=2,3", "--fmu"], ["info"]):
+        p = tav(*args, "padded.fmu", "--limit", "unpacked_mb=2", cwd=work, tmpdir=tmp)
+        one_line_error(p, "FMU padded.fmu: file size in MiB", "exceeds the limit unpacked_mb = 2")
+    assert snapshot(tmp_path) == before
+    p = tav("simulate", "m.toml", "--fmu", "padded.fmu", "-o", "out/ok.csv", cwd=work, tmpdir=tmp)
+    assert p.returncode == 0, p.stderr  # within the default bound, the padded FMU is an FMU
+    # a bound raised holds in the sweep's workers too, which extract the FMU again: an entry of
+    # 4 MiB of zeros (compressed ~1000:1) passes with --limit ratio=10000 everywhere
+    add_entry(fmus / "TAV.fmu", work / "zeros.fmu", "resources/zeros.bin", data=bytes(4 << 20))
+    for args in (["--serial"], ["--workers", "1"]):
+        p = tav("sweep", "m.toml", "--fmu", "zeros.fmu", "--grid", "upsilon_0=2,3", *args,
+                "--limit", "ratio=10000", "-o", "out/s.csv", cwd=work, tmpdir=tmp)
+        assert p.returncode == 0, p.stderr
+        assert read_csv(work / "out" / "s.csv")["status"].tolist() == ["ok", "ok"]
+
+
+def test_ssp_build_packs_the_bytes_it_checked(fmus, tmp_path):
+    """Each FMU is read once: from a named pipe, which gives its bytes once, the package gets
+    exactly those bytes (a second read of the path after the check would find nothing)."""
+    work, tmp = user_tree(tmp_path)
+    for name in ("TAV.fmu", "Propulsion.fmu"):
+        os.mkfifo(work / name)
+    blobs = {n: (fmus / n).read_bytes() for n in ("TAV.fmu", "Propulsion.fmu")}
+
+    def feed(name):
+        with open(work / name, "wb") as f:
+            f.write(blobs[name])
+
+    feeders = [threading.Thread(target=feed, args=(n,), daemon=True) for n in blobs]
+    for t in feeders:
+        t.start()
+    p = tav("ssp", "build", "--tav", "TAV.fmu", "--propulsion", "Propulsion.fmu", "-o",
+            "p.ssp", cwd=work, tmpdir=tmp, timeout=60)
+    assert p.returncode == 0, p.stderr
+    with zipfile.ZipFile(work / "p.ssp") as z:
+        for name, data in blobs.items():
+            assert z.read(f"resources/{name}") == data, name
+
+
 @pytest.mark.parametrize("importer", ["libcosim", "fmpy"])
 def test_a_valid_run_writes_only_into_its_output_folder(fmus, tmp_path, importer):
     work, tmp = user_tree(tmp_path)
@@ -178,8 +294,13 @@ def test_runaway_simulations_are_refused_upfront(tav_fmu, tmp_path):
     (work / "tiny.toml").write_text(MISSION.replace("output_interval = 0.25",
                                                     "output_interval = 1e-300"))
     (work / "long.toml").write_text(MISSION.replace("stop_time = 2.0", "stop_time = 1e12"))
+    # the count itself overflows a float: refused as inf rows, not a conversion error
+    (work / "overflow.toml").write_text(MISSION.replace("stop_time = 2.0", "stop_time = 1e308")
+                                        .replace("output_interval = 0.25",
+                                                 "output_interval = 1e-308"))
     before = snapshot(tmp_path)
-    for name, shown in (("tiny.toml", "2e+300"), ("long.toml", "4e+12")):
+    for name, shown in (("tiny.toml", "2e+300"), ("long.toml", "4e+12"),
+                        ("overflow.toml", "inf")):
         start = time.perf_counter()
         p = tav("simulate", name, "--fmu", tav_fmu, "-o", "out.csv", cwd=work, tmpdir=tmp)
         one_line_error(p, name, f"= {shown} exceeds the limit rows = 500000",
@@ -228,6 +349,11 @@ def test_ssp_steps_and_map_cells_and_titles_are_bounded(fmus, tav_fmu, tmp_path)
             cwd=work, tmpdir=tmp)
     one_line_error(p, "grid cells (1 x 2000 x 2000 x 2000) = 8000000000 exceeds the limit "
                 "cells = 2000000", "--limit cells=N")
+    # one axis of 10^11 values: refused from the counts, before an array is made (numpy would
+    # refuse to allocate 745 GiB with a message that names no bound)
+    p = tav("map", "--Lambda", "1:10:100000000000", cwd=work, tmpdir=tmp)
+    one_line_error(p, "grid cells (1 x 100000000000 x 1 x 91) = 9.1e+12 exceeds the limit "
+                   "cells = 2000000", "--limit cells=N")
     assert time.perf_counter() - start < 20
     (work / "t.toml").write_text(MISSION.replace('title = "a glide"', f'title = "{"x" * 5000}"'))
     p = tav("simulate", "t.toml", "--fmu", tav_fmu, "--plot", "t.png", cwd=work, tmpdir=tmp)
@@ -320,6 +446,7 @@ def test_every_error_names_its_file(tav_fmu, tmp_path):
     work, tmp = user_tree(tmp_path)
     (work / "bin.toml").write_bytes(b"[mission]\nstop_time = 1\n\xff\xfe\x00garbage")
     (work / "empty.toml").write_text("# nothing but a comment\n")
+    (work / "head.toml").write_text("# the table, none of its keys\n[mission]\n")
     (work / "dir.toml").mkdir()
     (work / "text.fmu").write_text("not a zip\n")
     with zipfile.ZipFile(work / "nomd.fmu", "w") as z:
@@ -333,6 +460,10 @@ def test_every_error_names_its_file(tav_fmu, tmp_path):
         (["simulate", "bin.toml", "--fmu", tav_fmu], ("bin.toml line 3", "not a UTF-8")),
         (["simulate", "empty.toml", "--fmu", tav_fmu],
          ("empty.toml is empty", "[mission]", "[parameters]", "[[schedule]]")),
+        (["simulate", "head.toml", "--fmu", tav_fmu],
+         ("[mission] in head.toml is empty", "planet, dynamics, stop_time, output_interval")),
+        (["sweep", "head.toml", "--fmu", tav_fmu, "--grid", "upsilon_0=2,3"],
+         ("[mission] in head.toml is empty",)),
         (["simulate", "dir.toml", "--fmu", tav_fmu], ("dir.toml", "is a folder")),
         (["simulate", "m.toml", "--fmu", "text.fmu"], ("FMU text.fmu", "not a zip archive")),
         (["simulate", "m.toml", "--fmu", "nomd.fmu"], ("FMU nomd.fmu", "no modelDescription")),

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Optional, Union
 from xml.etree import ElementTree as ET
 
-from .. import paths
+from .. import archives, paths
 from ..limits import Limits
 from ..tables import atomic
 from .errors import SspError
@@ -61,17 +61,19 @@ for _prefix, _uri in NS.items():  # the literal prefixes libcosim reads
     ET.register_namespace(_prefix, _uri)
 
 
-def _format_value(type_, value):
-    if type_ == "Real":
+def _format_value(type_, value, bounds=(None, None)):
+    """The .ssv text of value, checked against the FMU's type and its (min, max) texts."""
+    if type_ in ("Real", "Integer"):
         x = float(value)
         if not math.isfinite(x):
             raise SspError(f"value {value!r} is not a finite number")
-        return repr(x)
-    if type_ == "Integer":
-        x = float(value)
-        if x != int(x):
+        if type_ == "Integer" and x != int(x):
             raise SspError(f"value {value!r} is not an integer")
-        return str(int(x))
+        lo, hi = bounds
+        if not (lo is None or float(lo) <= x) or not (hi is None or x <= float(hi)):
+            raise SspError(f"outside the FMU's range "
+                           f"[{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]")
+        return repr(x) if type_ == "Real" else str(int(x))
     if type_ == "Boolean":
         return "true" if str(value).lower() in ("1", "true") else "false"
     return str(value)
@@ -85,11 +87,11 @@ def _ssv(name: str, values: dict, variables: dict, prefix: str = "") -> ET.Eleme
     for var, value in values.items():
         if var not in variables:
             raise SspError(f"{name} has no variable {var!r}")
-        type_, causality, _ = variables[var]
+        type_, causality, _, bounds = variables[var]
         if causality not in ("parameter", "input"):
             raise SspError(f"{name}.{var} is an {causality}, not a parameter or input")
         try:
-            text = _format_value(type_, value)
+            text = _format_value(type_, value, bounds)
         except (TypeError, ValueError, SspError) as e:
             raise SspError(f"{name}.{var} = {value!r}: {e}") from None
         p = ET.SubElement(params, q("ssv", "Parameter"), {"name": prefix + var})
@@ -127,7 +129,7 @@ def _ssd(experiment: dict, variables: dict) -> ET.Element:
         for name, kind in connectors:
             if name not in variables[comp]:
                 raise SspError(f"{fmu_name} has no variable {name!r}")
-            type_, causality, _ = variables[comp][name]
+            type_, causality, _, _ = variables[comp][name]
             if causality != kind:
                 raise SspError(f"{comp}.{name} is an {causality} in {fmu_name}, not an {kind}")
             con = ET.SubElement(cs, q("ssd", "Connector"), {"name": name, "kind": kind})
@@ -183,8 +185,14 @@ def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
         values[comp].update(p)
     exp = dict(EXPERIMENT, **(experiment or {}))
     _check_experiment(exp)
-    fmus = {"TAV": Path(tav_fmu), "Propulsion": Path(propulsion_fmu)}
-    variables = {comp: fmu_variables(path, f"FMU {path}", limits) for comp, path in fmus.items()}
+    fmus = {}  # the bytes read once: those checked are those packed
+    for comp, path in (("TAV", Path(tav_fmu)), ("Propulsion", Path(propulsion_fmu))):
+        try:
+            fmus[comp] = archives.read_bounded(path, f"FMU {path}", limits)
+        except archives.ArchiveError as e:
+            raise SspError(str(e)) from None
+    variables = {comp: fmu_variables(blob, f"FMU {path}", limits)
+                 for (comp, blob), path in zip(fmus.items(), (tav_fmu, propulsion_fmu))}
     entries = {SSD_NAME: _xml_bytes(_ssd(exp, variables))}
     for comp in COMPONENTS:
         entries[f"resources/{comp}.ssv"] = _xml_bytes(_ssv(comp, values[comp], variables[comp]))
@@ -193,6 +201,6 @@ def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in entries.items():
                 z.writestr(name, data)
-            for comp, path in fmus.items():
-                z.write(path, f"resources/{COMPONENTS[comp][0]}")
+            for comp, blob in fmus.items():
+                z.writestr(f"resources/{COMPONENTS[comp][0]}", blob)
     return dest
