@@ -694,3 +694,66 @@ def test_get_set_fmu_state_replay_is_identical(state_run):
 def test_set_fmu_state_clears_terminated(state_run):
     """After fmi2SetFMUstate back to a flying state the FMU no longer wants to terminate."""
     assert "terminated_after_set 0" in state_run.comments
+
+
+# -- a libpython of another CPython -------------------------------------------------------------
+
+def other_libpython() -> Path:
+    """A shared libpython of a CPython minor version other than this one (pyenv's, the system's),
+    or skip: the refusal is told apart only with a real library of another version."""
+    major, minor = sys.version_info[:2]
+    roots = [Path.home() / ".pyenv" / "versions", Path("/usr/lib"), Path("/usr/local/lib"),
+             Path("/usr/lib/x86_64-linux-gnu")]
+    for other in (minor + 1, minor - 1, minor + 2, minor - 2):
+        name = f"libpython{major}.{other}.so.1.0"
+        for root in roots:
+            for path in sorted(root.glob(f"*/lib/{name}")) + [root / name]:
+                if path.is_file():
+                    return path
+    pytest.skip(f"no shared libpython of a CPython other than {PY} on this machine")
+
+
+def _version_of(lib: Path) -> str:
+    return re.search(r"libpython(\d+\.\d+)", lib.name).group(1)
+
+
+def test_tav_libpython_of_another_cpython_is_refused(host, foreign_dir, fmu_dir, libpython,
+                                                     tmp_path):
+    """TAV_LIBPYTHON naming another CPython's libpython: the shim does not run the FMU's binary
+    on it (that would end the host with 'Fatal Python error'); alone, fmi2Instantiate returns
+    NULL naming both versions; with a later step that works, it falls back with a warning."""
+    other = other_libpython()
+    wrong = f"[TAV_LIBPYTHON={other}: is CPython {_version_of(other)}."
+    r = run_host(host, foreign_dir, recommended_env(TAV_LIBPYTHON=other))
+    assert r.returncode == 3, r
+    assert "INSTANTIATE_NULL" in r.comments and r.rows == []
+    [line] = r.log
+    assert line.startswith(f"tav0 4 logStatusFatal {LIBPYTHON_MISSING} {wrong}"), r
+    assert f", not {FOREIGN}]" in line
+
+    lib = fake_installation(tmp_path / "py", PY, libpython).parent / "lib"
+    r = run_host(host, fmu_dir, recommended_env(TAV_LIBPYTHON=other, LD_LIBRARY_PATH=lib),
+                 "--logging")
+    assert_clean_exit(r)
+    assert_missions(r, 1)
+    assert libpython_used(r) == f"{lib / SONAME} (the soname {SONAME}, found by the dynamic loader)"
+    [warning] = [x for x in r.log if x.startswith("tav0 1 logStatusWarning libpython: ")]
+    assert warning.startswith(f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={other} does not "
+                              f"load (tried: {wrong}"), r
+    assert f", not {PY}]" in warning
+
+
+def test_host_running_another_cpython_gets_null(host, bare_dir):
+    """A host that already runs another CPython (dlopened RTLD_GLOBAL, as an embedding program
+    does): one process holds one CPython, so fmi2Instantiate returns NULL and the log names the
+    version the process runs and the one the FMU needs; the host goes on."""
+    other = other_libpython()
+    r = run_host(host, bare_dir, recommended_env(TAV_LIBPYTHON=None), "--libpython", str(other))
+    assert r.returncode == 3, r
+    assert "INSTANTIATE_NULL" in r.comments and r.rows == []
+    [line] = r.log
+    assert line.startswith(f"tav0 4 logStatusFatal libpython: this process already runs CPython "
+                           f"{_version_of(other)}."), r
+    assert line.endswith(f"({other}), and a process holds one CPython: this FMU needs CPython "
+                         f"{PY}; load it in a process of that version"), r
+    assert r.stderr == "", r

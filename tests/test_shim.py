@@ -650,7 +650,8 @@ def test_c_master_finds_libpython(c_master, fmu_dir, guid):
 def test_c_master_without_libpython(c_master, fmu_dir, guid, tmp_path):
     """An FMU built for a CPython this machine does not have (the shim compiled for "3.99"), no
     libpython.txt: every step of the lookup fails, fmi2Instantiate returns NULL and the reason
-    lists what was tried; TAV_LIBPYTHON then decides."""
+    lists what was tried. A TAV_LIBPYTHON of another CPython is refused too (naming its version:
+    the binary would kill the host on it); with the shim built for this CPython it decides."""
     libpython = find_libpython()
     if libpython is None:
         pytest.skip("interpreter has no shared libpython")
@@ -667,6 +668,14 @@ def test_c_master_without_libpython(c_master, fmu_dir, guid, tmp_path):
             "(libpython3.99.so.1.0, built with --enable-shared)") in proc.stdout
     assert "[dynamic loader: libpython3.99.so.1.0: " in proc.stdout
 
+    proc = subprocess.run([str(c_master), str(bare), MODEL_ID, guid], capture_output=True, text=True,
+                          timeout=120, env=_c_env(TAV_LIBPYTHON=str(libpython)))
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    version = ".".join(map(str, sys.version_info[:3]))
+    assert f"[TAV_LIBPYTHON={libpython}: is CPython {version}, not 3.99]" in proc.stdout
+
+    this = f"{sys.version_info.major}.{sys.version_info.minor}"
+    compile_shim(bare / "binaries" / "linux64" / f"{MODEL_ID}.so", python_version=this)
     proc = subprocess.run([str(c_master), str(bare), MODEL_ID, guid], capture_output=True, text=True,
                           timeout=120, env=_c_env(TAV_LIBPYTHON=str(libpython)))
     assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -320,16 +320,84 @@ SHIM_LOCAL const char* global_libpython(void)
     return info.dli_fname;
 }
 
-/* dlopen(RTLD_GLOBAL) one libpython candidate (a path, or a bare soname for the loader's own
- * search); on failure note why in `tried`.  Returns 0 when the Python C API is then globally
- * visible. */
-SHIM_LOCAL int try_libpython(const char* label, const char* path, Tried* tried)
+/* The CPython version ("3.12.1 (main, ...) [GCC ...]") of the Python C API that `sym`, a handle
+ * or RTLD_DEFAULT, resolves; NULL if it has no Py_GetVersion.  Safe before Py_Initialize: it
+ * formats compile-time constants. */
+SHIM_LOCAL const char* python_version_of(void* sym)
 {
-    void* h = dlopen(path, RTLD_NOW | RTLD_GLOBAL);
+    const char* (*get)(void);
+    void* f = dlsym(sym, "Py_GetVersion");
+    if (f == NULL) {
+        return NULL;
+    }
+    memcpy(&get, &f, sizeof f);
+    return get();
+}
+
+/* Whether `version` (Py_GetVersion's text) is the CPython the FMU was built with: the same
+ * major.minor, so "3.1" is not "3.11". */
+SHIM_LOCAL int version_matches(const char* version)
+{
+#ifdef SHIM_PYTHON_VERSION
+    size_t n = strlen(SHIM_PYTHON_VERSION);
+    return version != NULL && strncmp(version, SHIM_PYTHON_VERSION, n) == 0 &&
+           (version[n] == '.' || version[n] == ' ' || version[n] == '\0');
+#else
+    return version != NULL;
+#endif
+}
+
+/* The major.minor.micro of Py_GetVersion's text, for messages. */
+SHIM_LOCAL int version_length(const char* version)
+{
+    int n = 0;
+    while (version[n] != '\0' && version[n] != ' ' && n < 32) ++n;
+    return n;
+}
+
+/* dlopen(RTLD_GLOBAL) one libpython candidate (a path, or a bare soname for the loader's own
+ * search); on failure note why in `tried`.  With `check_version` the library is first opened
+ * RTLD_LOCAL and kept only if it is the FMU's CPython major.minor: a path a user names may be
+ * any CPython, and running the FMU's binary, built for one C API, on another kills the host
+ * ("Fatal Python error") where a refusal keeps it.  The lookups by file name (the soname, the
+ * library folders of python3.X) carry the version in the name.  Returns 0 when the Python C
+ * API is then globally visible. */
+SHIM_LOCAL int try_libpython(const char* label, const char* path, int check_version,
+                             Tried* tried)
+{
+    void* h = dlopen(path, RTLD_NOW | (check_version ? RTLD_LOCAL : RTLD_GLOBAL));
     if (h == NULL) {
         const char* err = dlerror();
         tried_add(tried, " [%s%s: %s]", label, path, err != NULL ? err : "cannot load");
         return -1;
+    }
+    if (check_version) {
+        const char* version = python_version_of(h);
+        if (version == NULL) {
+            tried_add(tried, " [%s%s: loads, but has no Py_GetVersion]", label, path);
+            dlclose(h);
+            return -1;
+        }
+        if (!version_matches(version)) {
+            tried_add(tried, " [%s%s: is CPython %.*s, not %s]", label, path,
+                      version_length(version), version,
+#ifdef SHIM_PYTHON_VERSION
+                      SHIM_PYTHON_VERSION
+#else
+                      "3"
+#endif
+            );
+            dlclose(h);
+            return -1;
+        }
+        /* the right one: make it global (RTLD_NOLOAD only changes the flags of the open one) */
+        if (dlopen(path, RTLD_NOW | RTLD_GLOBAL | RTLD_NOLOAD) == NULL) {
+            const char* err = dlerror();
+            tried_add(tried, " [%s%s: %s]", label, path, err != NULL ? err : "cannot load");
+            dlclose(h);
+            return -1;
+        }
+        dlclose(h); /* the RTLD_NOLOAD open holds its own reference */
     }
     if (dlsym(RTLD_DEFAULT, "Py_IsInitialized") == NULL) {
         tried_add(tried, " [%s%s: loads, but has no Py_IsInitialized]", label, path);
@@ -406,7 +474,7 @@ SHIM_LOCAL int try_lib_folders(const char* bin, const char* why, Tried* tried, c
             continue;
         }
         snprintf(label, sizeof label, "%s: ", why);
-        if (try_libpython(label, path, tried) == 0) {
+        if (try_libpython(label, path, 0, tried) == 0) {
             return 0;
         }
     }
@@ -497,6 +565,21 @@ SHIM_LOCAL int ensure_libpython(ShimInstance* s, const char* dir)
 
     tried.text[0] = '\0';
     found[0] = '\0';
+    if (loaded[0] != '\0' && !version_matches(python_version_of(RTLD_DEFAULT))) {
+        const char* version = python_version_of(RTLD_DEFAULT);
+        shim_log(s, SHIM_FATAL, SHIM_CATEGORY_FATAL,
+                 "libpython: this process already runs CPython %.*s (%s), and a process holds one "
+                 "CPython: this FMU needs CPython %s; load it in a process of that version",
+                 version != NULL ? version_length(version) : 7,
+                 version != NULL ? version : "unknown", loaded,
+#ifdef SHIM_PYTHON_VERSION
+                 SHIM_PYTHON_VERSION
+#else
+                 "3"
+#endif
+        );
+        return -1;
+    }
     if (env != NULL && env[0] != '\0') {
         if (loaded[0] != '\0') {
             if (!same_file(env, loaded)) {
@@ -505,7 +588,7 @@ SHIM_LOCAL int ensure_libpython(ShimInstance* s, const char* dir)
                          "%s, and a process holds one CPython", LIBPYTHON_ENV, env, loaded);
             }
             snprintf(found, sizeof found, "%s (already in the process)", loaded);
-        } else if (try_libpython(LIBPYTHON_ENV "=", env, &tried) == 0) {
+        } else if (try_libpython(LIBPYTHON_ENV "=", env, 1, &tried) == 0) {
             snprintf(found, sizeof found, "%s (%s)", env, LIBPYTHON_ENV);
         } else {
             env_failed = 1;
@@ -519,7 +602,7 @@ SHIM_LOCAL int ensure_libpython(ShimInstance* s, const char* dir)
     if (found[0] == '\0') {
         tried_add(&tried, " [already in the process: no]");
 #ifdef SHIM_LIBPYTHON_SONAME
-        if (try_libpython("dynamic loader: ", SHIM_LIBPYTHON_SONAME, &tried) == 0) {
+        if (try_libpython("dynamic loader: ", SHIM_LIBPYTHON_SONAME, 0, &tried) == 0) {
             snprintf(found, sizeof found, "%s (the soname %s, found by the dynamic loader)",
                      global_libpython(), SHIM_LIBPYTHON_SONAME);
         }
@@ -537,7 +620,7 @@ SHIM_LOCAL int ensure_libpython(ShimInstance* s, const char* dir)
                 trim(line);
                 if (line[0] == '\0') {
                     tried_add(&tried, " [%s: empty]", txt_path);
-                } else if (try_libpython(LIBPYTHON_TXT ": ", line, &tried) == 0) {
+                } else if (try_libpython(LIBPYTHON_TXT ": ", line, 0, &tried) == 0) {
                     snprintf(found, sizeof found, "%s (recorded at build time in %s)", line,
                              txt_path);
                 }
