@@ -63,8 +63,8 @@ near 100 km and by less than 1e-4 above 130 km.
 import math
 from bisect import bisect_right
 
-from . import checks
-from . import _atmosphere_mars, _atmosphere_titan, _atmosphere_venus
+from . import _atmosphere_mars, _atmosphere_titan, _atmosphere_venus, checks
+from . import parameters as P
 from ._us1976_table import TABLE_ABOVE_86KM as _TABLE_ABOVE_86KM
 
 
@@ -81,7 +81,7 @@ class IsothermalAtmosphere:
         checks.positive("T", T, " K")
         checks.positive("R_s", R_s, " J/(kg K)")
         checks.positive("g", g, " m/s2")
-        checks.in_range("gamma", gamma, 1.0, 5.0 / 3.0, low_open=True)
+        P.gamma.check(gamma)
         self.p0 = float(p0)
         self.T = float(T)
         self.R_s = float(R_s)
@@ -437,7 +437,7 @@ class TabulatedAtmosphere:
 
     def __init__(self, name, table, R_s, gamma):
         checks.positive("R_s", R_s, " J/(kg K)")
-        checks.in_range("gamma", gamma, 1.0, 5.0 / 3.0, low_open=True)
+        P.gamma.check(gamma)
         self.name = name
         self.source = table.SOURCE
         self.R_s = float(R_s)

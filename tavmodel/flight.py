@@ -1,37 +1,33 @@
 """One flight of the vehicle: the dynamics, its state, the inputs and the physical limits.
 
 This is what the FMU runs, without any FMI in it: pure Python floats and the standard library.
-Time is tau throughout; the FMU converts seconds in planet mode.
+Time is tau throughout; :class:`tavmodel.planet_flight.PlanetFlight` flies in seconds on top of
+it (the FMU's planet mode).
 
-Dynamics (the FMU's `dynamics` parameter):
-  1  equilibrium, theta neglected beside 1/Lambda: dv/dtau from VI.1 (VII.1 for eta = 0);
-     state (v, Delta, ln m); theta reported from V.11, mu from V.7.
-  2  equilibrium with theta from V.11 fed back into V.6; state (v, Delta, ln m).
-  3  point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix;
-     state (v, theta, ln mu, Delta, ln m).
+Dynamics (the FMU's `dynamics` parameter, codes in :mod:`tavmodel.codes`):
+
+- 1, equilibrium, theta neglected beside 1/Lambda: dv/dtau from VI.1 (VII.1 for eta = 0);
+  state (v, Delta, ln m); theta reported from V.11, mu from V.7.
+- 2, equilibrium with theta from V.11 fed back into V.6; state (v, Delta, ln m).
+- 3, point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix;
+  state (v, theta, ln mu, Delta, ln m).
+
 Equilibrium flight assumes small theta, so dDelta/dtau = v in 1 and 2 (as VI.5, VII.5 do).
+The valid ranges and defaults of the arguments are those of :mod:`tavmodel.parameters`.
 """
 import math
 import weakref
+from typing import Any, Dict, Optional
 
 from . import checks
 from . import equations as eq
+from . import parameters as P
+from .codes import DYNAMICS, EQUILIBRIUM, EQUILIBRIUM_SIMPLE, POINT_MASS
 from .integrator import Event, IntegrationError, Solver
+from .parameters import check_inputs
 from .scales import load_factor
 
-EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS = 1, 2, 3
-DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
-
-#: Valid input ranges. Lambda <= 0 has no equilibrium (V.7); the upper ends are far beyond any
-#: vehicle (L/D ~ 1-10, thrust ~ 0-10 g) and keep the equations away from overflow.
-ETA_RANGE = (0.0, 100.0)
-LAMBDA_RANGE = (1e-6, 100.0)  # > 0; below 1e-6 mu = (1/v^2 - 1/v_o^2)/Lambda [V.7] overflows
-UPSILON_REST_MIN = 1e-6  # the slowest glide: keeps 1/v^2 in V.7 finite
-
 HALF_PI = math.pi / 2
-I_SP_MIN = 1e-6  # non-dimensional specific impulse: real engines give 0.1-100
-G_RATIO_MAX = 1e3  # g/g0: real planets 0.1-3
-MU_0_RANGE = (1e-100, 1e100)  # initial mu-ratio of dynamics 3: beyond, mu v^2 in IV.4 overflows
 THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubtful
 #: ln(m/m0) below which a flight with a ground (planet mode) refuses to go: there m/m0 ~ 1e-304,
 #: and a little further the ground's mu-ratio mu_ground m0/m overflows (e^709) and m/m0 itself
@@ -39,35 +35,79 @@ THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubt
 LN_MASS_RATIO_MIN = -700.0
 
 
-def check_inputs(eta, Lambda):
-    checks.in_range("eta", eta, *ETA_RANGE)
-    checks.in_range("Lambda", Lambda, *LAMBDA_RANGE)
-
-
 class Flight:
     """A flight from v(0) = upsilon_0 with inputs eta, Lambda held between set_inputs calls.
 
-    mu_ground, if given, is the mu-ratio at the ground for the initial mass (p0 / (g m0/(C_D S)));
-    the flight then stops there ('ground'). Other stops: 'orbit' (v reaches upsilon_o) and
-    'rest' (v falls to upsilon_rest). Raises ValueError naming any argument out of range.
+    Time is tau = t/t_H [III.11]; every quantity is non-dimensional (upsilon-number, mu-ratio,
+    Delta = D/(2H)). The flight stops for good at the first physical limit: 'orbit' (upsilon
+    reaches upsilon_o), 'rest' (upsilon falls to upsilon_rest) and, given a ground, 'ground'.
+
+    Parameters
+    ----------
+    dynamics : int
+        1, 2 or 3 (:mod:`tavmodel.codes`; see the module docstring).
+    upsilon_0 : float
+        Initial upsilon-number V/V_H [III.4], 0 < upsilon_0 < upsilon_o.
+    upsilon_o : float
+        Orbital upsilon-number sqrt(R/(2H)), in (1, 1e4].
+    i_sp : float
+        Non-dimensional specific impulse I_sp/t_H [IV.8], >= 1e-6.
+    g_ratio : float
+        g/g0, in (0, 1e3].
+    eta : float
+        Thrust-to-weight ratio F/(m g), in [0, 100]; an input (:meth:`set_inputs`).
+    Lambda : float
+        Lift-to-drag ratio L/D, in [1e-6, 100]; an input.
+    theta_0 : float
+        Initial flight-path angle [rad] (dynamics 3), in [-pi/2, pi/2]; in 1 and 2 theta is V.11.
+    mu_0 : float
+        Initial mu-ratio [III.9] (dynamics 3), in [1e-100, 1e100]; in 1 and 2 mu is V.7.
+    rtol : float
+        Relative tolerance of the DOP853 integrator, in [1e-14, 1e-3] (atol = 1e-3 rtol).
+    upsilon_rest : float
+        The upsilon-number at which a glide counts as at rest, 1e-6 <= upsilon_rest < upsilon_0.
+    mu_ground : float, optional
+        The mu-ratio at the ground for the initial mass, p0/(g m0/(C_D S)) [III.9] (planet mode);
+        the flight then stops there ('ground') and refuses to burn below m/m0 = e^-700.
+
+    Attributes
+    ----------
+    tau : float
+        The time reached.
+    upsilon, theta, mu, Delta, mass_ratio, load_factor : float
+        The outputs at tau: upsilon-number, flight-path angle [rad], mu-ratio, distance
+        D/(2H), m/m0 and the aerodynamic load factor sqrt(L^2 + D^2)/(m g).
+    reason : str or None
+        Why the flight stopped ('orbit', 'rest', 'ground'), None while flying.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its value and the valid range
+        (:mod:`tavmodel.parameters`).
     """
 
-    def __init__(self, dynamics, upsilon_0, upsilon_o, i_sp, g_ratio=1.0, eta=0.0, Lambda=2.0,
-                 theta_0=0.0, mu_0=1.0, rtol=1e-12, upsilon_rest=1e-2, mu_ground=None):
-        checks.one_of("dynamics", dynamics, DYNAMICS)
+    def __init__(self, dynamics: int, upsilon_0: float, upsilon_o: float, i_sp: float,
+                 g_ratio: float = P.g_ratio.default, eta: float = P.eta.default,
+                 Lambda: float = P.Lambda.default, theta_0: float = P.theta_0.default,
+                 mu_0: float = P.mu_0.default, rtol: float = P.rtol.default,
+                 upsilon_rest: float = P.upsilon_rest.default,
+                 mu_ground: Optional[float] = None) -> None:
+        P.dynamics.check(dynamics)
         checks.positive("upsilon_o", upsilon_o)
-        checks.in_range("upsilon_o", upsilon_o, 1.0, 1e4, low_open=True)
+        P.upsilon_o.check(upsilon_o)
         checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
-        checks.in_range("upsilon_rest", upsilon_rest, UPSILON_REST_MIN, upsilon_0, high_open=True)
+        checks.in_range("upsilon_rest", upsilon_rest, P.upsilon_rest.low, upsilon_0,
+                        high_open=True)
         # finite ranges that keep every term of IV.8, IV.9 and V.11 finite (a subnormal i_sp or a
         # huge g_ratio made the mass flow and theta overflow: inf, NaN, ZeroDivisionError)
-        checks.in_range("i_sp", i_sp, I_SP_MIN, math.inf, high_open=True)
-        checks.in_range("g_ratio", g_ratio, 0.0, G_RATIO_MAX, low_open=True)
-        checks.in_range("rtol", rtol, 1e-14, 1e-3)
+        P.i_sp.check(i_sp)
+        P.g_ratio.check(g_ratio)
+        P.rtol.check(rtol)
         check_inputs(eta, Lambda)
         if dynamics == POINT_MASS:
-            checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
-            checks.in_range("mu_0", mu_0, *MU_0_RANGE)
+            P.theta_0.check(theta_0)
+            P.mu_0.check(mu_0)
         if mu_ground is not None:
             checks.positive("mu_ground", mu_ground)
         self.dynamics = dynamics
@@ -172,9 +212,20 @@ class Flight:
         return events
 
     # -- running ----------------------------------------------------------------------------
-    def set_inputs(self, eta, Lambda):
-        """New inputs from now on (already checked with check_inputs). Restarts the solver only
-        if they changed: a master that sets the same values every step costs nothing."""
+    def set_inputs(self, eta: float, Lambda: float) -> None:
+        """Hold new inputs from now on.
+
+        Restarts the solver only if they changed: a master that sets the same values every step
+        costs nothing. A stop the new inputs put the flight at (less lift puts an equilibrium
+        glide below its ground) happens here, at tau.
+
+        Parameters
+        ----------
+        eta : float
+            Thrust-to-weight ratio F/(m g), already checked (:func:`check_inputs`).
+        Lambda : float
+            Lift-to-drag ratio L/D, already checked.
+        """
         if eta == self.eta and Lambda == self.Lambda:
             return
         self.eta, self.Lambda = eta, Lambda
@@ -188,11 +239,26 @@ class Flight:
             self._stop(s.event, s.event_y)
         self._set_outputs()
 
-    def advance(self, tau):
-        """Fly to tau, or to the first physical limit before it. Returns the stop reason or None.
+    def advance(self, tau: float) -> Optional[str]:
+        """Fly to tau, or to the first physical limit before it.
 
-        Raises IntegrationError if the solver cannot continue or the point (tau, or the stop
-        before it) has ln(m/m0) below ln_mass_ratio_min; the state is then unchanged."""
+        Parameters
+        ----------
+        tau : float
+            The time to fly to, t/t_H; a tau inside the last solver step costs only its dense
+            output.
+
+        Returns
+        -------
+        str or None
+            The stop reason ('orbit', 'rest', 'ground'), None if the flight reached tau.
+
+        Raises
+        ------
+        IntegrationError
+            The solver cannot continue (its work budget), or the point reached (tau, or the stop
+            before it) has ln(m/m0) below ln_mass_ratio_min; the state is then unchanged.
+        """
         if self.reason is not None:
             return self.reason
         s = self.solver
@@ -268,20 +334,24 @@ class Flight:
         self.mass_ratio = math.exp(lnm) if lnm else 1.0
         self.load_factor = load_factor(mu, v, Lam)
 
-    def theta_is_large(self):
-        """True once per flight when equilibrium theta leaves the small-angle range."""
+    def theta_is_large(self) -> bool:
+        """True once per flight, when the equilibrium theta (dynamics 1, 2) first leaves the
+        small-angle range |theta| <= THETA_WARNING."""
         if self.dynamics != POINT_MASS and not self.theta_warned and abs(self.theta) > THETA_WARNING:
             self.theta_warned = True
             return True
         return False
 
     # -- state for rollback -----------------------------------------------------------------
-    def get_state(self):
+    def get_state(self) -> Dict[str, Any]:
+        """Everything a replay needs (inputs, time, state, stop, solver), as JSON-friendly
+        values: :meth:`set_state` on a flight of the same arguments continues bit-identically."""
         return {"eta": self.eta, "Lambda": self.Lambda, "tau": self.tau, "y": list(self.y),
                 "reason": self.reason, "theta_warned": self.theta_warned,
                 "solver": self.solver.get_state()}
 
-    def set_state(self, s):
+    def set_state(self, s: Dict[str, Any]) -> None:
+        """Take a state of :meth:`get_state` (of a flight made with the same arguments)."""
         self.eta, self.Lambda = s["eta"], s["Lambda"]
         self.tau, self.y = s["tau"], list(s["y"])
         self.reason, self.theta_warned = s["reason"], s["theta_warned"]
@@ -290,4 +360,4 @@ class Flight:
         self._set_outputs()
 
 
-__all__ = ["Flight", "IntegrationError", "check_inputs", "DYNAMICS"]
+__all__ = ["DYNAMICS", "Flight", "IntegrationError", "check_inputs"]

@@ -19,11 +19,12 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-from . import checks
-from .atmosphere import TABLES, IsothermalAtmosphere, TabulatedAtmosphere, US1976
+from . import checks, codes
+from . import parameters as P
+from .atmosphere import TABLES, US1976, IsothermalAtmosphere, TabulatedAtmosphere
+from .scales import scale_speed, scale_time, upsilon_orbit
 
 HOUR = 3600.0
-from .scales import scale_speed, scale_time, upsilon_orbit
 
 G0 = 9.80665  # standard gravity, the unit of weight in I_sp and in g_ratio = g/g0
 
@@ -45,7 +46,7 @@ class Planet:
     def __post_init__(self):
         for field in ("g", "R", "p0", "T", "R_s"):
             checks.positive(f"{self.name}.{field}", getattr(self, field))
-        checks.in_range(f"{self.name}.gamma", self.gamma, 1.0, 5.0 / 3.0, low_open=True)
+        P.gamma.check(self.gamma, f"{self.name}.gamma")
         # |Omega| below the rate at which the equator would be in orbit, sqrt(g/R)
         limit = math.sqrt(self.g / self.R)
         checks.in_range(f"{self.name}.rotation_rate", self.rotation_rate, -limit, limit,
@@ -111,8 +112,9 @@ VENUS = Planet("Venus", g=8.870, R=6051.8e3, p0=92.0e5, T=737.0, R_s=191.4, gamm
 TITAN = Planet("Titan", g=1.354, R=2574.7e3, p0=146.7e3, T=93.65, R_s=304.1, gamma=1.40,
                rotation_rate=sidereal_rate(15.945 * 24.0), standard="titan")
 
-#: The FMU's `planet` parameter: 0 is non-dimensional mode, 1-4 these bodies.
-BY_INDEX = {1: EARTH, 2: MARS, 3: VENUS, 4: TITAN}
+#: The FMU's `planet` parameter: 0 is non-dimensional mode, 1-4 these bodies (tavmodel.codes).
+BY_INDEX = {code: {p.name: p for p in (EARTH, MARS, VENUS, TITAN)}[name]
+            for code, name in codes.PLANETS.items()}
 BY_NAME = {p.name.lower(): p for p in BY_INDEX.values()}
 
 

@@ -1,0 +1,35 @@
+"""The integer codes of a flight, defined once: the dynamics, the planet presets and the stops.
+
+They are the values of the FMU's Integer variables `dynamics`, `planet` and `event` (FMI 3.0
+makes each an enumeration with the short names below), of `tav` mission files and of the native
+FMU's C constants; all of them import the codes from here.
+
+Standard library only: this module runs inside the FMU.
+"""
+
+#: Equilibrium flight with theta neglected beside 1/Lambda: dv/dtau from VI.1 (VII.1 for eta = 0).
+EQUILIBRIUM_SIMPLE = 1
+#: Equilibrium flight with theta from V.11 fed back into V.6.
+EQUILIBRIUM = 2
+#: Point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix.
+POINT_MASS = 3
+#: The dynamics codes, in order.
+DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
+#: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
+DYNAMICS_NAMES = {EQUILIBRIUM_SIMPLE: "equilibrium", EQUILIBRIUM: "equilibrium_theta",
+                  POINT_MASS: "point_mass"}
+
+#: The `planet` code of the non-dimensional mode (time in tau, no planet).
+NONDIMENSIONAL = 0
+#: The codes of the planet presets (tavmodel.planets builds its BY_INDEX from them).
+PLANETS = {1: "Earth", 2: "Mars", 3: "Venus", 4: "Titan"}
+#: Every valid `planet` code: the non-dimensional mode, then the presets.
+PLANET_MODES = (NONDIMENSIONAL, *PLANETS)
+
+#: Why a flight stopped (the FMU's `event` output; "none" while flying).
+EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+#: The code of each stop reason, the inverse of EVENTS.
+EVENT_CODES = {name: code for code, name in EVENTS.items()}
+
+__all__ = ["DYNAMICS", "DYNAMICS_NAMES", "EQUILIBRIUM", "EQUILIBRIUM_SIMPLE", "EVENTS",
+           "EVENT_CODES", "NONDIMENSIONAL", "PLANETS", "PLANET_MODES", "POINT_MASS"]
