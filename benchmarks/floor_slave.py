@@ -1,15 +1,23 @@
 """A do-nothing slave with TAV's interface: the per-step floor set by fmpy and pythonfmu.
 
-It is TAV's FMI layer (same variables, getters, XML, shim) with the physics taken out."""
-from tav_slave import TavSlave
+It is TAV's FMI layer (same variables, getters, XML, shim: tav_slave.TAV on tavfmi.fmi2) with
+the physics taken out of its model."""
+from tav_logic import TavLogic
+from tav_slave import TAV
 
 
-class Floor(TavSlave):
-    def set_input(self, name, value):
-        setattr(self, name, value)
+class FloorModel(TavLogic):
+    def set_inputs(self, pairs):
+        for name, value in pairs:
+            setattr(self, name, value)
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         return True
+
+
+class Floor(TAV):
+    def make_model(self):
+        return FloorModel(self.log_error, self.log_warning, self.log_event)
 
 
 KEEP_ALIVE = []

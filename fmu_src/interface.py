@@ -1,69 +1,70 @@
-"""TAV.fmu's interface: one table of variables, read by the FMI 2.0 slave (and by later FMI
-versions), the modelDescription extension and the generated documentation.
+"""TAV.fmu's interface: one table of variables, read by the FMI 2.0 and 3.0 bindings, the
+modelDescription extension, the native FMU's generator and the generated documentation.
 
 The names are a contract (parameter files, SSP packages and users' scripts use them): change a
-name only with a deprecation, never silently. Standard library only: this file is bundled into
-the FMU.
+name only with a deprecation, never silently. The start values, min and max of the inputs and
+parameters are tavmodel.parameters' defaults and ranges, the codes tavmodel.codes'
+(tests/test_fmu_facts.py compares the modelDescription of every build with them). Standard
+library only: this file is bundled into the FMU.
 """
-from collections import namedtuple
+from tavfmi.table import ND, Var
+from tavmodel import parameters
+from tavmodel.codes import DYNAMICS_NAMES, EVENTS, PLANETS
 
-Var = namedtuple("Var", "name type causality variability start unit description min max")
-# type: Real | Integer; causality: input | output | parameter | calculatedParameter
-# variability: continuous | discrete | fixed ; start: None for calculated values
-
-ND = "1"  # the unit of a non-dimensional number
+DESCRIPTION = ("Trans-atmospheric vehicle flight dynamics in the non-dimensional form "
+               "(upsilon-number, mu-ratio) of the seed paper")
 
 MODES = "planet 0 = non-dimensional (time tau); 1 Earth, 2 Mars, 3 Venus, 4 Titan (time in s)"
-EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+
+
+def _parameter(name, type_, causality, variability, unit, description):
+    """A row for an input or parameter of tavmodel.parameters: its default and declared range."""
+    p = parameters.PARAMETERS[name]
+    return Var(name, type_, causality, variability, p.default, unit, description, *p.declared)
+
 
 VARIABLES = [
     # -- inputs ------------------------------------------------------------------------------
-    Var("eta", "Real", "input", "continuous", 0.0, ND,
-        "thrust-to-weight ratio F/(m g), held over each communication step", 0.0, 100.0),
-    Var("Lambda", "Real", "input", "continuous", 2.0, ND,
-        "lift-to-drag ratio L/D (>= 1e-6), held over each communication step", 1e-6, 100.0),
+    _parameter("eta", "Real", "input", "continuous", ND,
+               "thrust-to-weight ratio F/(m g), held over each communication step"),
+    _parameter("Lambda", "Real", "input", "continuous", ND,
+               "lift-to-drag ratio L/D (>= 1e-6), held over each communication step"),
     # -- parameters --------------------------------------------------------------------------
-    Var("dynamics", "Integer", "parameter", "fixed", 1, None,
-        "1 = equilibrium, theta neglected beside 1/Lambda (VI.1, VII.1); 2 = equilibrium with "
-        "theta from V.11 fed back into V.6; 3 = point mass (IV.4, IV.5 with centrifugal relief, "
-        "IV.9 with the sign fix)", 1, 3),
-    Var("upsilon_0", "Real", "parameter", "fixed", 10.0, ND,
-        "initial upsilon-number V/V_H (planet = 0; planet mode uses V_0); 0 < upsilon_0 < "
-        "upsilon_o", 0.0, None),
-    Var("theta_0", "Real", "parameter", "fixed", 0.0, "rad",
-        "initial flight-path angle (dynamics 3; in 1 and 2 theta is V.11)", -1.5707963267948966,
-        1.5707963267948966),
-    Var("mu_0", "Real", "parameter", "fixed", 0.004, ND,
-        "initial mu-ratio (dynamics 3, planet = 0; planet mode uses h_0; in 1 and 2 mu is V.7)",
-        1e-100, 1e100),
-    Var("upsilon_o", "Real", "parameter", "fixed", 19.4, ND,
-        "orbital upsilon-number sqrt(R/(2H)) (planet = 0; planet mode takes it from the planet)",
-        1.0, None),
-    Var("i_sp", "Real", "parameter", "fixed", 10.0, ND,
-        "non-dimensional specific impulse I_sp/t_H (planet = 0; planet mode uses I_sp)", 1e-6,
-        None),
-    Var("g_ratio", "Real", "parameter", "fixed", 1.0, ND,
-        "g/g0, gravity over standard gravity (planet = 0; planet mode takes the planet's)",
-        0.0, 1000.0),
-    Var("rtol", "Real", "parameter", "fixed", 1e-12, ND,
-        "relative tolerance of the DOP853 integrator", 1e-14, 1e-3),
-    Var("upsilon_rest", "Real", "parameter", "fixed", 0.01, ND,
-        "a glide counts as at rest when upsilon falls to this (planet = 0; planet mode uses V_rest)",
-        1e-6, None),
-    Var("gamma", "Real", "parameter", "fixed", 1.4, ND,
-        "ratio of specific heats for Mach (planet = 0; planet mode takes the planet's)", 1.0,
-        1.6666666666666667),
-    Var("planet", "Integer", "parameter", "fixed", 0, None, MODES, 0, 4),
-    Var("ballistic_coefficient", "Real", "parameter", "fixed", 400.0, "kg/m2",
-        "ballistic coefficient m0/(C_D S) at the initial mass (planet mode)", 1e-3, 1e7),
-    Var("V_0", "Real", "parameter", "fixed", 4000.0, "m/s",
-        "initial airspeed (planet mode)", 0.0, None),
-    Var("h_0", "Real", "parameter", "fixed", 40000.0, "m",
-        "initial altitude (planet mode, dynamics 3; in 1 and 2 h follows from V.7)", 0.0, None),
-    Var("I_sp", "Real", "parameter", "fixed", 400.0, "s",
-        "specific impulse (planet mode)", 0.0, None),
-    Var("V_rest", "Real", "parameter", "fixed", 4.0, "m/s",
-        "a glide counts as at rest when V falls to this (planet mode)", 0.0, None),
+    _parameter("dynamics", "Integer", "parameter", "fixed", None,
+               "1 = equilibrium, theta neglected beside 1/Lambda (VI.1, VII.1); 2 = equilibrium "
+               "with theta from V.11 fed back into V.6; 3 = point mass (IV.4, IV.5 with "
+               "centrifugal relief, IV.9 with the sign fix)"),
+    _parameter("upsilon_0", "Real", "parameter", "fixed", ND,
+               "initial upsilon-number V/V_H (planet = 0; planet mode uses V_0); 0 < upsilon_0 "
+               "< upsilon_o"),
+    _parameter("theta_0", "Real", "parameter", "fixed", "rad",
+               "initial flight-path angle (dynamics 3; in 1 and 2 theta is V.11)"),
+    _parameter("mu_0", "Real", "parameter", "fixed", ND,
+               "initial mu-ratio (dynamics 3, planet = 0; planet mode uses h_0; in 1 and 2 mu is "
+               "V.7)"),
+    _parameter("upsilon_o", "Real", "parameter", "fixed", ND,
+               "orbital upsilon-number sqrt(R/(2H)) (planet = 0; planet mode takes it from the "
+               "planet)"),
+    _parameter("i_sp", "Real", "parameter", "fixed", ND,
+               "non-dimensional specific impulse I_sp/t_H (planet = 0; planet mode uses I_sp)"),
+    _parameter("g_ratio", "Real", "parameter", "fixed", ND,
+               "g/g0, gravity over standard gravity (planet = 0; planet mode takes the planet's)"),
+    _parameter("rtol", "Real", "parameter", "fixed", ND,
+               "relative tolerance of the DOP853 integrator"),
+    _parameter("upsilon_rest", "Real", "parameter", "fixed", ND,
+               "a glide counts as at rest when upsilon falls to this (planet = 0; planet mode "
+               "uses V_rest)"),
+    _parameter("gamma", "Real", "parameter", "fixed", ND,
+               "ratio of specific heats for Mach (planet = 0; planet mode takes the planet's)"),
+    _parameter("planet", "Integer", "parameter", "fixed", None, MODES),
+    _parameter("ballistic_coefficient", "Real", "parameter", "fixed", "kg/m2",
+               "ballistic coefficient m0/(C_D S) at the initial mass (planet mode)"),
+    _parameter("V_0", "Real", "parameter", "fixed", "m/s", "initial airspeed (planet mode)"),
+    _parameter("h_0", "Real", "parameter", "fixed", "m",
+               "initial altitude (planet mode, dynamics 3; in 1 and 2 h follows from V.7)"),
+    _parameter("I_sp", "Real", "parameter", "fixed", "s", "specific impulse (planet mode)"),
+    _parameter("V_rest", "Real", "parameter", "fixed", "m/s",
+               "a glide counts as at rest when V falls to this (planet mode)"),
     # -- calculated parameters ---------------------------------------------------------------
     Var("V_H", "Real", "calculatedParameter", "fixed", None, "m/s",
         "atmospheric scale speed sqrt(2 g H) (planet mode; 0 when planet = 0)", None, None),
@@ -113,6 +114,36 @@ UNITS = {  # unit name -> SI base unit exponents, for UnitDefinitions
 # Lambda = 2, eta = 0) upsilon falls to 3.5 and |theta| stays below 0.04 rad by tau = 15 (later
 # the glide leaves it: upsilon < 3, and |theta| passes 0.2 rad near tau = 19.6).
 DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 15.0, "stepSize": 0.1}
+
+#: the FMI 3.0 enumerations of the coded Integers: variable name -> (type name, [(item name,
+#: value, description)]); the items' descriptions of `dynamics` are its table description's
+ENUMERATIONS = {}  # filled below, from the table
+
+
+def _coded_items(text):
+    """{code: description} from a table description written as 'N = text; M = text'."""
+    items = {}
+    for part in text.split(";"):
+        code, sep, rest = part.strip().partition(" = ")
+        if sep and code.strip().isdigit():
+            items[int(code)] = rest.strip()
+    return items
+
+
+def _enumerations():
+    dyn = _coded_items(next(v.description for v in VARIABLES if v.name == "dynamics"))
+    dynamics = [(name, code, dyn.get(code, "")) for code, name in DYNAMICS_NAMES.items()]
+    planet = [("nondimensional", 0, "non-dimensional mode: time tau, the non-dimensional "
+                                    "parameters apply")]
+    planet += [(name, code, f"{name} (time in s, dimensional parameters)")
+               for code, name in sorted(PLANETS.items())]
+    event = [(name, code, "flying" if code == 0 else f"the flight stopped: {name}")
+             for code, name in sorted(EVENTS.items())]
+    return {"dynamics": ("DynamicsType", dynamics), "planet": ("PlanetType", planet),
+            "event": ("EventType", event)}
+
+
+ENUMERATIONS.update(_enumerations())
 
 #: the description of the log category of the model-validity note (theta beyond 0.2 rad in the
 #: equilibrium dynamics): logged with status Warning, it changes no function's return status

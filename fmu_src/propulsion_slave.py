@@ -22,24 +22,22 @@ during which an error was logged. A mass_ratio of exactly 0 is read as "no value
 that start every connection at 0, such as fmpy's SSP master, and TAV's outputs read during
 initialisation send it) and ignored with a warning.
 
-Standard library only at run time (besides the pythonfmu wrapper bundled in the FMU); this
-module is self-contained (it does not import tavmodel or TAV's interface module, whose names
-would clash when both FMUs run in one process).
+The FMI layer is TAV.fmu's (tavfmi.fmi2: the FMI states, checked get/set, the XML, FMU states
+that are refused rather than fatal when they do not decode); the engine is a composed object,
+:class:`Engine`. Standard library only at run time (besides the pythonfmu wrapper bundled in the
+FMU); it imports tavfmi and tavmodel.parameters, both bundled into Propulsion.fmu under names
+unique to the project (TAV.fmu bundles the same copies).
 """
-import json
 import math
-from collections import namedtuple
-from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
-from pythonfmu.default_experiment import DefaultExperiment
-from pythonfmu.enums import Fmi2Initial, Fmi2Status
+from tavfmi import fmi2
+from tavfmi.table import ND, Var, names
+from tavmodel import parameters
 
 KEEP_ALIVE = []  # see propulsion_fmu.py
 
-Var = namedtuple("Var", "name type causality variability start unit description min max")
-ND = "1"  # the unit of a non-dimensional number
 NEVER = 1e300  # default of the optional cut-off thresholds: never reached
+ETA_MAX = parameters.eta.high  # the largest eta (TAV.fmu's input range)
 
 CUTOFF_NONE, CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 0, 1, 2, 3
 CUTOFFS = {CUTOFF_NONE: "burning", CUTOFF_BURNOUT: "burnout",
@@ -56,7 +54,7 @@ VARIABLES = [
     # -- parameters ----------------------------------------------------------------------------
     Var("eta_0", "Real", "parameter", "fixed", 1.0, ND,
         "thrust-to-weight ratio F/(m0 g) at the initial mass; the thrust F is constant until "
-        "cut-off, so eta = eta_0/mass_ratio (eta_0/burnout_mass_ratio <= 100)", 0.0, 100.0),
+        "cut-off, so eta = eta_0/mass_ratio (eta_0/burnout_mass_ratio <= 100)", 0.0, ETA_MAX),
     Var("burnout_mass_ratio", "Real", "parameter", "fixed", 0.1, ND,
         "mass ratio m/m0 when the propellant is exhausted: cut-off once mass_ratio <= it; "
         "0 < burnout_mass_ratio < 1", 0.0, 1.0),
@@ -70,7 +68,7 @@ VARIABLES = [
     # -- outputs -------------------------------------------------------------------------------
     Var("eta", "Real", "output", "continuous", None, ND,
         "thrust-to-weight ratio F/(m g) = eta_0/mass_ratio while burning, 0 from the cut-off "
-        "on; changes only at communication points (connect TAV.eta)", 0.0, 100.0),
+        "on; changes only at communication points (connect TAV.eta)", 0.0, ETA_MAX),
     Var("cutoff", "Integer", "output", "discrete", None, None,
         "why the engine is off: 0 burning, 1 burnout, 2 upsilon_cutoff reached, 3 t_cutoff "
         "reached", None, None),
@@ -81,11 +79,12 @@ VARIABLES = [
 
 UNITS = {ND: {}}
 DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.0625}
-ETA_MAX = 100.0  # the largest eta (TAV.fmu's input range)
 TIME_TOLERANCE = 1e-6  # in units of the communication step: see the module docstring
+DESCRIPTION = ("Constant-thrust propulsion for TAV.fmu: eta = eta_0/mass_ratio, cut off at "
+               "burnout, at a target upsilon-number or at a time")
 
-_PARAMETERS = [v.name for v in VARIABLES if v.causality == "parameter"]
-_INPUTS = [v.name for v in VARIABLES if v.causality == "input"]
+_PARAMETERS = names(VARIABLES, "parameter")
+_INPUTS = names(VARIABLES, "input")
 
 
 def _range_text(low, high, low_open, high_open):
@@ -106,20 +105,22 @@ def _check(name, value, low=-math.inf, high=math.inf, low_open=False, high_open=
     return None
 
 
-class Propulsion(Fmi2Slave):
-    """Constant-thrust engine with burnout, target-speed and time cut-off; output eta."""
+class Engine:
+    """The engine behind Propulsion.fmu: the values of its variables (outputs as properties,
+    computed at the current communication point) and what the FMI calls do with them.
 
-    author = "tavmodel developers"
-    description = ("Constant-thrust propulsion for TAV.fmu: eta = eta_0/mass_ratio, cut off at "
-                   "burnout, at a target upsilon-number or at a time")
-    version = "0.1.0"
-    license = "MIT"
+    Parameters
+    ----------
+    log_error, log_warning, log_info : callable
+        Log a message with status Error (the call then answers Error), Warning, or OK.
+    """
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.default_experiment = DefaultExperiment(
-            start_time=DEFAULT_EXPERIMENT["startTime"], stop_time=DEFAULT_EXPERIMENT["stopTime"],
-            step_size=DEFAULT_EXPERIMENT["stepSize"])
+    #: what an FMU state holds besides the parameters and inputs, with the type each must have
+    _STATE = {"time": float, "last_step": float, "latched": int, "latched_time": float,
+              "initialized": bool}
+
+    def __init__(self, log_error, log_warning, log_info):
+        self.log_error, self.log_warning, self.log_info = log_error, log_warning, log_info
         for v in VARIABLES:
             if v.start is not None:
                 setattr(self, v.name, v.start)
@@ -129,63 +130,20 @@ class Propulsion(Fmi2Slave):
         self.latched_time = -1.0
         self.failure = None  # why initialisation failed, if it did
         self.initialized = False
-        for v in VARIABLES:
-            self.register_variable(self._make_variable(v))
 
-    def _make_variable(self, v):
-        cls = Real if v.type == "Real" else Integer
-        kw = dict(causality=getattr(Fmi2Causality, v.causality),
-                  variability=getattr(Fmi2Variability, v.variability),
-                  description=v.description)
-        if v.causality == "output":
-            kw["initial"] = Fmi2Initial.calculated
-            kw["getter"] = {"eta": lambda: self._status()[0],
-                            "cutoff": lambda: self._status()[1],
-                            "cutoff_time": lambda: self._status()[2]}[v.name]
-        elif v.causality == "input":
-            kw["setter"] = lambda value, name=v.name: self._set_input(name, value)
-        return cls(v.name, **kw)
+    # -- the outputs -----------------------------------------------------------------------------
+    @property
+    def eta(self):
+        return self._status()[0]
 
-    # -- the XML pythonfmu does not write ----------------------------------------------------
-    def to_xml(self, model_options=dict()):
-        root = super().to_xml(model_options)
-        units = Element("UnitDefinitions")
-        for name, exps in UNITS.items():
-            unit = SubElement(units, "Unit", name=name)
-            SubElement(unit, "BaseUnit", {k: str(e) for k, e in exps.items()})
-        root.insert(list(root).index(root.find("CoSimulation")) + 1, units)
-        by_name = {v.name: v for v in VARIABLES}
-        index = {}
-        for i, sv in enumerate(root.find("ModelVariables"), start=1):
-            v = by_name[sv.get("name")]
-            index[v.name] = i
-            typed = sv[0]
-            if v.unit is not None:
-                typed.set("unit", v.unit)
-            if v.min is not None:
-                typed.set("min", repr(v.min))
-            if v.max is not None:
-                typed.set("max", repr(v.max))
-        structure = root.find("ModelStructure")
-        inputs = " ".join(str(index[name]) for name in _INPUTS)
-        for unknown in structure.find("Outputs"):
-            # every output is a function of the inputs at the same communication point
-            unknown.set("dependencies", inputs)
-            unknown.set("dependenciesKind", " ".join("dependent" for _ in _INPUTS))
-        initial = SubElement(structure, "InitialUnknowns")
-        for i, sv in enumerate(root.find("ModelVariables"), start=1):
-            if sv.get("initial") == "calculated":
-                SubElement(initial, "Unknown", index=str(i))
-        return root
+    @property
+    def cutoff(self):
+        return self._status()[1]
 
-    # -- logging -------------------------------------------------------------------------------
-    def log_error(self, message):
-        self.log(message, Fmi2Status.error, "logStatusError")
+    @property
+    def cutoff_time(self):
+        return self._status()[2]
 
-    def log_warning(self, message):
-        self.log(message, Fmi2Status.warning, "logStatusWarning")
-
-    # -- the engine ----------------------------------------------------------------------------
     def _condition(self):
         """The cut-off condition at the current communication point: a CUTOFF_* code."""
         if self.mass_ratio <= self.burnout_mass_ratio:
@@ -207,6 +165,11 @@ class Propulsion(Fmi2Slave):
             return 0.0, reason, self.time
         return self.eta_0 / self.mass_ratio, CUTOFF_NONE, -1.0
 
+    # -- inputs and parameters -------------------------------------------------------------------
+    def set_inputs(self, pairs):
+        for name, value in pairs:
+            self._set_input(name, value)
+
     def _set_input(self, name, value):
         if name == "mass_ratio":
             if value == 0.0:
@@ -224,7 +187,7 @@ class Propulsion(Fmi2Slave):
         setattr(self, name, float(value))
 
     def _check_parameters(self):
-        checks = [_check("eta_0", self.eta_0, 0.0, 100.0),
+        checks = [_check("eta_0", self.eta_0, 0.0, ETA_MAX),
                   _check("burnout_mass_ratio", self.burnout_mass_ratio, 0.0, 1.0, low_open=True,
                          high_open=True),
                   _check("upsilon_cutoff", self.upsilon_cutoff, 0.0, math.inf, low_open=True),
@@ -238,12 +201,12 @@ class Propulsion(Fmi2Slave):
                             f"outside the valid range [0.0, {ETA_MAX!r}] of eta")
         return problems
 
-    # -- FMI -----------------------------------------------------------------------------------
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    # -- the FMI calls ---------------------------------------------------------------------------
+    def setup_experiment(self, start_time):
         self.time = start_time
         self.last_step = 0.0
 
-    def exit_initialization_mode(self):
+    def initialize(self):
         problems = self._check_parameters()
         if problems:
             self.failure = "initialisation failed: " + "; ".join(problems)
@@ -252,14 +215,14 @@ class Propulsion(Fmi2Slave):
         self.failure = None
         self.initialized = True
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         try:
-            return self._do_step(current_time, step_size)
+            return self._step(current_time, step_size)
         except Exception as e:  # a bug must not become fmi2Fatal and lose the instance
             self.log_error(f"doStep at t = {current_time!r} failed: {type(e).__name__}: {e}")
             return False
 
-    def _do_step(self, current_time, step_size):
+    def _step(self, current_time, step_size):
         if not self.initialized:
             self.log_error(self.failure or "doStep before initialisation")
             return False
@@ -272,22 +235,55 @@ class Propulsion(Fmi2Slave):
             reason = self._condition()
             if reason != CUTOFF_NONE:  # commit the decision taken at this communication point
                 self.latched, self.latched_time = reason, current_time
-                self.log(f"engine cut-off ({CUTOFFS[reason]}) at t = {current_time!r}: "
-                         f"mass_ratio = {self.mass_ratio!r}, upsilon = {self.upsilon!r}",
-                         Fmi2Status.ok, "logAll")
+                self.log_info(f"engine cut-off ({CUTOFFS[reason]}) at t = {current_time!r}: "
+                              f"mass_ratio = {self.mass_ratio!r}, upsilon = {self.upsilon!r}")
         self.time = current_time + step_size
         self.last_step = step_size
         return True
 
-    # -- FMU state: parameters, inputs and the latch --------------------------------------------
-    def _get_fmu_state(self):
+    # -- FMU state: parameters, inputs and the latch ---------------------------------------------
+    def state(self):
         state = {name: getattr(self, name) for name in _PARAMETERS + _INPUTS}
-        state.update(time=self.time, last_step=self.last_step, latched=self.latched,
-                     latched_time=self.latched_time, failure=self.failure,
-                     initialized=self.initialized)
-        return json.loads(json.dumps(state))
+        state.update({name: getattr(self, name) for name in self._STATE}, failure=self.failure)
+        return state
 
-    def _set_fmu_state(self, state):
-        state = json.loads(json.dumps(state))
-        for name, value in state.items():
+    def restore(self, state):
+        """Take a state of :meth:`state`; raises on one that does not fit (a missing entry, a
+        value of the wrong type, an unknown cut-off), having changed nothing."""
+        values = {name: float(state[name]) for name in _PARAMETERS + _INPUTS}
+        for name, type_ in self._STATE.items():
+            value = state[name]
+            if type(value) is not type_ and not (type_ is float and type(value) is int):
+                raise TypeError(f"{name} = {value!r} is not a {type_.__name__}")
+            values[name] = type_(value)
+        if values["latched"] not in CUTOFFS:
+            raise ValueError(f"latched = {values['latched']!r} is not one of {sorted(CUTOFFS)}")
+        failure = state["failure"]
+        if failure is not None and not isinstance(failure, str):
+            raise TypeError(f"failure = {failure!r} is neither None nor a str")
+        for name, value in values.items():
             setattr(self, name, value)
+        self.failure = failure
+
+
+class Propulsion(fmi2.Slave):
+    """Constant-thrust engine with burnout, target-speed and time cut-off; output eta."""
+
+    description = DESCRIPTION
+    VARIABLES = VARIABLES
+    UNITS = UNITS
+    DEFAULT_EXPERIMENT = DEFAULT_EXPERIMENT
+
+    def make_model(self):
+        return Engine(self.log_error, self.log_warning,
+                      lambda message: self.log_event(message, "logAll"))
+
+    def to_xml(self, model_options=None):
+        root = super().to_xml(model_options)
+        index = {sv.get("name"): i for i, sv in enumerate(root.find("ModelVariables"), start=1)}
+        inputs = " ".join(str(index[name]) for name in _INPUTS)
+        for unknown in root.find("ModelStructure").find("Outputs"):
+            # every output is a function of the inputs at the same communication point
+            unknown.set("dependencies", inputs)
+            unknown.set("dependenciesKind", " ".join("dependent" for _ in _INPUTS))
+        return root

@@ -1,6 +1,7 @@
 """TAV.fmu's FMI 3.0 binding (pythonfmu3): the variables of interface.py as FMI 3.0 types (Real ->
 Float64 with its unit, the coded Integers -> Enumeration), units, ranges, logging and FMU state;
-the behaviour is tav_logic.TavLogic, shared with the FMI 2.0 binding (tav_slave.py).
+the behaviour is a composed tav_logic.TavLogic, shared with the FMI 2.0 binding (tav_slave.py),
+and the FMI states and what each allows are tavfmi.states'.
 
 What pythonfmu3 0.3.4 does not carry, and how this binding copes:
 - min/max: its Float64/Int32/Enumeration write neither; to_xml() adds them from the table.
@@ -15,55 +16,44 @@ What pythonfmu3 0.3.4 does not carry, and how this binding copes:
   turns an error logged during a call into fmi3Error and reports the exact stop time of a
   terminating step as lastSuccessfulTime.
 - a serialized FMU state that does not decode: pythonfmu3's _fmu_state_from_bytes raising would
-  be fatal; here it yields a marker that fmi3SetFMUState refuses with an error, state kept.
+  be fatal; here it yields a marker that fmi3SetFMUState refuses with an error, state kept
+  (tavfmi.snapshot).
 - outputs in initialisation mode: as in the FMI 2.0 binding, the getters compute them from the
   parameters set so far (TavLogic.preview_outputs).
+The upstream issues behind these workarounds are named in docs/design-decisions.md.
 Standard library only: this file is bundled into the FMU.
 """
 import ctypes
-import json
 import math
+from functools import partial
 
-from pythonfmu3 import (DefaultExperiment, Enumeration, EnumerationType, Float64, Fmi3Causality,
-                        Fmi3Initial, Fmi3Slave, Fmi3Status, Fmi3StepResult, Fmi3Variability,
-                        Int32, Unit)
+from interface import (
+    DEFAULT_EXPERIMENT,
+    DESCRIPTION,
+    ENUMERATIONS,
+    UNITS,
+    VARIABLES,
+    WARNING_CATEGORY,
+)
+from pythonfmu3 import (
+    DefaultExperiment,
+    Enumeration,
+    EnumerationType,
+    Float64,
+    Fmi3Causality,
+    Fmi3Initial,
+    Fmi3Slave,
+    Fmi3Status,
+    Fmi3StepResult,
+    Fmi3Variability,
+    Int32,
+    Unit,
+)
+from tav_logic import TavLogic
 
-from interface import DEFAULT_EXPERIMENT, EVENTS, UNITS, VARIABLES, WARNING_CATEGORY
-from tav_logic import TavLogic, decode_state
-from tavmodel import planets
+from tavfmi import metadata, model_description, snapshot, states
 
-_BY_NAME = {v.name: v for v in VARIABLES}
 INDEPENDENT = "time"  # FMI 3.0's independent variable (no unit: tau or s, as the mode says)
-
-
-def _coded_items(text):
-    """{code: description} from a table description written as 'N = text; M = text'."""
-    items = {}
-    for part in text.split(";"):
-        code, sep, rest = part.strip().partition(" = ")
-        if sep and code.strip().isdigit():
-            items[int(code)] = rest.strip()
-    return items
-
-
-def _enumerations():
-    """variable name -> (type name, [(item name, value, description)]), all from the table
-    except the short item names of `dynamics`, which the table does not have (FMI 3.0 needs
-    identifiers)."""
-    dyn = _coded_items(_BY_NAME["dynamics"].description)
-    dynamics = [("equilibrium", 1, dyn.get(1, "")), ("equilibrium_theta", 2, dyn.get(2, "")),
-                ("point_mass", 3, dyn.get(3, ""))]
-    planet = [("nondimensional", 0, "non-dimensional mode: time tau, the non-dimensional "
-                                    "parameters apply")]
-    planet += [(p.name, i, f"{p.name} (time in s, dimensional parameters)")
-               for i, p in sorted(planets.BY_INDEX.items())]
-    event = [(name, code, "flying" if code == 0 else f"the flight stopped: {name}")
-             for code, name in sorted(EVENTS.items())]
-    return {"dynamics": ("DynamicsType", dynamics), "planet": ("PlanetType", planet),
-            "event": ("EventType", event)}
-
-
-ENUMERATIONS = _enumerations()
 
 # which FMI 3.0 type each interface type becomes (Integer: Enumeration when it is coded)
 FMI3_TYPE = {v.name: ("Float64" if v.type == "Real" else
@@ -87,7 +77,7 @@ class _Enumeration(Enumeration):
         return 1
 
 
-class Tav3Slave(TavLogic, Fmi3Slave):
+class Tav3Slave(Fmi3Slave):
     """FMI 3.0 Co-Simulation layer: variables from the interface table, logging, XML, state."""
 
     log_categories = dict(Fmi3Slave.log_categories, logStatusWarning=WARNING_CATEGORY,
@@ -96,19 +86,18 @@ class Tav3Slave(TavLogic, Fmi3Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.author = "tavmodel developers"
-        self.description = ("Trans-atmospheric vehicle flight dynamics in the non-dimensional form "
-                            "(upsilon-number, mu-ratio) of the seed paper")
-        self.version = "0.1.0"
-        self.license = "MIT"
+        self.author = metadata.AUTHOR
+        self.description = DESCRIPTION
+        self.version = metadata.VERSION
+        self.license = metadata.LICENSE
         self.default_experiment = DefaultExperiment(
             start_time=DEFAULT_EXPERIMENT["startTime"], stop_time=DEFAULT_EXPERIMENT["stopTime"],
             step_size=DEFAULT_EXPERIMENT["stepSize"])
-        self.init_logic()
+        self.logic = TavLogic(self.log_error, self.log_warning, self.log_event)
         self._worst = Fmi3Status.ok  # worst status logged during the current do_step
         self._started = False  # has a step been taken since initialisation (fixes t_start)
-        self._initialized = False  # past fmi3ExitInitializationMode: parameters are fixed
-        self._initializing = False  # in initialisation mode: getters preview the outputs
+        self._state = states.INSTANTIATED
+        self._pending = None  # the inputs of the set call under way, applied at its end
         self.register_units([Unit(name, **exps) for name, exps in UNITS.items()])
         types = {}
         for v in VARIABLES:
@@ -128,19 +117,33 @@ class Tav3Slave(TavLogic, Fmi3Slave):
             description="the FMU's time: tau (planet = 0) or s (planet mode)"))
 
     def _make_variable(self, v):
+        logic = self.logic
         kw = dict(causality=getattr(Fmi3Causality, v.causality),
                   variability=getattr(Fmi3Variability, v.variability),
-                  description=v.description)
+                  description=v.description, getter=partial(getattr, logic, v.name))
         if v.causality in ("output", "calculatedParameter"):
             kw["initial"] = Fmi3Initial.calculated
-        if v.causality == "input":
-            kw["setter"] = lambda value, name=v.name: self.set_input(name, value)
+        elif v.causality == "input":
+            kw["setter"] = partial(self._set_input, v.name)
+        else:
+            kw["setter"] = partial(setattr, logic, v.name)
         kind = FMI3_TYPE[v.name]
         if kind == "Float64":
             return Float64(v.name, unit=v.unit, **kw), None
         if kind == "Enumeration":
             return _Enumeration(v.name, **kw), ENUMERATIONS[v.name]
         return Int32(v.name, **kw), None
+
+    def _set_input(self, name, value):
+        if self._pending is None:
+            self.logic.set_inputs([(name, value)])
+        else:  # within a set call: the inputs are applied together at its end
+            self._pending.append((name, value))
+
+    def _flush_inputs(self):
+        pending, self._pending = self._pending, None
+        if pending:
+            self.logic.set_inputs(pending)
 
     # -- logging: an error logged during a call makes the shim return fmi3Error ---------------
     def log_error(self, message):
@@ -156,80 +159,86 @@ class Tav3Slave(TavLogic, Fmi3Slave):
         self.log(message, Fmi3Status.ok, "logEvents")
 
     # -- the XML pythonfmu3 does not write -----------------------------------------------------
-    def to_xml(self, model_options=dict()):
-        root = super().to_xml(model_options)
+    def to_xml(self, model_options=None):
+        root = super().to_xml({} if model_options is None else model_options)
         cs = root.find("CoSimulation")
         # pythonfmu3 0.3.4 writes this flag from the wrong option; the build sets it again
         cs.set("canHandleVariableCommunicationStepSize", "true")
-        for sv in root.find("ModelVariables"):
-            v = _BY_NAME.get(sv.get("name"))
-            if v is None:
-                continue
-            for attr in ("min", "max"):
-                bound = getattr(v, attr)
-                if bound is not None:
-                    sv.set(attr, repr(float(bound)) if v.type == "Real" else str(int(bound)))
+        model_description.add_ranges3(root, VARIABLES)
         return root
 
-    # -- the FMI calls -------------------------------------------------------------------------
+    # -- the FMI calls (the FMI states: tavfmi.states) -----------------------------------------
+    def _allowed(self, call, fmi_call):
+        if states.allowed(call, self._state):
+            return True
+        self.log_error(states.refusal(fmi_call, call, self._state, 3))
+        return False
+
     def enter_initialization_mode(self):
-        self._started = False
-        self._initializing = True
+        if self._allowed("enter_initialization_mode", "fmi3EnterInitializationMode"):
+            self._started = False
+            self._state = states.INITIALIZATION_MODE
 
     def exit_initialization_mode(self):
-        self._initializing = False
-        self.initialize(self.t_start)
-        self._initialized = True
+        if self._allowed("exit_initialization_mode", "fmi3ExitInitializationMode"):
+            self._state = states.STEP_MODE
+            self.logic.initialize()
 
     def do_step(self, current_time, step_size):
         self._worst = Fmi3Status.ok
+        logic = self.logic
+        if self._state != states.STEP_MODE:
+            self.log_error("doStep before initialisation")
+            return Fmi3StepResult(status=self._worst, terminateSimulation=True)
         if not self._started and -math.inf < current_time < math.inf:
             # FMI 3.0: the first step starts at startTime (pythonfmu3 does not pass it on; the
             # shim sets it in initialisation mode, so this only matters without the shim)
             self._started = True
             self._rebase(current_time)
-        go_on = self.step(current_time, step_size)
-        stopped = self.flight is not None and self.flight.reason is not None
+        go_on = logic.step(current_time, step_size)
+        stopped = logic.flight is not None and logic.flight.reason is not None
         return Fmi3StepResult(status=self._worst, terminateSimulation=stopped or not go_on)
 
     def _time(self):
-        tau = self.flight.tau if self.flight is not None else 0.0
-        return self.t_start + tau * self.t_scale
+        logic = self.logic
+        tau = logic.flight.tau if logic.flight is not None else 0.0
+        return logic.t_start + tau * logic.t_scale
 
     def _rebase(self, start_time):
-        if not self.start_time_ok(start_time):
+        logic = self.logic
+        if not logic.start_time_ok(start_time):
             return
-        if start_time == self.t_start:
+        if start_time == logic.t_start:
             return
-        if self.flight is not None and self.flight.reason is not None:
-            self.event_time += start_time - self.t_start  # stopped during initialisation
-        self.t_start = start_time
+        if logic.flight is not None and logic.flight.reason is not None:
+            logic.event_time += start_time - logic.t_start  # stopped during initialisation
+        logic.t_start = start_time
 
     def _not_settable(self, var):
         causality = var.causality.name
-        if causality == "independent" and self._initializing and not self._started:
+        if causality == "independent" and states.settable(causality, self._state) \
+                and not self._started:
             return None  # the start time, set by the shim (see shim/fmi3_shim.c)
         if causality in ("output", "calculatedParameter", "independent"):
             return f"not settable (causality {causality})"
-        if causality == "parameter" and self._initialized:
+        if not states.settable(causality, self._state):
             return "a fixed parameter: settable only before fmi3ExitInitializationMode"
         return None
 
     # -- FMU state: the whole flight, not only the registered variables ----------------------
     def _get_fmu_state(self):
-        state = self.logic_state()
+        state = self.logic.state()
         state["started"] = self._started
-        # a JSON round trip: the in-memory snapshot then behaves exactly like a serialised one
-        return json.loads(json.dumps(state))
+        return snapshot.snapshot(state)
 
     @staticmethod
     def _fmu_state_from_bytes(data):  # fmi3DeserializeFMUState; never raises
-        return decode_state(data)
+        return snapshot.decode(data)
 
     def _set_fmu_state(self, state):
-        state = dict(state)  # decode_state and _get_fmu_state give dicts; keep the caller's
+        state = dict(state)  # decode() and _get_fmu_state give dicts; keep the caller's
         started = state.pop("started", True)
-        if self.set_state_or_refuse(state, "fmi3SetFMUState"):
+        if self.logic.restore_or_refuse(state, "fmi3SetFMUState"):
             self._started = started
 
 
@@ -241,8 +250,8 @@ def _guard_get(kind, default):
 
     def get(self, vrs):
         try:
-            if self._initializing:
-                self.preview_outputs()
+            if states.allowed("preview", self._state):
+                self.logic.preview_outputs()
             return base(self, vrs)
         except Exception as e:
             self.log_error(f"fmi3Get{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
@@ -261,8 +270,11 @@ def _guard_set(kind):
                     self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused, nothing was set: "
                                    f"{self.vars[vr].name} is {why}")
                     return
+            self._pending = []  # the inputs set by this call take effect together, at its end
             getattr(Fmi3Slave, f"set_{kind}")(self, vrs, values)
+            self._flush_inputs()
         except Exception as e:
+            self._flush_inputs()  # what was set before the failure stands, as it did alone
             self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
     return set_
 

@@ -1,4 +1,5 @@
-"""Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel as project files."""
+"""Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel and tavfmi as project
+files."""
 import html
 import shutil
 import sys
@@ -6,10 +7,13 @@ import tempfile
 from pathlib import Path
 
 import fmu_src
+import tavfmi
 import tavmodel
 
 FMU_SRC = Path(fmu_src.__file__).resolve().parent
 TAVMODEL = Path(tavmodel.__file__).resolve().parent
+#: the FMI layer both Python FMUs share (bundled into each under its own, unique name)
+TAVFMI = Path(tavfmi.__file__).resolve().parent
 DEFAULT_FMU = Path("build") / "TAV.fmu"  # relative to the working directory, like `tav build`
 #: FmuBuilder.build_FMU capability flags of the pythonfmu (FMI 2.0) FMUs
 PYTHONFMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
@@ -25,19 +29,24 @@ def _interface():
     return interface
 
 
-def documentation_html():
-    """documentation/index.html, generated from the same variable table as the XML."""
-    itf = _interface()
+def variable_rows(variables):
+    """The rows of documentation/index.html's variable table (name, causality, type, start,
+    unit, range, description), one per variable of a table (tavfmi.table.Var)."""
     rows = []
-    for v in itf.VARIABLES:
+    for v in variables:
         rng = ""
         if v.min is not None or v.max is not None:
             rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
         rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
             v.name, v.causality, v.type, "" if v.start is None else v.start, v.unit or "",
             rng, v.description)) + "</tr>")
+    return "\n".join(rows)
+
+
+def documentation_html():
+    """documentation/index.html, generated from the same variable table as the XML."""
     body = (FMU_SRC / "documentation.html").read_text()
-    return body.replace("<!--VARIABLES-->", "\n".join(rows))
+    return body.replace("<!--VARIABLES-->", variable_rows(_interface().VARIABLES))
 
 
 #: how TAV's status shims are built: fmi2LastSuccessfulTime / lastSuccessfulTime after a stop
@@ -52,16 +61,15 @@ def build_tav(dest=DEFAULT_FMU, shim=True):
 
 
 def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
-    """Build a pythonfmu FMU on TAV's FMI layer (tavmodel and fmu_src bundled)."""
+    """Build a pythonfmu FMU on TAV's FMI layer (tavmodel, tavfmi and fmu_src bundled)."""
     from pythonfmu.builder import FmuBuilder
 
     from .shim import install_shim
 
     return run_fmu_builder(
         FmuBuilder, entry_script, dest,
-        project_files=[TAVMODEL, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
-                       FMU_SRC / "interface.py",
-                       *map(Path, extra_files)],
+        project_files=[TAVMODEL, TAVFMI, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
+                       FMU_SRC / "interface.py", *map(Path, extra_files)],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, model_identifier, **TAV_SHIM_OPTIONS))
         if shim else None,

@@ -4,7 +4,7 @@ pythonfmu3 (binding: fmu_src/tav3_slave.py, entry script: fmu_src/tav3_fmu.py)."
 import re
 from pathlib import Path
 
-from .build import FMU_SRC, TAV_SHIM_OPTIONS, TAVMODEL, documentation_html, run_fmu_builder
+from .build import FMU_SRC, TAV_SHIM_OPTIONS, TAVFMI, TAVMODEL, documentation_html, run_fmu_builder
 
 DEFAULT_FMU3 = Path("build") / "fmi3" / "TAV.fmu"  # relative to the working directory
 MODEL_IDENTIFIER = "TAV"  # pythonfmu3 takes it from the entry script's class name
@@ -47,7 +47,7 @@ def build_tav3(dest=DEFAULT_FMU3, shim=True):
 
     return run_fmu_builder(
         FmuBuilder, FMU_SRC / "tav3_fmu.py", dest,
-        project_files=[TAVMODEL, FMU_SRC / "tav3_slave.py", FMU_SRC / "tav_logic.py",
+        project_files=[TAVMODEL, TAVFMI, FMU_SRC / "tav3_slave.py", FMU_SRC / "tav_logic.py",
                        FMU_SRC / "interface.py"],
         documentation=documentation_html3(),
         install=(lambda fmu: install_shim3(fmu, MODEL_IDENTIFIER, **TAV_SHIM_OPTIONS))

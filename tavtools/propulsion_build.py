@@ -1,6 +1,5 @@
 """Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
-with the same status shim as TAV.fmu."""
-import html
+on TAV.fmu's FMI layer (tavfmi) and with the same status shim."""
 import sys
 from pathlib import Path
 
@@ -57,27 +56,22 @@ def _slave_module():
 
 def documentation_html():
     """documentation/index.html, generated from the slave's variable table."""
-    rows = []
-    for v in _slave_module().VARIABLES:
-        rng = ""
-        if v.min is not None or v.max is not None:
-            rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
-        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            v.name, v.causality, v.type, "" if v.start is None else v.start, v.unit or "",
-            rng, v.description)) + "</tr>")
-    return _DOC.format(rows="\n".join(rows))
+    from .build import variable_rows
+
+    return _DOC.format(rows=variable_rows(_slave_module().VARIABLES))
 
 
 def build_propulsion(dest=DEFAULT_FMU, shim=True):
     """Write Propulsion.fmu to dest and return its path."""
     from pythonfmu.builder import FmuBuilder
 
-    from .build import PYTHONFMU_OPTIONS, run_fmu_builder
+    from .build import PYTHONFMU_OPTIONS, TAVFMI, TAVMODEL, run_fmu_builder
     from .shim import install_shim
 
     return run_fmu_builder(
         FmuBuilder, FMU_SRC / "propulsion_fmu.py", dest,
-        project_files=[FMU_SRC / "propulsion_slave.py"],
+        # tavmodel for its parameters' ranges (the eta of TAV.fmu) and the version
+        project_files=[FMU_SRC / "propulsion_slave.py", TAVFMI, TAVMODEL],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, "Propulsion")) if shim else None,
         **PYTHONFMU_OPTIONS)

@@ -193,14 +193,14 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     if (!tav_check_one_of(err, size, "dynamics", a->dynamics, TAV_DYNAMICS_CHOICES,
                           sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])
         || !tav_check_positive(err, size, "upsilon_o", a->upsilon_o, "")
-        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, 1.0, 1e4, 1, 0, "")
+        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, TAV_RANGE_upsilon_o)
         || !tav_check_interval(err, size, "upsilon_0", a->upsilon_0, 0.0, a->upsilon_o, 1, 1, "")
         || !tav_check_interval(err, size, "upsilon_rest", a->upsilon_rest, TAV_UPSILON_REST_MIN,
                                a->upsilon_0, 0, 1, "")
         /* finite ranges that keep every term of IV.8, IV.9 and V.11 finite */
         || !tav_check_interval(err, size, "i_sp", a->i_sp, TAV_I_SP_MIN, INFINITY, 0, 1, "")
         || !tav_check_interval(err, size, "g_ratio", a->g_ratio, 0.0, TAV_G_RATIO_MAX, 1, 0, "")
-        || !tav_check_interval(err, size, "rtol", a->rtol, 1e-14, 1e-3, 0, 0, "")
+        || !tav_check_interval(err, size, "rtol", a->rtol, TAV_RANGE_rtol)
         || !tav_check_inputs(a->eta, a->Lambda, err, size)) {
         return -1;
     }

@@ -103,7 +103,7 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
         d->planet_mode = 0;
         d->t_scale = 1.0;
         V(V_H) = V(t_H) = V(H) = 0.0;
-        if (!tav_check_interval(err, size, "gamma", V(gamma), 1.0, 5.0 / 3.0, 1, 0, "")) {
+        if (!tav_check_interval(err, size, "gamma", V(gamma), TAV_RANGE_gamma)) {
             return -1;
         }
         d->mach_per_upsilon = sc_mach_from_upsilon(1.0, V(gamma));
@@ -120,8 +120,8 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     }
     const TavPlanet* body = &TAV_PLANETS[planet - 1];
     const double beta = V(ballistic_coefficient);
-    if (!tav_check_interval(err, size, "ballistic_coefficient", beta, TAV_BALLISTIC_MIN,
-                            TAV_BALLISTIC_MAX, 0, 0, " kg/m2")
+    if (!tav_check_interval(err, size, "ballistic_coefficient", beta,
+                            TAV_RANGE_ballistic_coefficient)
         || !tav_check_positive(err, size, "V_0", V(V_0), " m/s")
         || !tav_check_positive(err, size, "I_sp", V(I_sp), " s")
         || !tav_check_positive(err, size, "V_rest", V(V_rest), " m/s")
@@ -152,7 +152,7 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     const double mass_ratio = 1.0 / 1.0;
     double mu_0 = 1.0;
     if (dynamics == TAV_DYNAMICS_POINT_MASS) {
-        if (!tav_check_interval(err, size, "h_0", V(h_0), 0.0, 1e6, 0, 0, " m")
+        if (!tav_check_interval(err, size, "h_0", V(h_0), TAV_RANGE_h_0)
             || !atm_pressure_checks(err, size, body->atm_p0, body->atm_H, V(h_0))) {
             return -1;
         }
