@@ -261,6 +261,53 @@ def expected_event(name):
     return {"event_time": p.t_H * tau, "V": p.V_H * v_ground, "h": 0.0, "tau": tau}, 1e-8
 
 
+def terminal_event(s, name):
+    """Fly the instance s (fmu_harness.Instance, in initialisation mode with the start values of
+    TERMINAL_EVENTS[name]) in steps of 1.0 to its stop, and check it by the version's rules:
+    FMI 2.0 fmi2Discard with fmi2Terminated, FMI 3.0 OK with terminateSimulation (earlyReturn
+    where the instance allows it); the last successful time is the event time, bit for bit;
+    the outputs hold the event point (expected_event), finite; the stop is logged in
+    logEvents; a further step is refused with an error and moves nothing."""
+    from fmpy.fmi2 import fmi2LastSuccessfulTime
+
+    from fmu_harness import DISCARD, ERROR, OK, TERMINATED
+
+    early_return = s.early_return
+    assert s.exit() == OK
+    stopped = False
+    for _ in range(1000):  # the ground comes at 450 s
+        t = s.t
+        status, flags = s.step(1.0)
+        if s.fmi3:
+            assert status == OK, s.errors()
+            event_flag, stopped, early, last = flags
+            assert event_flag is False
+            assert early is (early_return and stopped)  # early only at the stop, if allowed
+        else:
+            assert status in (OK, DISCARD), s.errors()
+            stopped = status == DISCARD
+            assert bool(s.fmu.getBooleanStatus(TERMINATED)) is stopped
+            last = s.fmu.getRealStatus(fmi2LastSuccessfulTime)
+        if stopped:
+            break
+        assert last == s.t
+    assert stopped, name
+    assert s.get("event") == EVENT_CODES[name]
+    t_event = s.get("event_time")
+    assert t < t_event < t + 1.0 and last == t_event
+    expected, rel = expected_event(name)
+    for out, value in expected.items():
+        assert s.get(out) == pytest.approx(value, rel=rel, abs=0), out
+    outputs = s.outputs()
+    assert all(math.isfinite(x) for x in outputs), outputs
+    assert any(f"{name}: the flight stopped" in m and st == OK and cat == "logEvents"
+               for st, cat, m in s.log), s.log
+    assert s.step(1.0)[0] == ERROR  # a further step is refused, not run past the limit
+    assert "already stopped" in s.errors()[-1]
+    assert s.outputs() == outputs
+    s.close()
+
+
 # --- bad parameters and inputs ---------------------------------------------------------------
 
 BAD_PARAMETERS = [

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fmu_harness import DISCARD, OK, REL, assert_rel
 from importers import plain_env, python_home
 from tavmodel import closed_forms
 from tavtools.shim import LIBPYTHON_TXT, compile_shim, find_libpython
@@ -46,11 +47,9 @@ HERE = Path(__file__).resolve().parent
 HOST_SOURCE = HERE / "c_host" / "tav_host.c"
 V0, LAMBDA, ETA, V_O = 3.0, 4.0, 0.5, 19.4  # the host's mission; upsilon_o default
 H = 0.1  # the host's communication step
-REL = 1e-8
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 EVENT_NONE, EVENT_ORBIT = 0, 1
 N_RUNS = 20
-BUNDLED = {"pythonfmu", "tavmodel", "tav_slave", "tav_logic", "tav_fmu", "interface"}
+BUNDLED = {"pythonfmu", "tavmodel", "tavfmi", "tav_slave", "tav_logic", "tav_fmu", "interface"}
 PY = f"{sys.version_info.major}.{sys.version_info.minor}"
 SONAME = f"libpython{PY}{sys.abiflags}.so.1.0"
 FOREIGN = "3.99"  # a CPython no machine has: the shim of foreign_dir is built for it
@@ -247,17 +246,6 @@ def assert_clean_exit(r: HostRun):
     assert r.comments and r.comments[-1].startswith("exit 0 after"), r
 
 
-def assert_rel(actual, expected, what):
-    actual, expected = np.asarray(actual, float), np.asarray(expected, float)
-    err = np.abs(actual - expected)
-    bad = ~(err <= REL * np.abs(expected))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise AssertionError(f"{what}: {int(bad.sum())} of {bad.size} values off by more than "
-                             f"{REL:g} relative; first at row {i}: {actual.flat[i]!r} vs "
-                             f"{expected.flat[i]!r}")
-
-
 def check_mission(rows: list):
     """One mission (pass 0 of one run) against the closed forms of the boost VI.2 / VI.5."""
     t_orbit = float(closed_forms.time_to_orbit(V0, LAMBDA, ETA, V_O))
@@ -273,19 +261,19 @@ def check_mission(rows: list):
     assert np.allclose(col["time"], np.arange(n + 1) * H, rtol=0, atol=1e-12)
     assert np.allclose(tau, col["time"][flying], rtol=0, atol=1e-9)  # FMU time is tau
     assert (col["event_time"][flying] == -1.0).all()
-    assert_rel(col["upsilon"][flying], closed_forms.upsilon(tau, V0, LAMBDA, ETA, V_O),
+    assert_rel(col["upsilon"][flying], closed_forms.upsilon(tau, V0, LAMBDA, ETA, V_O), REL,
                "upsilon(tau)")
-    assert_rel(col["Delta"][flying], closed_forms.distance(tau, V0, LAMBDA, ETA, V_O),
+    assert_rel(col["Delta"][flying], closed_forms.distance(tau, V0, LAMBDA, ETA, V_O), REL,
                "Delta(tau)")
     # the stop: the outputs hold the orbit point
     t_event = col["event_time"][-1]
     assert (n - 1) * H < t_event <= n * H
-    assert_rel(t_event, t_orbit, "event_time = time_to_orbit")
+    assert_rel(t_event, t_orbit, REL, "event_time = time_to_orbit")
     assert col["tau"][-1] == t_event
-    assert_rel(col["upsilon"][-1], closed_forms.upsilon(t_event, V0, LAMBDA, ETA, V_O),
+    assert_rel(col["upsilon"][-1], closed_forms.upsilon(t_event, V0, LAMBDA, ETA, V_O), REL,
                "upsilon at orbit")
-    assert_rel(col["upsilon"][-1], V_O, "upsilon at orbit = upsilon_o")
-    assert_rel(col["Delta"][-1], closed_forms.distance(t_event, V0, LAMBDA, ETA, V_O),
+    assert_rel(col["upsilon"][-1], V_O, REL, "upsilon at orbit = upsilon_o")
+    assert_rel(col["Delta"][-1], closed_forms.distance(t_event, V0, LAMBDA, ETA, V_O), REL,
                "Delta at orbit")
 
 

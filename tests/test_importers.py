@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import sys
 import zipfile
 from pathlib import Path
@@ -25,15 +24,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from importers import (REL, ROOT, assert_same, dense, fmpy_run, fmucheck, fmusim, importer_env,
-                       reached_end, signal)
+from fmu_harness import ERROR, WARNING
+from importers import (
+    ROOT,
+    assert_same,
+    dense,
+    fmpy_run,
+    fmucheck,
+    fmusim,
+    importer_env,
+    reached_end,
+    signal,
+)
 from tavmodel import closed_forms as cf
 from tavmodel import planets
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="the FMUs have Linux binaries only")
 
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 FMI_ERROR_RC = 3  # fmusim exits with the FMIStatus that ended the run
 H16 = 1.0 / 16.0  # exact in binary: fmuCheck's accumulated time stays on the grid
 V_O = 19.4  # interface.py's default upsilon_o

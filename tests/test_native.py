@@ -699,78 +699,8 @@ def test_a_state_taken_before_a_stop_makes_the_flight_go_on(native_dir, fmi):
 
 # --- instances ------------------------------------------------------------------------------
 
-CYCLES = r'''
-import ctypes, resource, sys
-sys.path.insert(0, sys.argv[3])
-fmu_dir, how = sys.argv[1], sys.argv[2]
-
-
-def rss():
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * resource.getpagesize()
-
-
-if how == "ctypes":  # the FMU's own functions, nothing else allocating
-    from fmpy import read_model_description
-    guid = read_model_description(fmu_dir).guid.encode()
-    lib = ctypes.CDLL(fmu_dir + "/binaries/linux64/TAV.so")
-    P, D, I = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
-    lib.fmi2Instantiate.restype = P
-    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, I, ctypes.c_char_p, ctypes.c_char_p, P, I, I]
-    lib.fmi2SetupExperiment.argtypes = [P, I, D, D, I, D]
-    lib.fmi2DoStep.argtypes = [P, D, D, I]
-    lib.fmi2SetInteger.argtypes = [P, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
-                                   ctypes.POINTER(ctypes.c_int)]
-    for f in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2FreeInstance"):
-        getattr(lib, f).argtypes = [P]
-    LOGGER = ctypes.CFUNCTYPE(None, P, ctypes.c_char_p, I, ctypes.c_char_p, ctypes.c_char_p)
-    logger = LOGGER(lambda *a: None)
-    cb = (P * 5)(ctypes.cast(logger, P), None, None, None, None)
-    vr = (ctypes.c_uint * 1)(2)
-    sizes = []
-    for i in range(100):
-        c = lib.fmi2Instantiate(b"x", 1, guid, b"", ctypes.cast(cb, P), 0, 0)
-        lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0)
-        lib.fmi2EnterInitializationMode(c)
-        lib.fmi2SetInteger(c, vr, 1, (ctypes.c_int * 1)(1 + i % 3))
-        lib.fmi2ExitInitializationMode(c)
-        for k in range(20):
-            lib.fmi2DoStep(c, 0.1 * k, 0.1, 1)
-        lib.fmi2FreeInstance(c)
-        sizes.append(rss())
-else:  # through fmpy's FMU2Slave / FMU3Slave, as a Python master does it
-    from native_helpers import Instance
-    sizes = []
-    for i in range(100):
-        s = Instance(fmu_dir, dynamics=1 + i % 3, upsilon_0=10.0, Lambda=2.0)
-        s.exit()
-        for _ in range(20):
-            s.step(0.1)
-        s.close()
-        sizes.append(rss())
-print(sizes[9], sizes[99])
-'''
-
-
-def _cycles(native_dir, tmp_path, how):
-    script = tmp_path / "cycles.py"
-    script.write_text(CYCLES)
-    out = subprocess.run([sys.executable, str(script), str(native_dir), how,
-                          str(Path(__file__).parent)], capture_output=True, text=True, check=True)
-    rss10, rss100 = map(int, out.stdout.split())
-    return rss100 - rss10
-
-
-def test_hundred_instantiate_free_cycles_keep_rss_flat(native_dir, fmi, tmp_path):
-    """RSS from cycle 10 to 100 (instantiate, initialise, 20 steps, free). The FMU's own calls
-    (FMI 2.0 through ctypes): an instance holds ~6 KB (its state, the integrator's, the
-    preview), so a leak of one per cycle would add ~0.5 MB; allow 64 KB of allocator noise.
-    Through fmpy the importer's own objects add ~20 KB a cycle (measured, the same with the
-    pythonfmu FMU): the bound is that of tests/test_reliability.py, 4 MB."""
-    if fmi == 2:
-        growth = _cycles(native_dir, tmp_path, "ctypes")
-        assert growth < 64 * 1024, growth
-    assert _cycles(native_dir, tmp_path, "fmpy") < 4 * 2 ** 20
+# the 100 instantiate/free cycles: tests/test_fmu_hosts.py (through fmpy, every build) and
+# tests/test_reliability.py (the binary's own functions, RSS flat)
 
 
 # --- the FMU compiled from its own sources by fmpy ---------------------------------------------

@@ -196,17 +196,15 @@ class Logic(TavLogic):
     """The pythonfmu FMUs' slave logic without a binding: messages into a list."""
 
     def __init__(self):
-        self.init_logic()
         self.log = []
+        super().__init__(lambda m: self.log.append((3, "logStatusError", m)),
+                         lambda m: self.log.append((1, "logStatusWarning", m)),
+                         lambda m: self.log.append((0, "logEvents", m)))
 
-    def log_error(self, message):
-        self.log.append((3, "logStatusError", message))
-
-    def log_warning(self, message):
-        self.log.append((1, "logStatusWarning", message))
-
-    def log_event(self, message):
-        self.log.append((0, "logEvents", message))
+    @property
+    def nd_flight(self):
+        """The non-dimensional Flight: the logic's own, or the one under its PlanetFlight."""
+        return getattr(self.flight, "flight", self.flight)
 
 
 PLAUSIBLE = {  # name: a draw of a plausible value (valid or not: the checks decide)
@@ -280,11 +278,12 @@ def new_pair(lib, params, start_time=0.0):
     for name, value in params.items():
         lib.tn_set(T, VR[name], float(value))
         if name in ("eta", "Lambda"):
-            logic.set_input(name, value)
+            logic.set_inputs([(name, value)])
         else:
             setattr(logic, name, value)
     lib.tn_initialize(T, start_time)
-    logic.initialize(start_time)
+    logic.t_start = start_time
+    logic.initialize()
     return T, logic
 
 
@@ -292,7 +291,7 @@ def random_states(rng, logic, n, trial=True):
     """States of the flight's layout: where the integrator's trial stages can land (trial), or
     where the flight itself can be (upsilon_rest <= v <= v_o, and in planet mode above the
     ground: the outputs are only ever asked there; at v = 0 Python's V.7 raises)."""
-    f = logic.flight
+    f = logic.nd_flight
     v_o, v_rest = f.upsilon_o, f.upsilon_rest
     rows = np.zeros((n, NMAX))
     for k in range(n):
@@ -315,10 +314,12 @@ def random_states(rng, logic, n, trial=True):
 
 
 def python_outputs(logic, y, tau):
-    """TavLogic._copy_outputs after Flight._set_outputs at (y, tau)."""
-    f = logic.flight
+    """TavLogic._copy_outputs after Flight._set_outputs at (y, tau) (and PlanetFlight's)."""
+    f = logic.nd_flight
     f.y, f.tau = [float(x) for x in y[: len(f.y)]], float(tau)
     f._set_outputs()
+    if logic.flight is not f:
+        logic.flight._set_outputs()
     logic._copy_outputs()
     return python_values(logic)
 
@@ -342,10 +343,10 @@ def test_random_parameters_states_and_flights(lib):
                 stats["refused"] += 1
                 continue
             stats["flights"] += 1
-            f = logic.flight
+            f = logic.nd_flight
             n = len(f.y)
             assert lib.tn_flight_n(T) == n
-            saved = f.get_state()
+            saved = logic.flight.get_state()
             ys = random_states(rng, logic, STATES_PER_FLIGHT)
             taus = np.array([rng.uniform(0, 100) for _ in ys])
             # the right-hand side (Flight._rhs), the events (Flight._events)
@@ -374,7 +375,7 @@ def test_random_parameters_states_and_flights(lib):
             for y, tau, row in zip(ys, taus, oc):
                 assert_same(row, python_outputs(logic, y, tau), ("outputs", params, list(y)))
             stats["states"] += len(ys)
-            f.set_state(saved)
+            logic.flight.set_state(saved)
             logic._copy_outputs()
             _steps(lib, T, logic, rng, stats)
         finally:
@@ -391,7 +392,7 @@ def test_random_parameters_states_and_flights(lib):
 def _steps(lib, T, logic, rng, stats):
     """Random communication steps and input changes: the same statuses, messages and values."""
     scale = logic.t_scale
-    point_mass = logic.flight.dynamics == 3
+    point_mass = logic.nd_flight.dynamics == 3
     t = 0.0
     for _ in range(12):
         if rng.random() < 0.3:
@@ -399,7 +400,7 @@ def _steps(lib, T, logic, rng, stats):
             value = PLAUSIBLE[name](rng)
             stopped = logic.flight.reason
             st_set = lib.tn_set(T, VR[name], value)
-            logic.set_input(name, value)
+            logic.set_inputs([(name, value)])
             assert st_set == (3 if any(s == 3 for s, _, _ in logic.log) else 0), logic.log
             assert messages(lib, T) == logic.log, logic.log[-3:]
             logic.log.clear()

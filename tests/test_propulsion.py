@@ -1,7 +1,8 @@
-"""Propulsion.fmu on its own: its model description, its runtime's imports, and eta and the
-cut-offs through fmpy (a minimal FMU2Slave master and fmpy.simulate_fmu, both in a child
-process: tests/programs/). The FMU is build/Propulsion.fmu, built as `tav ssp build` builds it
-(the session fixture, conftest.py); test_ssp.py flies it in the BoostGlide system.
+"""Propulsion.fmu on its own: its model description; eta and the cut-offs through fmpy (a
+minimal FMU2Slave master and fmpy.simulate_fmu, both in a child process: tests/programs/); the
+robustness of the FMI layer it shares with TAV.fmu (tavfmi.fmi2). The FMU is
+build/Propulsion.fmu, built as `tav ssp build` builds it (the session fixture, conftest.py);
+test_ssp.py flies it in the BoostGlide system.
 
 Oracles: the thrust law eta = eta_0/mass_ratio and the cut-off rule of the issue (the first
 communication point where mass_ratio <= burnout_mass_ratio, upsilon >= upsilon_cutoff or
@@ -9,20 +10,27 @@ t >= t_cutoff), evaluated here from the inputs the test feeds.
 """
 from __future__ import annotations
 
-import ast
 import json
 import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 
 import numpy as np
 import pytest
 
-from tools_harness import BIN, assert_rel, run_program
+from fmu_harness import (
+    BIN,
+    ERROR,
+    OK,
+    WARNING,
+    Instance,
+    assert_rel,
+    extracted,
+    run_program,
+    status_of,
+)
 
 CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 1, 2, 3
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 
 # -- 1. Propulsion.fmu: the model description ------------------------------------------------
@@ -72,17 +80,8 @@ def test_propulsion_model_description_contract(propulsion_fmu):
     assert "documentation/index.html" in names
 
 
-def test_propulsion_runtime_imports_only_the_standard_library(propulsion_fmu):
-    with zipfile.ZipFile(propulsion_fmu) as z:
-        sources = {n: z.read(n).decode() for n in ("resources/propulsion_slave.py",
-                                                   "resources/propulsion_fmu.py")}
-    allowed = set(sys.stdlib_module_names) | {"pythonfmu", "propulsion_slave"}
-    for name, src in sources.items():
-        for node in ast.walk(ast.parse(src)):
-            mods = ([a.name for a in node.names] if isinstance(node, ast.Import) else
-                    [node.module] if isinstance(node, ast.ImportFrom) else [])
-            for mod in mods:
-                assert mod.split(".")[0] in allowed, f"{name} imports {mod}"
+# its runtime's imports (the standard library, and what it bundles): test_fmu.py's
+# test_runtime_imports_only_the_standard_library
 
 
 # -- 2. Propulsion.fmu: eta and the cut-offs, through fmpy --------------------------------------
@@ -263,3 +262,74 @@ def test_time_cutoff_through_fmpy_simulate_fmu(propulsion_fmu, tmp_path):
     assert np.all(np.array(r["eta"])[~burning] == 0.0)
     assert np.all(np.array(r["cutoff"])[~burning] == CUTOFF_TIME)
     assert np.all(np.array(r["cutoff_time"])[~burning] == 1.5)
+
+
+# -- 3. the robustness of TAV.fmu's FMI layer (tavfmi.fmi2) --------------------------------------
+# Propulsion.fmu is built on the same FMI 2.0 base as TAV.fmu: every get and set is checked, a
+# refusal is an error with the reason (never pythonfmu's fmi2Fatal, which loses the instance),
+# and a serialized state that does not fit is refused with the current state kept.
+
+@pytest.fixture(scope="module")
+def prop_dir(propulsion_fmu, tmp_path_factory):
+    return extracted(propulsion_fmu, tmp_path_factory, "propulsion")
+
+
+def _burning(prop_dir):
+    s = Instance(prop_dir, eta_0=0.5, burnout_mass_ratio=0.2)
+    assert s.exit() == OK
+    s.set("mass_ratio", 0.8)
+    assert s.step(0.1)[0] == OK
+    return s
+
+
+def test_refused_gets_and_sets_are_errors_and_the_engine_goes_on(prop_dir):
+    s = _burning(prop_dir)
+    vr = s.vr
+    refused = [
+        (lambda: s.fmu.getReal([99]), "fmi2GetReal refused: no variable with value reference 99"),
+        (lambda: s.fmu.getInteger([vr["eta"]]),
+         f"fmi2GetInteger refused: value reference {vr['eta']} (eta) is not an Integer"),
+        (lambda: s.fmu.setReal([vr["eta"]], [1.0]),
+         "fmi2SetReal refused, nothing was set: eta cannot be set: it is an output"),
+        (lambda: s.fmu.setReal([vr["mass_ratio"], vr["eta_0"]], [0.7, 2.0]),
+         "fmi2SetReal refused, nothing was set: eta_0 cannot be set after initialisation"),
+        (lambda: s.fmu.setInteger([vr["cutoff"]], [1]),
+         "fmi2SetInteger refused, nothing was set: cutoff cannot be set: it is an output"),
+    ]
+    for call, message in refused:
+        assert status_of(call) == ERROR, message
+        assert s.errors()[-1].startswith(message), s.errors()[-1]
+    # nothing was set (not even the valid mass_ratio of the refused call): eta = 0.5 / 0.8
+    assert s.get("mass_ratio") == 0.8 and s.get("eta_0") == 0.5
+    assert s.get("eta") == 0.5 / 0.8
+    assert s.step(0.1)[0] == OK and s.get("cutoff") == 0
+    s.close()
+
+
+def test_a_serialized_state_that_does_not_fit_is_refused_and_the_state_kept(prop_dir):
+    """Bytes that are not a state, and a state with an entry of the wrong type or an unknown
+    cut-off code (the shim's flag byte, then pythonfmu's JSON): fmi2Error, the state kept; a
+    good state still restores."""
+    import json
+
+    s = _burning(prop_dir)
+    good = s.serialize(s.get_state())
+    flag, payload = good[:1], json.loads(bytes(good[1:]).decode())
+    bad = [b"\x00not json", b"\x00[1, 2]",
+           flag + json.dumps(dict(payload, latched="x")).encode(),
+           flag + json.dumps(dict(payload, latched=7)).encode(),
+           flag + json.dumps({k: v for k, v in payload.items() if k != "time"}).encode()]
+    s.set("mass_ratio", 0.1)  # burnout at the next step
+    assert s.step(0.1)[0] == OK and s.get("cutoff") == CUTOFF_BURNOUT
+    before = s.values(["eta", "cutoff", "cutoff_time", "mass_ratio"])
+    for blob in bad:
+        state = s.deserialize(blob)
+        assert status_of(s.set_state, state) == ERROR, blob
+        assert "fmi2SetFMUstate refused, state kept" in s.errors()[-1]
+        assert s.values(["eta", "cutoff", "cutoff_time", "mass_ratio"]) == before
+        s.free_state(state)
+    state = s.deserialize(good)
+    assert status_of(s.set_state, state) == OK
+    assert s.values(["eta", "cutoff", "mass_ratio"]) == [0.5 / 0.8, 0, 0.8]
+    s.free_state(state)
+    s.close()

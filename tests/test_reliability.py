@@ -61,11 +61,11 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from fmu_harness import DISCARD, ERROR, FATAL, OK, WARNING
 from tavmodel import closed_forms, planets
 
 HERE = Path(__file__).resolve().parent / "reliability"
 CORRUPTIONS = ["truncate", "onebyte", "garbage", "flip", "zeros", "extended"]  # fuzz_worker.py
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4  # fmi2Status
 EVENTS = {1: "orbit", 2: "rest", 3: "ground"}
 # s for one fuzz case; beyond it the case counts as a hang (the slowest CI case takes ~1 s)
 CASE_TIMEOUT = float(os.environ.get("TAV_FUZZ_CASE_TIMEOUT", "120"))

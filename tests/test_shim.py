@@ -23,37 +23,31 @@ import re
 import shutil
 import subprocess
 import sys
-import textwrap
 import zipfile
 from pathlib import Path
 
+import fmpy
 import pytest
 
 # Import pythonfmu from the environment before any FMU instance runs in this
 # process: pythonfmu's binary puts the FMU's resources folder (which holds a
 # copy of pythonfmu without its binaries) at the front of sys.path.
 import pythonfmu  # noqa: F401
-
-import fmpy
 from fmpy import read_model_description
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
     fmi2Terminated,
 )
 from fmpy.validation import validate_fmu
 
+from fmu_harness import DISCARD, ERROR, LOGS, OK, fmi2_callbacks, status_of
 from tavtools.shim import INNER_LIBRARY, LIBPYTHON_TXT, compile_shim, find_libpython, install_shim
 
 ROOT = Path(__file__).resolve().parent.parent
-PROBE_SCRIPT = Path(__file__).resolve().parent / "shim_probe" / "shimprobe.py"
+PROBE = Path(__file__).resolve().parent / "shim_probe"  # the probe slave and its masters
+PROBE_SCRIPT = PROBE / "shimprobe.py"
 MODEL_ID = "ShimProbe"
 VR_P, VR_U, VR_X = 0, 1, 2
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 PYTHONFMU_BINARY = (
     Path(pythonfmu.__file__).resolve().parent / "resources" / "binaries" / "linux64" / "libpythonfmu-export.so"
 )
@@ -110,41 +104,33 @@ def _restore_sys_path():
 
 
 class LogRecorder:
-    """fmi2 callbacks whose logger records (instance, status, category, message).
+    """The messages of this module's instances as (instance, status, category, message), filed
+    by fmu_harness's one logger for the process (fmpy's logger proxy has a single global
+    target: see tests/fmu_harness.py)."""
 
-    ctypes cannot receive C varargs, so the message is formatted by a private
-    copy of fmpy's native logger proxy (its copy in fmpy keeps a single global
-    target, which must stay fmpy's own)."""
+    def __init__(self):
+        self.names: list[str] = []
 
-    def __init__(self, workdir: Path):
-        src = Path(fmpy.__file__).resolve().parent / "logging" / fmpy.platform / ("logging" + fmpy.sharedLibraryExtension)
-        proxy = workdir / "tav_shim_test_logproxy.so"
-        shutil.copy2(src, proxy)
-        self._proxy_lib = ctypes.CDLL(str(proxy))
-        self._proxy_lib.addLoggerProxy.argtypes = [ctypes.c_void_p]
-        self._proxy_lib.addLoggerProxy.restype = None
-        self.records: list[tuple[str, int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
-        self._proxy_lib.addLoggerProxy(ctypes.byref(self.callbacks))
+    def callbacks(self, name):
+        self.names.append(name)
+        LOGS.setdefault(name, [])
+        return fmi2_callbacks()
 
-    def _log(self, env, instance_name, status, category, message):
-        dec = lambda b: b.decode("utf-8", "replace") if b is not None else None  # noqa: E731
-        self.records.append((dec(instance_name), int(status), dec(category), dec(message)))
+    @property
+    def records(self):
+        return [(n, *m) for n in self.names for m in LOGS.get(n, [])]
 
     def messages(self, status=None):
         return [r[3] for r in self.records if status is None or r[1] == status]
 
     def clear(self):
-        self.records.clear()
+        for n in self.names:
+            LOGS.get(n, []).clear()
 
 
 @pytest.fixture(scope="module")
-def recorder(tmp_path_factory):
-    return LogRecorder(tmp_path_factory.mktemp("logproxy"))
+def recorder():
+    return LogRecorder()
 
 
 @pytest.fixture
@@ -155,12 +141,13 @@ def open_slave(fmu_dir, guid, recorder):
 
     def _open(name, logging_on=False):
         slave = FMU2Slave(guid=guid, unzipDirectory=str(fmu_dir), modelIdentifier=MODEL_ID, instanceName=name)
-        slave.instantiate(callbacks=recorder.callbacks, loggingOn=logging_on)
-        opened.append(slave)
+        cb = recorder.callbacks(name)
+        slave.instantiate(callbacks=cb, loggingOn=logging_on)
+        opened.append((slave, cb))
         return slave
 
     yield _open
-    for slave in opened:
+    for slave, _cb in opened:
         slave.freeInstance()
 
 
@@ -173,19 +160,11 @@ def initialized(slave, p=None):
     return slave
 
 
-def status_of(call, *args) -> int:
-    """fmpy raises for statuses > fmi2Warning; 0 stands for OK or Warning."""
-    try:
-        call(*args)
-    except FMICallException as exc:
-        return exc.status
-    return OK
-
-
-def run_python(code: str, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+def run_probe(name: str, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run tests/shim_probe/NAME.py ARGS in a child process (a crash must not end the session)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code), *args], capture_output=True,
+    return subprocess.run([sys.executable, str(PROBE / f"{name}.py"), *args], capture_output=True,
                           text=True, timeout=timeout, env=env)
 
 
@@ -404,51 +383,8 @@ def test_simulate_fmu_runs_the_shimmed_fmu(shimmed_fmu):
 # subprocess cases: fatal path, many instances, other masters
 # --------------------------------------------------------------------------
 
-_FATAL_SCRIPT = """
-import sys
-from fmpy import read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
-
-fmu_dir, model_id = sys.argv[1], sys.argv[2]
-guid = read_model_description(fmu_dir + "/modelDescription.xml").guid
-
-def status(call, *args):
-    try:
-        call(*args)
-    except FMICallException as exc:
-        return exc.status
-    return 0
-
-def new(name):
-    s = FMU2Slave(guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id, instanceName=name)
-    s.instantiate(loggingOn=False)
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    return s
-
-for i in range(5):  # repeated: freeing a dead instance must stay safe
-    s = new(f"fatal{i}")
-    s.setReal([1], [13.0])
-    print("STEP13", status(s.doStep, 0.0, 0.1), flush=True)
-    print("GETREAL", status(s.getReal, [2]), flush=True)
-    print("SETREAL", status(s.setReal, [1], [1.0]), flush=True)
-    print("DOSTEP", status(s.doStep, 0.1, 0.1), flush=True)
-    print("TERMINATE", status(s.terminate), flush=True)
-    s.freeInstance()
-    h = new(f"healthy{i}")
-    h.setReal([1], [2.0])
-    h.doStep(0.0, 0.5)
-    print("HEALTHY", h.getReal([2])[0], flush=True)
-    h.terminate()
-    h.freeInstance()
-print("END", flush=True)
-"""
-
-
 def test_fatal_makes_instance_unusable_without_crashing(fmu_dir):
-    proc = run_python(_FATAL_SCRIPT, str(fmu_dir), MODEL_ID)
+    proc = run_probe("fatal_master", str(fmu_dir), MODEL_ID)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[-1] == "END"
@@ -462,32 +398,12 @@ def test_fatal_makes_instance_unusable_without_crashing(fmu_dir):
                for line in lines) == 5 * 4
 
 
-_BROKEN_SCRIPT = """
-import sys
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
-
-fmu_dir, model_id = sys.argv[1], sys.argv[2]
-guid = read_model_description(fmu_dir + "/modelDescription.xml").guid
-for i in range(3):
-    s = FMU2Slave(guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id, instanceName=f"broken{i}")
-    try:
-        s.instantiate(loggingOn=False)
-    except Exception as exc:
-        print("INSTANTIATE_FAILED", exc, flush=True)
-    else:
-        print("INSTANTIATED", flush=True)
-    s.freeLibrary()
-print("END", flush=True)
-"""
-
-
 def test_failed_inner_instantiate_returns_null(fmu_dir, tmp_path):
     broken = tmp_path / "broken"
     shutil.copytree(fmu_dir, broken)
     with open(broken / "resources" / "shimprobe.py", "a") as f:
         f.write("\nthis is not python(\n")
-    proc = run_python(_BROKEN_SCRIPT, str(broken), MODEL_ID)
+    proc = run_probe("broken_master", str(broken), MODEL_ID)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = proc.stdout.splitlines()
     assert lines.count("INSTANTIATE_FAILED Failed to instantiate model") == 3
@@ -497,54 +413,15 @@ def test_failed_inner_instantiate_returns_null(fmu_dir, tmp_path):
     assert proc.stdout.count("SyntaxError") == 3
 
 
-_CYCLES_SCRIPT = """
-import sys
-from fmpy import read_model_description
-from fmpy.fmi2 import FMU2Slave
-
-fmu_dir, model_id, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
-guid = read_model_description(fmu_dir + "/modelDescription.xml").guid
-for i in range(n):
-    s = FMU2Slave(guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id, instanceName=f"c{i}")
-    s.instantiate(loggingOn=False)
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    s.setReal([1], [float(i % 5)])
-    s.doStep(0.0, 1.0)
-    assert s.getReal([2]) == [float(i % 5)], (i, s.getReal([2]))
-    s.terminate()
-    s.freeInstance()
-print("CYCLES", n, flush=True)
-"""
-
-
 def test_hundred_instantiate_free_cycles(fmu_dir):
-    proc = run_python(_CYCLES_SCRIPT, str(fmu_dir), MODEL_ID, "100")
+    proc = run_probe("cycles_master", str(fmu_dir), MODEL_ID, "100")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "CYCLES 100" in proc.stdout
 
 
-_COSIM_SCRIPT = """
-import json, sys
-from libcosimpy.CosimExecution import CosimExecution
-from libcosimpy.CosimObserver import CosimObserver
-from libcosimpy.CosimSlave import CosimLocalSlave
-
-fmu = sys.argv[1]
-ex = CosimExecution.from_step_size(step_size=int(1e8))
-idx = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name="a"))
-observer = CosimObserver.create_last_value()
-ex.add_observer(observer)
-ex.real_initial_value(idx, 1, 2.0)
-ok = ex.simulate_until(int(1e9))
-print("RESULT " + json.dumps({"ok": bool(ok), "values": observer.last_real_values(idx, [0, 1, 2])}), flush=True)
-"""
-
-
 def test_libcosimpy_runs_the_shimmed_fmu(shimmed_fmu):
     pytest.importorskip("libcosimpy")
-    proc = run_python(_COSIM_SCRIPT, str(shimmed_fmu))
+    proc = run_probe("cosim_master", str(shimmed_fmu))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     line = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")][-1]
     result = json.loads(line[len("RESULT "):])
@@ -554,65 +431,14 @@ def test_libcosimpy_runs_the_shimmed_fmu(shimmed_fmu):
     assert x == pytest.approx(2.0)
 
 
-_C_MASTER = r"""
-#define _GNU_SOURCE
-#include <dlfcn.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-typedef void* C;
-typedef void (*Logger)(void*, const char*, int, const char*, const char*, ...);
-typedef struct { Logger logger; void* (*alloc)(size_t, size_t); void (*freem)(void*);
-                 void* stepFinished; void* env; } Callbacks;
-static void logger(void* env, const char* name, int status, const char* cat, const char* fmt, ...) {
-    char buf[4096]; va_list ap; va_start(ap, fmt); vsnprintf(buf, sizeof buf, fmt, ap); va_end(ap);
-    printf("LOG %s %d %s %s\n", name, status, cat ? cat : "(null)", buf); fflush(stdout);
-}
-int main(int argc, char** argv) {
-    char lib[4096], res[4096];
-    if (argc != 4) return 1;
-    snprintf(lib, sizeof lib, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
-    snprintf(res, sizeof res, "file://%s/resources", argv[1]);
-    void* h = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
-    if (!h) { printf("DLOPEN_FAILED %s\n", dlerror()); return 2; }
-    C (*inst)(const char*, int, const char*, const char*, const Callbacks*, int, int) = dlsym(h, "fmi2Instantiate");
-    int (*setup)(C, int, double, double, int, double) = dlsym(h, "fmi2SetupExperiment");
-    int (*enter)(C) = dlsym(h, "fmi2EnterInitializationMode");
-    int (*exitm)(C) = dlsym(h, "fmi2ExitInitializationMode");
-    int (*setr)(C, const unsigned*, size_t, const double*) = dlsym(h, "fmi2SetReal");
-    int (*getr)(C, const unsigned*, size_t, double*) = dlsym(h, "fmi2GetReal");
-    int (*step)(C, double, double, int) = dlsym(h, "fmi2DoStep");
-    int (*term)(C) = dlsym(h, "fmi2Terminate");
-    void (*freei)(C) = dlsym(h, "fmi2FreeInstance");
-    Callbacks cb = { logger, calloc, free, NULL, NULL };
-    C c = inst("cmaster", 1, argv[3], res, &cb, 0, 0);
-    if (!c) { printf("INSTANTIATE_NULL\n"); return 3; }
-    unsigned vu = 1, vx = 2; double v, x = -99.0;
-    printf("SETUP %d\n", setup(c, 0, 0.0, 0.0, 0, 0.0));
-    printf("ENTER %d\n", enter(c));
-    printf("EXIT %d\n", exitm(c));
-    v = -1.0; printf("SETREAL_NEG %d\n", setr(c, &vu, 1, &v));
-    v = 2.0; printf("SETREAL_OK %d\n", setr(c, &vu, 1, &v));
-    printf("DOSTEP %d\n", step(c, 0.0, 0.5, 1));
-    printf("GETREAL %d\n", getr(c, &vx, 1, &x));
-    printf("X %g\n", x);
-    printf("TERMINATE %d\n", term(c));
-    freei(c);
-    printf("DONE\n");
-    fflush(stdout);
-    return 0;
-}
-"""
-
-
 @pytest.fixture(scope="module")
 def c_master(tmp_path_factory):
     cc = os.environ.get("CC") or "gcc"
     if shutil.which(cc) is None:
         pytest.skip(f"no C compiler ({cc})")
     d = tmp_path_factory.mktemp("cmaster")
-    (d / "master.c").write_text(_C_MASTER)
-    subprocess.run([cc, "-std=c99", "-O2", "-o", str(d / "master"), str(d / "master.c"), "-ldl"],
+    subprocess.run([cc, "-std=c99", "-O2", "-o", str(d / "master"), str(PROBE / "c_master.c"),
+                    "-ldl"],
                    check=True, capture_output=True, text=True)
     return d / "master"
 

@@ -8,15 +8,16 @@ exception's, else the worst status logged during it. Then: an FMU state taken be
 and restored after it (in place, and serialised into a fresh instance), and 120 instances in
 one process. Prints one line `RESULT {json}`.
 """
-import ctypes
 import json
 import sys
+from pathlib import Path
 
-from fmpy import calloc, extract, free, read_model_description
+from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from fmu_harness import LOGS, fmi2_callbacks  # noqa: E402
 
 fmu_path = sys.argv[1]
 with open(sys.argv[2]) as f:
@@ -24,28 +25,20 @@ with open(sys.argv[2]) as f:
 md = read_model_description(fmu_path)
 vr = {v.name: v.valueReference for v in md.modelVariables}
 unzipped = extract(fmu_path)
-log = []
-
-
-def logger(env, inst, status, cat, msg):
-    log.append((status, msg.decode()))
-
-
-cb = fmi2CallbackFunctions()
-cb.logger = fmi2CallbackLoggerTYPE(logger)
-cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-addLoggerProxy(ctypes.byref(cb))
+cb = fmi2_callbacks()
 
 
 def call(f, *args):
+    """(status, value, messages) of f, a method of an FMU2Slave: the exception's status, else
+    the worst one the instance logged during the call."""
+    log = LOGS.setdefault(f.__self__.instanceName, [])
     n = len(log)
     try:
         value = f(*args)
-        status = max([s for s, _ in log[n:]], default=0)
+        status = max([s for s, _, _ in log[n:]], default=0)
     except FMICallException as e:
         value, status = None, e.status
-    return status, value, [m for _, m in log[n:]]
+    return status, value, [m for _, _, m in log[n:]]
 
 
 def outputs(s):

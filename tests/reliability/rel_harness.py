@@ -1,50 +1,34 @@
 """Shared by the reliability workers (run in child processes, never imported by pytest itself).
 
-One FMU2Slave instance per `Instance`, always with our own callbacks. fmpy's logger proxy has a
-single global target (the Python function given to the last addLoggerProxy call), so every
-instance of the process gets the same Python logger, registered once and kept alive for the
-whole process; it dispatches the messages by instance name into the instance's `log`.
+One FMU2Slave instance per `Instance`, always with the callbacks of tests/fmu_harness.py: one
+Python logger for the whole process (fmpy's logger proxy has a single global target), kept
+alive, filing each message under its instance's name in the instance's `log`.
 
 Statuses: fmpy returns the status of a call up to fmi2Warning and raises FMICallException
 (`.status`) for Discard and worse; `Instance.call` turns both into an int. The raw fmi2* wrappers
 are used where fmpy's convenience methods drop the return value (doStep, setReal), so Warning is
 seen too.
 """
-import ctypes
 import math
 import os
+import sys
+from pathlib import Path
 
-from fmpy import calloc, free, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    fmi2False,
-    fmi2Integer,
-    fmi2Real,
-    fmi2ValueReference,
+from fmpy.fmi2 import FMU2Slave, fmi2False, fmi2Integer, fmi2Real, fmi2ValueReference
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # tests/: fmu_harness
+from fmu_harness import (  # noqa: E402, F401
+    DISCARD,
+    ERROR,
+    FATAL,
+    LOGS,
+    OK,
+    TERMINATED,
+    WARNING,
+    fmi2_callbacks,
 )
-from fmpy.logging import addLoggerProxy
-
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
-TERMINATED = 3  # fmi2Terminated (fmi2StatusKind)
-
-_LOGS = {}  # instance name -> list of [status, category, message]
-
-
-def _logger(env, instance_name, status, category, message):
-    name = instance_name.decode(errors="replace") if instance_name else ""
-    _LOGS.setdefault(name, []).append(
-        [int(status), category.decode(errors="replace") if category else "",
-         message.decode(errors="replace") if message else ""])
-
-
-_LOGGER = fmi2CallbackLoggerTYPE(_logger)  # one per process, never freed
-_ALLOC = fmi2CallbackAllocateMemoryTYPE(calloc)
-_FREE = fmi2CallbackFreeMemoryTYPE(free)
 
 
 def rss_bytes():
@@ -78,17 +62,12 @@ class Instance:
         _COUNTER[0] += 1
         self.model = model
         self.name = name or f"i{_COUNTER[0]}"
-        self.log = _LOGS.setdefault(self.name, [])
+        self.log = LOGS.setdefault(self.name, [])
         del self.log[:]
-        cb = fmi2CallbackFunctions()
-        cb.logger = _LOGGER
-        cb.allocateMemory = _ALLOC
-        cb.freeMemory = _FREE
-        addLoggerProxy(ctypes.byref(cb))
-        self._cb = cb  # the FMU keeps a pointer to it for the instance's life
         self.fmu = FMU2Slave(guid=model.md.guid, unzipDirectory=model.dir,
                              modelIdentifier=model.id, instanceName=self.name)
-        self.fmu.instantiate(loggingOn=logging_on, callbacks=cb)
+        self._cb = fmi2_callbacks()  # the FMU keeps a pointer to it for the instance's life
+        self.fmu.instantiate(loggingOn=logging_on, callbacks=self._cb)
         self.alive = True
 
     # -- calls returning (status, messages logged during the call) ----------------------------
@@ -163,7 +142,7 @@ class Instance:
             except FMICallException:
                 pass
             self.fmu.freeInstance()
-        _LOGS.pop(self.name, None)
+        LOGS.pop(self.name, None)
 
 
 def finite(values):
