@@ -13,8 +13,13 @@ EQUILIBRIUM_SIMPLE = 1
 EQUILIBRIUM = 2
 #: Point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix.
 POINT_MASS = 3
-#: The dynamics codes, in order.
+#: Point mass over a spherical, optionally rotating planet (tavmodel.spherical): the library's
+#: Flight flies it; the FMUs do not yet (it joins them with its FMU parameters).
+SPHERICAL = 4
+#: The dynamics codes the FMUs fly, in order.
 DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
+#: The dynamics codes Flight flies.
+LEVELS = DYNAMICS + (SPHERICAL,)
 #: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
 DYNAMICS_NAMES = {EQUILIBRIUM_SIMPLE: "equilibrium", EQUILIBRIUM: "equilibrium_theta",
                   POINT_MASS: "point_mass"}
@@ -32,4 +37,5 @@ EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
 EVENT_CODES = {name: code for code, name in EVENTS.items()}
 
 __all__ = ["DYNAMICS", "DYNAMICS_NAMES", "EQUILIBRIUM", "EQUILIBRIUM_SIMPLE", "EVENTS",
-           "EVENT_CODES", "NONDIMENSIONAL", "PLANETS", "PLANET_MODES", "POINT_MASS"]
+           "EVENT_CODES", "LEVELS", "NONDIMENSIONAL", "PLANETS", "PLANET_MODES", "POINT_MASS",
+           "SPHERICAL"]

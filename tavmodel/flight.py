@@ -11,6 +11,8 @@ Dynamics (the FMU's `dynamics` parameter, codes in :mod:`tavmodel.codes`):
 - 2, equilibrium with theta from V.11 fed back into V.6; state (v, Delta, ln m).
 - 3, point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix;
   state (v, theta, ln mu, Delta, ln m).
+- 4, point mass over a spherical, optionally rotating planet, in an isothermal or a standard
+  atmosphere (tavmodel.spherical, docs/fidelity.md); state (v, theta, zeta, Delta, ln m).
 
 Equilibrium flight assumes small theta, so dDelta/dtau = v in 1 and 2 (as VI.5, VII.5 do).
 The valid ranges and defaults of the arguments are those of :mod:`tavmodel.parameters`.
@@ -19,10 +21,10 @@ import math
 import weakref
 from typing import Any, Dict, Optional
 
-from . import checks
+from . import checks, spherical
 from . import equations as eq
 from . import parameters as P
-from .codes import DYNAMICS, EQUILIBRIUM, EQUILIBRIUM_SIMPLE, POINT_MASS
+from .codes import DYNAMICS, EQUILIBRIUM, EQUILIBRIUM_SIMPLE, LEVELS, POINT_MASS, SPHERICAL
 from .integrator import Event, IntegrationError, Solver
 from .parameters import check_inputs
 from .scales import load_factor
@@ -45,7 +47,7 @@ class Flight:
     Parameters
     ----------
     dynamics : int
-        1, 2 or 3 (:mod:`tavmodel.codes`; see the module docstring).
+        1, 2, 3 or 4 (:mod:`tavmodel.codes`; see the module docstring).
     upsilon_0 : float
         Initial upsilon-number V/V_H [III.4], 0 < upsilon_0 < upsilon_o.
     upsilon_o : float
@@ -69,6 +71,12 @@ class Flight:
     mu_ground : float, optional
         The mu-ratio at the ground for the initial mass, p0/(g m0/(C_D S)) [III.9] (planet mode);
         the flight then stops there ('ground') and refuses to burn below m/m0 = e^-700.
+    zeta_0 : float, optional
+        Initial altitude h_0/H (dynamics 4 only, which starts from it instead of mu_0).
+    sphere : tavmodel.spherical.Sphere, optional
+        The planet of dynamics 4 (rotation and atmosphere); mu_ground alone instead gives the
+        isothermal non-rotating planet. Its ground is zeta = 0 and its orbit the circular speed
+        at the flight's radius (spherical.flight_events); zeta is then an output too.
 
     Attributes
     ----------
@@ -77,6 +85,8 @@ class Flight:
     upsilon, theta, mu, Delta, mass_ratio, load_factor : float
         The outputs at tau: upsilon-number, flight-path angle [rad], mu-ratio, distance
         D/(2H), m/m0 and the aerodynamic load factor sqrt(L^2 + D^2)/(m g).
+    zeta : float or None
+        The altitude h/H (dynamics 4), None in the others.
     reason : str or None
         Why the flight stopped ('orbit', 'rest', 'ground'), None while flying.
 
@@ -92,11 +102,26 @@ class Flight:
                  Lambda: float = P.Lambda.default, theta_0: float = P.theta_0.default,
                  mu_0: float = P.mu_0.default, rtol: float = P.rtol.default,
                  upsilon_rest: float = P.upsilon_rest.default,
-                 mu_ground: Optional[float] = None) -> None:
-        P.dynamics.check(dynamics)
+                 mu_ground: Optional[float] = None, zeta_0: Optional[float] = None,
+                 sphere: Optional["spherical.Sphere"] = None) -> None:
+        checks.one_of("dynamics", dynamics, LEVELS)
         checks.positive("upsilon_o", upsilon_o)
         P.upsilon_o.check(upsilon_o)
-        checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
+        # -- dynamics 4: the start and the planet (its orbit speed depends on r and omega) --
+        self.sphere = None
+        self.zeta = None  # altitude h/H, an output of dynamics 4
+        if dynamics == SPHERICAL:
+            if sphere is None and mu_ground is not None:
+                sphere = spherical.Sphere.isothermal(mu_ground)
+            elif mu_ground is not None:
+                raise ValueError(f"mu_ground = {mu_ground!r} is set by the sphere at dynamics 4 "
+                                 f"(its atmosphere at zeta = 0); the valid value is None")
+            spherical.check_start(sphere, upsilon_o, upsilon_0, theta_0, zeta_0)
+            self.sphere = sphere
+            mu_ground = sphere.mu_ground
+        else:
+            checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
+        # -- end of dynamics 4 --
         checks.in_range("upsilon_rest", upsilon_rest, P.upsilon_rest.low, upsilon_0,
                         high_open=True)
         # finite ranges that keep every term of IV.8, IV.9 and V.11 finite (a subnormal i_sp or a
@@ -125,13 +150,16 @@ class Flight:
         self.theta_warned = False
         if dynamics == POINT_MASS:
             y0 = [upsilon_0, theta_0, math.log(mu_0), 0.0, 0.0]
+        elif dynamics == SPHERICAL:
+            y0 = [upsilon_0, theta_0, zeta_0, 0.0, 0.0]
         else:
             y0 = [upsilon_0, 0.0, 0.0]
         self.y = y0
         atol = rtol * 1e-3
         rhs, self._set_rhs_inputs = self._rhs()
+        reads = {POINT_MASS: 3, SPHERICAL: 5}.get(dynamics, 1)
         self.solver = Solver(rhs, 0.0, y0, rtol=rtol, atol=atol, events=self._events(),
-                             reads=3 if dynamics == POINT_MASS else 1)
+                             reads=reads)
         if self.solver.event is not None:
             self._stop(self.solver.event, self.solver.event_y)
         self._set_outputs()
@@ -144,6 +172,11 @@ class Flight:
         rebinds them, so an input change costs no new function (a master may change one
         at every communication point)."""
         v_o, i_sp, g = self.upsilon_o, self.i_sp, self.g_ratio
+        if self.dynamics == SPHERICAL:  # -- dynamics 4: tavmodel.spherical --
+            f, set_inputs = spherical.flight_rhs(self.sphere.mu_at, v_o, self.sphere.omega,
+                                                 i_sp, g)
+            set_inputs(self.eta, self.Lambda)
+            return f, set_inputs
         eta = Lam = dlnm = None
         inf3 = [math.inf] * 3
         inf5 = [math.inf] * 5
@@ -189,6 +222,8 @@ class Flight:
 
     def _events(self):
         v_o, v_rest = self.upsilon_o, self.upsilon_rest
+        if self.dynamics == SPHERICAL:  # -- dynamics 4: orbit at the circular speed at r --
+            return spherical.flight_events(v_o, v_rest, self.sphere.omega)
         events = [Event("orbit", lambda y: y[0] - v_o, +1),
                   Event("rest", lambda y: y[0] - v_rest, -1)]
         if self.mu_ground is not None:
@@ -296,8 +331,13 @@ class Flight:
         # the event is located to a few ulps; put the state exactly on the limit it reached
         if event.name == "orbit":
             y[0] = self.upsilon_o
+            if self.dynamics == SPHERICAL:  # -- dynamics 4: the circular speed there --
+                y[0] = spherical.upsilon_circular(spherical.r_ratio(y[2], self.upsilon_o),
+                                                  self.upsilon_o, self.sphere.omega)
         elif event.name == "rest":
             y[0] = self.upsilon_rest
+        elif event.name == "ground" and self.dynamics == SPHERICAL:  # -- dynamics 4: h = 0 --
+            y[2] = 0.0
         self.tau = self.solver.event_time
         self.y = y
         self.reason = event.name
@@ -312,6 +352,9 @@ class Flight:
             mu = math.exp(y[2]) if y[2] < 700.0 else math.exp(700.0)
             self.Delta = y[3]
             lnm = y[4]
+        elif self.dynamics == SPHERICAL:  # -- dynamics 4: mu from the sphere's atmosphere --
+            theta, self.zeta, self.Delta, lnm = y[1], y[2], y[3], y[4]
+            mu = min(self.sphere.mu_at(self.zeta, lnm), math.exp(700.0))
         else:
             v_o = self.upsilon_o
             mu = eq.mu_V7(v, Lam, v_o)
@@ -337,7 +380,7 @@ class Flight:
     def theta_is_large(self) -> bool:
         """True once per flight, when the equilibrium theta (dynamics 1, 2) first leaves the
         small-angle range |theta| <= THETA_WARNING."""
-        if self.dynamics != POINT_MASS and not self.theta_warned and abs(self.theta) > THETA_WARNING:
+        if self.dynamics < POINT_MASS and not self.theta_warned and abs(self.theta) > THETA_WARNING:
             self.theta_warned = True
             return True
         return False
@@ -360,4 +403,4 @@ class Flight:
         self._set_outputs()
 
 
-__all__ = ["DYNAMICS", "Flight", "IntegrationError", "check_inputs"]
+__all__ = ["DYNAMICS", "LEVELS", "Flight", "IntegrationError", "check_inputs"]

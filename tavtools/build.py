@@ -10,11 +10,13 @@ import fmu_src
 import tavfmi
 import tavmodel
 
+from . import paths
+
 FMU_SRC = Path(fmu_src.__file__).resolve().parent
 TAVMODEL = Path(tavmodel.__file__).resolve().parent
 #: the FMI layer both Python FMUs share (bundled into each under its own, unique name)
 TAVFMI = Path(tavfmi.__file__).resolve().parent
-DEFAULT_FMU = Path("build") / "TAV.fmu"  # relative to the working directory, like `tav build`
+DEFAULT_FMU = paths.TAV_FMU
 #: FmuBuilder.build_FMU capability flags of the pythonfmu (FMI 2.0) FMUs
 PYTHONFMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                          needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)

@@ -101,7 +101,9 @@ def test_the_model_refuses_just_outside_its_range_and_takes_its_closed_ends(name
     ulp outside an end is refused with the parameter's name, a closed end itself is taken."""
     p, make = P.PARAMETERS[name], MAKERS[name]
     if p.choices is not None:
-        for bad in (min(p.choices) - 1, max(p.choices) + 1):
+        # Flight also flies dynamics 4 (codes.LEVELS), which the FMUs do not declare yet
+        choices = codes.LEVELS if name == "dynamics" else p.choices
+        for bad in (min(choices) - 1, max(choices) + 1):
             with pytest.raises(ValueError, match=f"{name} = {bad}"):
                 make(**{name: bad})
         return
