@@ -1,8 +1,9 @@
 """pythonfmu3 entry script of build/fmi3/TAV.fmu (FMI 3.0). Its file name must differ from every
 other Python FMU's entry script loaded in the same process (they share one interpreter and its
-module cache). pythonfmu3 finds the slave class by searching this file's text for a class
-statement whose bases name Fmi3Slave (so never write one in a comment or docstring here); the
-slave itself lives in tav3_slave."""
+module cache: https://github.com/NTNU-IHB/PythonFMU/issues/36 for pythonfmu; none found for
+pythonfmu3). pythonfmu3 finds the slave class by searching this file's text for a class
+statement whose bases name Fmi3Slave (so never write one in a comment or docstring here; no
+upstream issue found); the slave itself lives in tav3_slave."""
 from pythonfmu3 import Fmi3Slave
 
 import tav3_slave

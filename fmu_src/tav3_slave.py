@@ -4,23 +4,25 @@ the behaviour is a composed tav_logic.TavLogic, shared with the FMI 2.0 binding 
 and the FMI states and what each allows are tavfmi.states'.
 
 What pythonfmu3 0.3.4 does not carry, and how this binding copes:
-- min/max: its Float64/Int32/Enumeration write neither; to_xml() adds them from the table.
-- Enumeration get/set: broken in pythonfmu3 0.3.4 (see _Enumeration), mended here.
+- min/max: its Float64/Int32/Enumeration write neither; to_xml() adds them from the table
+  (no upstream issue found).
+- Enumeration get/set: broken in pythonfmu3 0.3.4 (see _Enumeration), mended here; fixed
+  upstream after 0.3.4 by https://github.com/StephenSmith25/PythonFMU3/pull/33.
 - the start time: fmi3EnterInitializationMode's startTime never reaches Python (no
   setup_experiment call). On Linux the shim sets the independent variable `time` to it in
   initialisation mode (the only time this binding accepts a set of `time`); without the shim,
-  FMI 3.0 making the first fmi3DoStep start at startTime, the first step fixes t_start.
+  FMI 3.0 making the first fmi3DoStep start at startTime, the first step fixes t_start (no
+  upstream issue found).
 - statuses: only do_step can choose its status (Fmi3StepResult.status); any other call answers
   OK or, on a Python exception, Fatal (and the Python instance is gone). So no exception leaves
   this class; refusals are logged errors, and on Linux the FMU's C shim (shim/fmi3_shim.c)
   turns an error logged during a call into fmi3Error and reports the exact stop time of a
-  terminating step as lastSuccessfulTime.
+  terminating step as lastSuccessfulTime (no upstream issue found).
 - a serialized FMU state that does not decode: pythonfmu3's _fmu_state_from_bytes raising would
   be fatal; here it yields a marker that fmi3SetFMUState refuses with an error, state kept
-  (tavfmi.snapshot).
+  (tavfmi.snapshot; no upstream issue found).
 - outputs in initialisation mode: as in the FMI 2.0 binding, the getters compute them from the
   parameters set so far (TavLogic.preview_outputs).
-The upstream issues behind these workarounds are named in docs/design-decisions.md.
 Standard library only: this file is bundled into the FMU.
 """
 import ctypes
@@ -69,7 +71,8 @@ class _EnumType(EnumerationType):
 
 class _Enumeration(Enumeration):
     """pythonfmu3 0.3.4's Enumeration lacks the scalar interface its get_int64/set_int64 use
-    (AttributeError: no `dimensions`, no `size`): every get or set of one would be fatal."""
+    (AttributeError: no `dimensions`, no `size`): every get or set of one would be fatal.
+    Fixed upstream after 0.3.4: https://github.com/StephenSmith25/PythonFMU3/pull/33."""
 
     dimensions = ()
 
@@ -162,7 +165,8 @@ class Tav3Slave(Fmi3Slave):
     def to_xml(self, model_options=None):
         root = super().to_xml({} if model_options is None else model_options)
         cs = root.find("CoSimulation")
-        # pythonfmu3 0.3.4 writes this flag from the wrong option; the build sets it again
+        # pythonfmu3 0.3.4 writes this flag from the wrong option; the build sets it again (no
+        # upstream issue found)
         cs.set("canHandleVariableCommunicationStepSize", "true")
         model_description.add_ranges3(root, VARIABLES)
         return root

@@ -5,4 +5,6 @@ from tav_slave import TAV  # noqa: F401  (the wrapper looks the class up in this
 
 # The wrapper releases this script's globals once too often; an extra reference keeps
 # instance-heavy runs (sweeps, many instantiate/free cycles) from crashing.
+# (No upstream issue found for this crash; the nearest, a second instantiation crashing,
+# is https://github.com/NTNU-IHB/PythonFMU/pull/213, a different cause.)
 tav_slave.KEEP_ALIVE.append(globals())

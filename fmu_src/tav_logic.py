@@ -6,8 +6,9 @@ logged errors.
 tavfmi.fmi2 for FMI 2.0, tav3_slave.py for FMI 3.0) hold one, check each call against
 tavfmi.states and route it here, and give it the three log functions. No exception leaves it
 for a refusal or a physical limit: pythonfmu and pythonfmu3 turn any exception into a fatal
-error and release the instance; the FMU's C status shim instead returns an Error status for a
-call during which an error was logged, so the instance and its last valid state survive.
+error and release the instance (no upstream issue found); the FMU's C status shim instead
+returns an Error status for a call during which an error was logged, so the instance and its
+last valid state survive.
 Standard library only: this file is bundled into the FMU.
 """
 import math

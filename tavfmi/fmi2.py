@@ -7,14 +7,18 @@ FMI calls to the model. What it mends in pythonfmu 0.7:
 
 - pythonfmu turns any Python exception into fmi2Fatal and releases the instance. The base
   raises none for a refusal: it logs an error, which the FMU's C status shim (fmu_src/shim,
-  tavtools/shim.py) turns into fmi2Error for the call, the instance and its state kept.
+  tavtools/shim.py) turns into fmi2Error for the call, the instance and its state kept (no
+  upstream issue found; https://github.com/NTNU-IHB/PythonFMU/issues/11 improved the native
+  error handling without a non-fatal status).
 - pythonfmu raises on an unknown value reference or a wrong type and sets anything (outputs,
   fixed parameters after initialisation); here a set or get that breaks the table or the
   state table is refused as a whole with the reason (fmi2Error), at the cost of one set lookup
-  per call.
+  per call (no upstream issue found).
 - the default FMU state holds the registered variables only (JSON); here it is the model's
-  whole state (``model.state()``), and bytes that do not decode are refused, not fatal.
-- pythonfmu writes no units, min/max or InitialUnknowns (fmpy validate fails without them).
+  whole state (``model.state()``), and bytes that do not decode are refused, not fatal (no
+  upstream issue found).
+- pythonfmu writes no units, min/max or InitialUnknowns (fmpy validate fails without them):
+  units are https://github.com/NTNU-IHB/PythonFMU/issues/33; none found for the others.
 
 The model object has the table's variables as attributes (or properties) and the methods
 ``set_inputs([(name, value), ...])`` (one call per fmi2SetReal, whatever the number of inputs
