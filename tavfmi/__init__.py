@@ -15,8 +15,9 @@ decoded without an exception):
 The package's name is unique on purpose: every Python FMU in one process shares one
 interpreter and its module cache (pythonfmu: https://github.com/NTNU-IHB/PythonFMU/issues/36,
 https://github.com/NTNU-IHB/PythonFMU/issues/228; pythonfmu3 too, no issue found), so a
-generic name could meet another FMU's module. TAV.fmu and Propulsion.fmu bundle the same copy; in one process the one imported
-first serves both, so couple FMUs built from one tavmodel version.
+generic name could meet another FMU's module. TAV.fmu and Propulsion.fmu bundle the same copy;
+in one process the one imported first serves both, so couple FMUs built from one tavmodel
+version.
 
 Standard library only (``fmi2`` also needs the pythonfmu package that the FMU bundles).
 """
