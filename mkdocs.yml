@@ -96,6 +96,9 @@ nav:
       - tavmodel.closed_forms: api/closed_forms.md
       - tavmodel.integrator: api/integrator.md
       - tavmodel.flight: api/flight.md
+      - tavmodel.planet_flight: api/planet_flight.md
+      - tavmodel.parameters: api/parameters.md
+      - tavmodel.codes: api/codes.md
       - tavmodel.checks: api/checks.md
   - Design decisions: design-decisions.md
   - Changelog: changelog.md
