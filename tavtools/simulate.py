@@ -1,7 +1,7 @@
 """Running a mission (tavtools.mission) through TAV.fmu with fmpy.
 
 Runs go through fmpy.simulate_fmu with our own logger always (fmpy's log proxy has one global
-target, see tests/test_fmu.py), on a .fmu file (checked as an untrusted archive and extracted by
+target, see tests/fmu_harness.py), on a .fmu file (checked as an untrusted archive and extracted by
 us, tavtools.archives) or an already-extracted directory. A SIGINT/SIGTERM stops a run between
 two communication steps (tavtools.interrupt) and keeps the rows flown (PartialRun).
 """
@@ -12,6 +12,8 @@ from typing import Any, Callable, Optional, Union
 
 import numpy as np
 
+from tavmodel.codes import EVENTS
+
 from . import interrupt, progress as _progress
 from .limits import Limits
 from .mission import Mission, finish
@@ -19,8 +21,8 @@ from .model_description import input_names, output_names, read_model_description
 
 PathLike = Union[str, Path]
 
-#: the FMU's `event` output: how a flight stopped
-EVENT_NAMES = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+#: the FMU's `event` output: how a flight stopped (tavmodel.codes)
+EVENT_NAMES = EVENTS
 
 
 class SimulationError(RuntimeError):
