@@ -57,6 +57,18 @@ def native3_fmu():
     return path
 
 
+@pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
+def fmi(request):
+    """The FMI version a test module runs over: both Python builds of TAV.fmu keep one promise."""
+    return request.param
+
+
+@pytest.fixture(scope="module")
+def fmu(fmi, tav_fmu, tav3_fmu):
+    """The Python TAV.fmu of version `fmi`: build/TAV.fmu (2) or build/fmi3/TAV.fmu (3)."""
+    return tav_fmu if fmi == 2 else tav3_fmu
+
+
 @pytest.fixture(scope="session")
 def third_party():
     """fmusim and fmuCheck.linux64, built into build/third_party by ../shared/third_party/build.sh

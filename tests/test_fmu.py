@@ -37,16 +37,6 @@ OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
 _INDEX = {v.name: i for i, v in enumerate(interface.VARIABLES)}
 
 
-@pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
-def fmi(request):
-    return request.param
-
-
-@pytest.fixture(scope="module")
-def fmu(fmi, tav_fmu, tav3_fmu):
-    return tav_fmu if fmi == 2 else tav3_fmu
-
-
 @pytest.fixture(scope="module")
 def fmu_dir(fmu, fmi, tmp_path_factory):
     return extracted(fmu, tmp_path_factory, f"tav{fmi}")

@@ -33,16 +33,6 @@ EVENT_NONE, EVENT_ORBIT, EVENT_REST = 0, 1, 2
 GLIDE = {"planet": 0, "dynamics": 1, "eta": 0.0, "Lambda": 2.0, "upsilon_0": 10.0}
 
 
-@pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
-def fmi(request):
-    return request.param
-
-
-@pytest.fixture(scope="module")
-def fmu(fmi, tav_fmu, tav3_fmu):
-    return tav_fmu if fmi == 2 else tav3_fmu
-
-
 @pytest.fixture(scope="module")
 def fmu_dir(fmu, fmi, tmp_path_factory):
     return extracted(fmu, tmp_path_factory, f"tav{fmi}_hosts")

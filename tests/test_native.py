@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import fmu_oracles as oracles
+from fmu_harness import extracted
 from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_close, status_of
 from tavmodel import closed_forms as cf
 from tavmodel import planets
@@ -39,11 +40,6 @@ AGREE = 0.0
 CLOSED = 1e-9  # native against the closed forms
 
 
-@pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
-def fmi(request):
-    return request.param
-
-
 @pytest.fixture(scope="module")
 def native(fmi, native_fmu, native3_fmu):
     return native_fmu if fmi == 2 else native3_fmu
@@ -54,16 +50,9 @@ def python_fmu(fmi, tav_fmu, tav3_fmu):
     return tav_fmu if fmi == 2 else tav3_fmu
 
 
-def _extracted(fmu, tmp_path_factory, name):
-    d = tmp_path_factory.mktemp(name)
-    with zipfile.ZipFile(fmu) as z:
-        z.extractall(d)
-    return d
-
-
 @pytest.fixture(scope="module")
 def native_dir(native, tmp_path_factory):
-    return _extracted(native, tmp_path_factory, "native_dir")
+    return extracted(native, tmp_path_factory, "native_dir")
 
 
 def _md(fmu):
@@ -382,7 +371,7 @@ def test_a_stop_ends_the_step_at_the_exact_event_time(native_dir, fmi, name):
 
 @pytest.fixture(scope="module")
 def python_dir(python_fmu, tmp_path_factory):
-    return _extracted(python_fmu, tmp_path_factory, "python_dir")
+    return extracted(python_fmu, tmp_path_factory, "python_dir")
 
 
 @pytest.fixture(params=["native", "pythonfmu"])

@@ -124,23 +124,26 @@ def test_a_step_past_the_least_mass_ratio_is_refused_with_the_state_kept():
 
 
 def test_a_state_replays_bit_for_bit():
-    f = PlanetFlight("Venus", dynamics=3, V_0=6000.0, h_0=80e3, theta_0=-0.02, Lambda=1.5)
+    def venus():
+        return PlanetFlight("Venus", dynamics=3, V_0=6000.0, h_0=80e3, theta_0=-0.02,
+                            Lambda=1.5)
+
+    def fly_on(f):  # from t = 30 s, an input change at the fifth point
+        rows = []
+        for k in range(1, 20):
+            if k == 5:
+                f.set_inputs(0.3, 2.0)
+            f.advance(30.0 + 5.0 * k)
+            rows.append([getattr(f, c) for c in COLUMNS])
+        return rows
+
+    f = venus()
     f.advance(30.0)
     state = f.get_state()
-    rows = []
-    for k in range(1, 20):
-        if k == 5:
-            f.set_inputs(0.3, 2.0)
-        f.advance(30.0 + 5.0 * k)
-        rows.append([getattr(f, c) for c in COLUMNS])
-    g = PlanetFlight("Venus", dynamics=3, V_0=6000.0, h_0=80e3, theta_0=-0.02, Lambda=1.5)
+    rows = fly_on(f)
+    g = venus()
     g.set_state(state)
-    replay = []
-    for k in range(1, 20):
-        if k == 5:
-            g.set_inputs(0.3, 2.0)
-        g.advance(30.0 + 5.0 * k)
-        replay.append([getattr(g, c) for c in COLUMNS])
+    replay = fly_on(g)
     assert replay == rows and rows[0] != rows[-1]
 
 
