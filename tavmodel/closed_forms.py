@@ -10,7 +10,8 @@ constant C in VII.2; here C is kept so that v(0) = v0.
 Also: Delta(v) [VI.7, VII.7], time and distance to orbit, glide range [VII.7, Eggers] and time
 to rest, the exact quadrature of V.6 with V.11 fed back, and the Chapman/Vinh variables.
 Every function takes floats or arrays (broadcast together) and returns float64 arrays (0-d for
-scalar input); limits that are never reached come back as inf, never NaN.
+scalar input); limits that are never reached come back as inf, never NaN. The public
+functions spell v0 and v_o as the library does everywhere, upsilon_0 and upsilon_o.
 """
 import numpy as np
 
@@ -205,30 +206,30 @@ def _distance_to_orbit(v0, L, v_o, k, s):
 
 # -- public closed forms --------------------------------------------------------------------
 
-def upsilon(tau, v0, Lambda, eta, v_o):
+def upsilon(tau, upsilon_0, Lambda, eta, upsilon_o):
     """v(tau) [VI.2; VII.2 with C kept]; held at v_o after orbit and at 0 after rest."""
-    (v0, Lambda, eta, v_o, tau), b = _prepare(v0, Lambda, eta, v_o, tau)
+    (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
     return _dispatch({BOOST: _v_boost, NEUTRAL: _v_neutral, TANH: _v_tanh, STEADY: _v_steady,
-                      COTH: _v_coth}, b, v0, Lambda, eta, v_o, tau)
+                      COTH: _v_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
 
 
-def distance(tau, v0, Lambda, eta, v_o):
+def distance(tau, upsilon_0, Lambda, eta, upsilon_o):
     """Delta(tau) [VI.5, VII.5 with C kept]; held at its value at orbit or rest beyond them."""
-    (v0, Lambda, eta, v_o, tau), b = _prepare(v0, Lambda, eta, v_o, tau)
+    (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
     return _dispatch({BOOST: _d_boost, NEUTRAL: _d_neutral, TANH: _d_tanh, STEADY: _d_steady,
-                      COTH: _d_coth}, b, v0, Lambda, eta, v_o, tau)
+                      COTH: _d_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
 
 
-def distance_from_upsilon(v, v0, Lambda, eta, v_o):
+def distance_from_upsilon(v, upsilon_0, Lambda, eta, upsilon_o):
     """Delta at speed v [VI.7, VII.7] (v on the way from v0 to the flight's limit)."""
-    (v0, Lambda, eta, v_o, v), _ = _prepare(v0, Lambda, eta, v_o, v=v)
+    (upsilon_0, Lambda, eta, upsilon_o, v), _ = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
     with np.errstate(divide="ignore"):
-        return _distance_v(v, v0, Lambda, v_o, Lambda * eta - 1.0)[()]
+        return _distance_v(v, upsilon_0, Lambda, upsilon_o, Lambda * eta - 1.0)[()]
 
 
-def tau_from_upsilon(v, v0, Lambda, eta, v_o):
+def tau_from_upsilon(v, upsilon_0, Lambda, eta, upsilon_o):
     """tau at which the speed is v (the inverse of upsilon(tau)); inf where never reached."""
-    (v0, Lambda, eta, v_o, v), b = _prepare(v0, Lambda, eta, v_o, v=v)
+    (upsilon_0, Lambda, eta, upsilon_o, v), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
 
     def at(f):  # the time to v is the time to the limit, less the time from v to it
         def kernel(v0_, L, vo, k, s, v_):
@@ -238,38 +239,38 @@ def tau_from_upsilon(v, v0, Lambda, eta, v_o):
     with np.errstate(all="ignore"):
         t = np.asarray(_dispatch({BOOST: at(_orbit_boost), NEUTRAL: at(_orbit_neutral),
                                   COTH: at(_orbit_coth), TANH: at(_rest_tanh)},
-                                 b, v0, Lambda, eta, v_o, v), dtype=float)
-        steady = np.broadcast_to((Lambda * eta - 1.0 < 0) & (v == v0), t.shape)
+                                 b, upsilon_0, Lambda, eta, upsilon_o, v), dtype=float)
+        steady = np.broadcast_to((Lambda * eta - 1.0 < 0) & (v == upsilon_0), t.shape)
         t = np.where(steady, 0.0, t)
-    # a speed on the wrong side of v0, or beyond the flight's limit, is never reached
+    # a speed on the wrong side of upsilon_0, or beyond the flight's limit, is never reached
     return np.where(np.isfinite(t) & (t >= 0), t, np.inf)[()]
 
 
-def time_to_orbit(v0, Lambda, eta, v_o):
+def time_to_orbit(upsilon_0, Lambda, eta, upsilon_o):
     """tau at which v reaches v_o (VI.2 up to v = v_o, before its tan pole); inf if never."""
-    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({BOOST: _orbit_boost, NEUTRAL: _orbit_neutral, COTH: _orbit_coth},
-                     b, v0, Lambda, eta, v_o)
+                     b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def distance_to_orbit(v0, Lambda, eta, v_o):
+def distance_to_orbit(upsilon_0, Lambda, eta, upsilon_o):
     """Delta at orbit, (Lambda v_o^2/2) ln[Lambda eta / (s + v0^2/v_o^2)]; inf if never."""
-    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
+    (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({BOOST: _distance_to_orbit, NEUTRAL: _distance_to_orbit,
-                      COTH: _distance_to_orbit}, b, v0, Lambda, eta, v_o)
+                      COTH: _distance_to_orbit}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def time_to_rest(v0, Lambda, eta, v_o):
+def time_to_rest(upsilon_0, Lambda, eta, upsilon_o):
     """tau at which v reaches 0: tau_f = Lambda v_o atanh(v0/(v_o k)) / k; inf if never."""
-    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
-    return _dispatch({TANH: _rest_tanh}, b, v0, Lambda, eta, v_o)
+    (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
+    return _dispatch({TANH: _rest_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def glide_range(v0, Lambda, eta, v_o):
+def glide_range(upsilon_0, Lambda, eta, upsilon_o):
     """Delta to rest, (Lambda v_o^2/2) ln[s / (s + v0^2/v_o^2)]; for eta = 0 Eggers' formula
     -(Lambda v_o^2/2) ln(1 - v0^2/v_o^2) [VII.7]; inf where rest is never reached."""
-    (v0, Lambda, eta, v_o), b = _prepare(v0, Lambda, eta, v_o)
-    return _dispatch({TANH: _range_tanh}, b, v0, Lambda, eta, v_o)
+    (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
+    return _dispatch({TANH: _range_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
 def mass_ratio(tau, eta, i_sp, g_ratio=1.0):
@@ -280,11 +281,11 @@ def mass_ratio(tau, eta, i_sp, g_ratio=1.0):
 
 # --- exact quadrature of V.6 with V.11 fed back (i_sp term dropped) -------------------------
 
-def _quadrature_antiderivatives(v, s, Lambda, v_o):
+def _quadrature_antiderivatives(v, s, Lambda, upsilon_o):
     """tau(v) and Delta(v) antiderivatives of
         dv/dtau = (s + v^2/v_o^2) v^2 / (Lambda (1 + v^2)),
     by partial fractions: (1+v^2)/(v^2 (s + a v^2)) = 1/(s v^2) + (1 - a/s)/(s + a v^2)."""
-    a = 1.0 / v_o ** 2
+    a = 1.0 / upsilon_o ** 2
     k = np.sqrt(np.abs(s))
     ra = np.sqrt(a)
     with np.errstate(all="ignore"):
@@ -295,24 +296,24 @@ def _quadrature_antiderivatives(v, s, Lambda, v_o):
         I = np.where(s > 0, I_boost, I_weak)
         tau = Lambda * (-1.0 / (s * v) + (1.0 - a / s) * I)
         Delta = Lambda * (np.log(v) / s + (1.0 - a / s) / (2.0 * a) * np.log(np.abs(s + a * v * v)))
-        tau0 = Lambda * v_o ** 2 * (-1.0 / (3.0 * v ** 3) - 1.0 / v)
-        Delta0 = Lambda * v_o ** 2 * (np.log(v) - 0.5 / v ** 2)
+        tau0 = Lambda * upsilon_o ** 2 * (-1.0 / (3.0 * v ** 3) - 1.0 / v)
+        Delta0 = Lambda * upsilon_o ** 2 * (np.log(v) - 0.5 / v ** 2)
     return np.where(s == 0, tau0, tau), np.where(s == 0, Delta0, Delta)
 
 
-def equilibrium_quadrature(v, v0, Lambda, eta, v_o):
+def equilibrium_quadrature(v, upsilon_0, Lambda, eta, upsilon_o):
     """(tau, Delta) at speed v of equilibrium flight with theta from V.11 (i_sp term dropped)
     fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
     integrable. v and v0 must lie on the same side of the steady speed k v_o."""
     checks.positive("upsilon", v)
-    (v0, Lambda, eta, v_o, v), _ = _prepare(v0, Lambda, eta, v_o, v=v)
+    (upsilon_0, Lambda, eta, upsilon_o, v), _ = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
     s = Lambda * eta - 1.0
-    t1, d1 = _quadrature_antiderivatives(v, s, Lambda, v_o)
-    t0, d0 = _quadrature_antiderivatives(v0, s, Lambda, v_o)
+    t1, d1 = _quadrature_antiderivatives(v, s, Lambda, upsilon_o)
+    t0, d0 = _quadrature_antiderivatives(upsilon_0, s, Lambda, upsilon_o)
     return (t1 - t0)[()], (d1 - d0)[()]
 
 
-def equilibrium_quadrature_isp(v, v0, Lambda, eta, v_o, i_sp, g_ratio=1.0):
+def equilibrium_quadrature_isp(v, upsilon_0, Lambda, eta, upsilon_o, i_sp, g_ratio=1.0):
     """(tau, Delta) at speed v with the full V.11 (i_sp term kept) fed back into V.6, by
     adaptive quadrature of dtau = dv / (dv/dtau) (scipy.integrate.quad, epsrel 1e-13)."""
     from scipy.integrate import quad
@@ -330,8 +331,8 @@ def equilibrium_quadrature_isp(v, v0, Lambda, eta, v_o, i_sp, g_ratio=1.0):
         d, _ = quad(lambda x, *a: x / rate(x, *a), vv0, vv, **opts)
         return t, d
 
-    (v0, Lambda, eta, v_o), _ = _prepare(v0, Lambda, eta, v_o)
-    t, d = np.vectorize(one)(v, v0, Lambda, eta, v_o)
+    (upsilon_0, Lambda, eta, upsilon_o), _ = _prepare(upsilon_0, Lambda, eta, upsilon_o)
+    t, d = np.vectorize(one)(v, upsilon_0, Lambda, eta, upsilon_o)
     return t[()], d[()]
 
 
@@ -342,9 +343,9 @@ def chapman_Z(mu, v):
     return mu * v / np.sqrt(2.0)
 
 
-def vinh_u(v, v_o):
+def vinh_u(v, upsilon_o):
     """Vinh's u = v^2 / v_o^2 (orbital speed fraction squared)."""
-    return (np.asarray(v) / v_o) ** 2
+    return (np.asarray(v) / upsilon_o) ** 2
 
 
 def vinh_Z_equilibrium(u, Lambda, H_over_R):
@@ -352,14 +353,14 @@ def vinh_Z_equilibrium(u, Lambda, H_over_R):
     return (1.0 / Lambda) * np.sqrt(H_over_R) * (1.0 - u) / np.sqrt(u)
 
 
-def vinh_glide_angle(v, Lambda, v_o):
+def vinh_glide_angle(v, Lambda, upsilon_o):
     """Vinh's variable-gravity glide angle theta = -(1/Lambda) [1 + v^2 + u^2/(2(1-u))]^-1."""
-    u = vinh_u(v, v_o)
+    u = vinh_u(v, upsilon_o)
     return -1.0 / (Lambda * (1.0 + np.asarray(v) ** 2 + u ** 2 / (2.0 * (1.0 - u))))
 
 
-def glide_angle_difference(v, v_o):
+def glide_angle_difference(v, upsilon_o):
     """Relative difference (theta_paper - theta_Vinh)/theta_Vinh of the glide angles (V.14 with
     eta = 0 against Vinh); independent of Lambda: u^2 / (2 (1-u) (1 + v^2))."""
-    u = vinh_u(v, v_o)
+    u = vinh_u(v, upsilon_o)
     return u ** 2 / (2.0 * (1.0 - u) * (1.0 + np.asarray(v) ** 2))

@@ -2,10 +2,10 @@
 (numbers in the names; docs/model/equations.md derives them, with the paper's errors fixed).
 
 Symbols: v upsilon-number, theta flight-path angle [rad], mu mu-ratio, eta thrust-to-weight,
-Lambda lift-to-drag, v_o orbital upsilon, i_sp non-dimensional specific impulse, g_ratio g/g0,
-all non-dimensional [-] but theta; the rates are per unit tau = t/t_H [III.11]. The algebraic
-relations use operators only, so they serve floats and numpy arrays (`Real`); the point-mass
-equations use math.sin/cos because they run on the FMU's hot path (floats).
+Lambda lift-to-drag, upsilon_o (v_o) orbital upsilon, i_sp non-dimensional specific impulse,
+g_ratio g/g0, all non-dimensional [-] but theta; the rates are per unit tau = t/t_H [III.11].
+The algebraic relations use operators only, so they serve floats and numpy arrays (`Real`); the
+point-mass equations use math.sin/cos because they run on the FMU's hot path (floats).
 """
 from math import cos, sin
 
@@ -18,10 +18,10 @@ def dv_dtau_IV4(v: float, theta: float, mu: float, eta: float) -> float:
     return eta - mu * v * v - sin(theta)
 
 
-def dtheta_dtau_IV5(v: float, theta: float, mu: float, Lambda: float, v_o: float) -> float:
+def dtheta_dtau_IV5(v: float, theta: float, mu: float, Lambda: float, upsilon_o: float) -> float:
     """Normal equation with centrifugal relief:
-    v dtheta/dtau = Lambda mu v^2 - (1 - v^2/v_o^2) cos(theta) [IV.5, V.4]."""
-    return (Lambda * mu * v * v - (1.0 - v * v / (v_o * v_o)) * cos(theta)) / v
+    v dtheta/dtau = Lambda mu v^2 - (1 - v^2/upsilon_o^2) cos(theta) [IV.5, V.4]."""
+    return (Lambda * mu * v * v - (1.0 - v * v / (upsilon_o * upsilon_o)) * cos(theta)) / v
 
 
 def dlnmu_dtau_IV9(v: float, theta: float, eta: float, i_sp: float, g_ratio: float) -> float:
@@ -44,14 +44,14 @@ def dDelta_dtau(v: float, theta: float) -> float:
 
 # --- equilibrium ("aero-surfing") flight [V] ------------------------------------------------
 
-def mu_V7(v: Real, Lambda: Real, v_o: Real) -> Real:
-    """Equilibrium mu-ratio: mu = (1/v^2 - 1/v_o^2) / Lambda [V.7]."""
-    return (1.0 / (v * v) - 1.0 / (v_o * v_o)) / Lambda
+def mu_V7(v: Real, Lambda: Real, upsilon_o: Real) -> Real:
+    """Equilibrium mu-ratio: mu = (1/v^2 - 1/upsilon_o^2) / Lambda [V.7]."""
+    return (1.0 / (v * v) - 1.0 / (upsilon_o * upsilon_o)) / Lambda
 
 
-def upsilon_V8(mu: Real, Lambda: Real, v_o: Real) -> Real:
-    """Equilibrium speed at a pressure altitude: v = (Lambda mu + 1/v_o^2)^(-1/2) [V.8]."""
-    return (Lambda * mu + 1.0 / (v_o * v_o)) ** -0.5
+def upsilon_V8(mu: Real, Lambda: Real, upsilon_o: Real) -> Real:
+    """Equilibrium speed at a pressure altitude: v = (Lambda mu + 1/upsilon_o^2)^(-1/2) [V.8]."""
+    return (Lambda * mu + 1.0 / (upsilon_o * upsilon_o)) ** -0.5
 
 
 def speed_V9(g: Real, Lambda: Real, rho: Real, ballistic_coefficient: Real, R: Real) -> Real:
@@ -63,15 +63,15 @@ def speed_V9(g: Real, Lambda: Real, rho: Real, ballistic_coefficient: Real, R: R
     return g ** 0.5 * (Lambda * rho / (2.0 * ballistic_coefficient) + 1.0 / R) ** -0.5
 
 
-def dv_dtau_V6(v: Real, theta: Real, eta: Real, Lambda: Real, v_o: Real) -> Real:
-    """Combined v-theta equation: dv/dtau = eta - (1 - v^2/v_o^2) (theta + 1/Lambda) [V.6]."""
-    return eta - (1.0 - v * v / (v_o * v_o)) * (theta + 1.0 / Lambda)
+def dv_dtau_V6(v: Real, theta: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
+    """Combined v-theta equation: dv/dtau = eta - (1 - v^2/upsilon_o^2) (theta + 1/Lambda) [V.6]."""
+    return eta - (1.0 - v * v / (upsilon_o * upsilon_o)) * (theta + 1.0 / Lambda)
 
 
-def theta_V11(v: Real, eta: Real, Lambda: Real, v_o: Real, i_sp: Real, g_ratio: Real) -> Real:
+def theta_V11(v: Real, eta: Real, Lambda: Real, upsilon_o: Real, i_sp: Real, g_ratio: Real) -> Real:
     """Equilibrium flight-path angle [V.11]:
-    theta = { eta [ 1/(1-u) + (g/g0) v/(2 i_sp) ] - 1/Lambda } / (1 + v^2), u = v^2/v_o^2."""
-    u = v * v / (v_o * v_o)
+    theta = { eta [ 1/(1-u) + (g/g0) v/(2 i_sp) ] - 1/Lambda } / (1 + v^2), u = v^2/upsilon_o^2."""
+    u = v * v / (upsilon_o * upsilon_o)
     return (eta * (1.0 / (1.0 - u) + g_ratio * v / (2.0 * i_sp)) - 1.0 / Lambda) / (1.0 + v * v)
 
 
@@ -80,14 +80,14 @@ def theta_V13(eta: Real, Lambda: Real) -> Real:
     return eta - 1.0 / Lambda
 
 
-def theta_V14(v: Real, eta: Real, Lambda: Real, v_o: Real) -> Real:
+def theta_V14(v: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
     """V.11 without the i_sp term: theta = (eta/(1-u) - 1/Lambda) / (1 + v^2) [V.14]."""
-    u = v * v / (v_o * v_o)
+    u = v * v / (upsilon_o * upsilon_o)
     return (eta / (1.0 - u) - 1.0 / Lambda) / (1.0 + v * v)
 
 
 # --- equilibrium with theta neglected beside 1/Lambda [VI.1, VII.1] -------------------------
 
-def dv_dtau_VI1(v: Real, eta: Real, Lambda: Real, v_o: Real) -> Real:
-    """Lambda dv/dtau = v^2/v_o^2 + Lambda eta - 1 [VI.1; VII.1 with eta = 0]."""
-    return (v * v / (v_o * v_o) + Lambda * eta - 1.0) / Lambda
+def dv_dtau_VI1(v: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
+    """Lambda dv/dtau = v^2/upsilon_o^2 + Lambda eta - 1 [VI.1; VII.1 with eta = 0]."""
+    return (v * v / (upsilon_o * upsilon_o) + Lambda * eta - 1.0) / Lambda
