@@ -6,8 +6,9 @@ alternating, so that before/after figures come from the same machine state.
 The revision's files come from `git archive REV` (build/bench/baseline/src); each side runs
 its own copy of the script with its own tavmodel, tavtools and fmu_src, and builds its own
 FMUs. Both outputs are printed in full, round by round, then a summary: for every output row
-that starts with a label and goes on with numbers, the row of the round whose first number was
-lowest (the least disturbed run), before beside after.
+that starts with a label and goes on with numbers, the row of the round whose numbers were
+lowest, compared column by column from the first one that differs (the least disturbed run),
+before beside after.
 """
 import re
 import sys
@@ -19,8 +20,11 @@ NUMBER = re.compile(r"^-?\d+(\.\d+)?(e[-+]?\d+)?$")
 
 def rows(text):
     """{label: [numbers]} of the table rows: a label padded with two or more spaces, then
-    numbers (as far as they go)."""
+    numbers (as far as they go). A label that recurs (one case per step size, or in a second
+    table) is keyed by its occurrence, "d1 [2]", so that rows of the same place in every round's
+    output, and only those, are compared."""
     out = {}
+    seen = {}
     for line in text.splitlines():
         parts = re.split(r"\s{2,}", line.strip(), maxsplit=1)
         if len(parts) < 2:
@@ -31,8 +35,19 @@ def rows(text):
                 break
             nums.append(float(w))
         if nums:
-            out[parts[0]] = nums
+            seen[parts[0]] = n = seen.get(parts[0], 0) + 1
+            out[parts[0] if n == 1 else f"{parts[0]} [{n}]"] = nums
     return out
+
+
+def keep_best(best, new_rows):
+    """Update best ({label: [numbers]}) with the rows of one more round where they are lower:
+    compared column by column, so a first column the rounds share (a step size) passes the
+    choice on to the first one they do not (the first timing)."""
+    for label, nums in new_rows.items():
+        if label not in best or nums < best[label]:
+            best[label] = nums
+    return best
 
 
 def main():
@@ -54,10 +69,9 @@ def main():
                   f"{script} {' '.join(rest)}", flush=True)
             out = run_in(tree, [path, *rest], cwd=tree, capture_output=True, text=True).stdout
             print(out, flush=True)
-            for label, nums in rows(out).items():
-                if label not in best[side] or nums[0] < best[side][label][0]:
-                    best[side][label] = nums
-    print(f"== best of {rounds} rounds (per row, the round with the lowest first number)")
+            keep_best(best[side], rows(out))
+    print(f"== best of {rounds} rounds (per row, the round with the lowest numbers, first "
+          f"differing column first)")
     for label, after in best["after"].items():
         before = best["before"].get(label)
         if before is None:
