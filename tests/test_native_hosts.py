@@ -20,13 +20,7 @@ import fmu_oracles as oracles
 from tavmodel import closed_forms as cf
 
 ROOT = Path(__file__).resolve().parent.parent
-THIRD = ROOT / "build" / "third_party"
-FMUSIM = THIRD / "fmusim"
-FMUCHECK = THIRD / "fmuCheck.linux64"
 V_O = oracles.V_O
-needs = lambda tool: pytest.mark.skipif(  # noqa: E731
-    not tool.exists(),
-    reason=f"{tool} not built (../shared/third_party/build.sh build/third_party)")
 
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
@@ -34,10 +28,10 @@ def native(request, native_fmu, native3_fmu):
     return native_fmu if request.param == 2 else native3_fmu
 
 
-def fmusim(fmu, tmp_path, kind, stop, dt, tol=None, **start):
+def fmusim(tools, fmu, tmp_path, kind, stop, dt, tol=None, **start):
     out = tmp_path / f"fmusim_{kind}.csv"
-    cmd = [str(FMUSIM), "--interface-type", kind, "--stop-time", str(stop), "--output-interval",
-           str(dt), "--output-file", str(out), "--logging-on"]
+    cmd = [str(tools.fmusim), "--interface-type", kind, "--stop-time", str(stop),
+           "--output-interval", str(dt), "--output-file", str(out), "--logging-on"]
     if kind == "me":
         cmd += ["--solver", "cvode", "--tolerance", str(tol)]
     for k, v in start.items():
@@ -54,12 +48,11 @@ STOPS = [  # (start values, the stop's closed-form time, its name)
 ]
 
 
-@needs(FMUSIM)
 @pytest.mark.parametrize("kind", ["cs", "me"])
 @pytest.mark.parametrize("start, end, name", STOPS, ids=[s[2] for s in STOPS])
-def test_fmusim_flies_to_the_stop_against_the_closed_forms(native, tmp_path, kind, start, end,
-                                                           name):
-    res, d = fmusim(native, tmp_path, kind, 60.0, 0.05, tol=1e-13, **start)
+def test_fmusim_flies_to_the_stop_against_the_closed_forms(third_party, native, tmp_path, kind,
+                                                           start, end, name):
+    res, d = fmusim(third_party, native, tmp_path, kind, 60.0, 0.05, tol=1e-13, **start)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     assert "[Error]" not in res.stdout + res.stderr
     v0, lam, eta = start["upsilon_0"], start["Lambda"], start["eta"]
@@ -74,11 +67,10 @@ def test_fmusim_flies_to_the_stop_against_the_closed_forms(native, tmp_path, kin
     assert f"{name}: the flight stopped" in res.stdout + res.stderr
 
 
-@needs(FMUSIM)
-def test_fmusim_model_exchange_finds_the_ground(native, tmp_path):
+def test_fmusim_model_exchange_finds_the_ground(third_party, native, tmp_path):
     start = oracles.TERMINAL_EVENTS["ground"]
     expected, _ = oracles.expected_event("ground")
-    res, d = fmusim(native, tmp_path, "me", 2000.0, 1.0, tol=1e-13, **start)
+    res, d = fmusim(third_party, native, tmp_path, "me", 2000.0, 1.0, tol=1e-13, **start)
     assert res.returncode == 0, res.stdout[-2000:]
     last = d[-1]
     assert last["event"] == 3 and last["h"] == 0.0
@@ -86,14 +78,13 @@ def test_fmusim_model_exchange_finds_the_ground(native, tmp_path):
     assert last["V"] == pytest.approx(expected["V"], rel=1e-8, abs=0)
 
 
-@needs(FMUCHECK)
 @pytest.mark.parametrize("kind", ["me", "cs"])
-def test_fmu_compliance_checker_reports_nothing(native_fmu, tmp_path, kind):
+def test_fmu_compliance_checker_reports_nothing(third_party, native_fmu, tmp_path, kind):
     """FMUComplianceChecker (FMI 1.0/2.0 only) on the FMI 2.0 FMU, both interfaces, with its
     default experiment."""
     out = tmp_path / f"check_{kind}.csv"
-    res = subprocess.run([str(FMUCHECK), "-k", kind, "-l", "4", "-o", str(out), str(native_fmu)],
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run([str(third_party.fmucheck), "-k", kind, "-l", "4", "-o", str(out),
+                          str(native_fmu)], capture_output=True, text=True, timeout=120)
     text = res.stdout + res.stderr
     assert res.returncode == 0, text[-3000:]
     report = text[text.rindex("Checker reported:"):]
