@@ -5,7 +5,11 @@
 :class:`~tavmodel.scales.Scales` [III], flies them with :class:`~tavmodel.flight.Flight` and
 gives the dimensional outputs (airspeed, altitude, distance, dynamic pressure, Mach number)
 beside the non-dimensional ones. The flight stops at the ground, where the planet's isothermal
-atmosphere has its surface pressure.
+atmosphere has its surface pressure (dynamics 1-3), or at h = 0 (dynamics 4).
+
+Dynamics 4 (docs/fidelity.md) flies over the spherical planet of
+:meth:`Sphere.of_planet <tavmodel.spherical.Sphere.of_planet>`, with the `rotation` and
+`atmosphere` of planet mode; its outputs are planet-relative, h geometric, D along the surface.
 
 Standard library only: this module runs inside the FMU.
 """
@@ -13,7 +17,8 @@ from typing import Any, Dict, Optional, Union
 
 from . import parameters as P
 from . import planets
-from .codes import POINT_MASS
+from . import checks, spherical
+from .codes import POINT_MASS, SPHERICAL
 from .flight import Flight
 from .parameters import check_inputs
 from .planets import Planet
@@ -33,16 +38,17 @@ class PlanetFlight:
     planet : Planet or str
         The planet: a :class:`~tavmodel.planets.Planet` or a preset's name ("Earth", "mars").
     dynamics : int
-        1, 2 or 3 (:mod:`tavmodel.codes`, :mod:`tavmodel.flight`).
+        1, 2, 3 or 4 (:mod:`tavmodel.codes`, :mod:`tavmodel.flight`).
     ballistic_coefficient : float
         m0/(C_D S) at the initial mass [kg/m2], in [1e-3, 1e7].
     V_0 : float
-        Initial airspeed [m/s], 0 < V_0 < the planet's orbital speed upsilon_o V_H.
+        Initial airspeed [m/s], 0 < V_0 < the planet's orbital speed upsilon_o V_H; at dynamics 4
+        the planet-relative speed, below the circular speed at h_0 with the rotation.
     h_0 : float
-        Initial altitude [m] (dynamics 3), in [0, 1e6]; in dynamics 1 and 2 the equilibrium
-        glide's altitude follows from V_0 (V.7).
+        Initial altitude [m] (dynamics 3 and 4), in [0, 1e6]; in dynamics 1 and 2 the
+        equilibrium glide's altitude follows from V_0 (V.7).
     theta_0 : float
-        Initial flight-path angle [rad] (dynamics 3), in [-pi/2, pi/2].
+        Initial flight-path angle [rad] (dynamics 3 and 4), in [-pi/2, pi/2].
     I_sp : float
         Specific impulse [s], > 0 (i_sp = I_sp/t_H [IV.8]).
     V_rest : float
@@ -53,6 +59,12 @@ class PlanetFlight:
         Lift-to-drag ratio L/D, in [1e-6, 100]; an input.
     rtol : float
         Relative tolerance of the DOP853 integrator, in [1e-14, 1e-3].
+    rotation : int
+        Dynamics 4: 0 a non-rotating planet, 1 the flight due east along the equator, 2 due west
+        (the planet's sidereal rate). Levels 1-3 fly a non-rotating planet: they take only 0.
+    atmosphere : int
+        Dynamics 4: 0 the planet's isothermal atmosphere, 1 its standard atmosphere (refused on
+        a planet without one). Levels 1-3 fly the isothermal one: they take only 0.
 
     Attributes
     ----------
@@ -65,10 +77,16 @@ class PlanetFlight:
     t : float
         The time reached [s] since the start.
     V, h, D, q, Mach : float
-        Airspeed [m/s], altitude in the planet's isothermal atmosphere [m], distance flown [m],
-        dynamic pressure [Pa] and Mach number at t.
+        Airspeed [m/s], altitude [m], distance [m], dynamic pressure [Pa] and Mach number at t.
+        Dynamics 1-3: h the altitude of the pressure in the planet's isothermal atmosphere, D
+        the distance flown, q = p upsilon^2 [III.5], Mach = V/a of the isothermal atmosphere.
+        Dynamics 4: V planet-relative, h = zeta H geometric above the mean radius, D the ground
+        range along the surface, q = rho V^2/2 = mu v^2 g m/(C_D S), Mach = V/a(h) of the
+        atmosphere in use.
     upsilon, theta, mu, Delta, mass_ratio, load_factor, tau : float
         The non-dimensional outputs of :class:`~tavmodel.flight.Flight` at t.
+    zeta : float or None
+        The altitude h/H (dynamics 4), None in the others.
     reason : str or None
         Why the flight stopped ('orbit', 'rest', 'ground'), None while flying.
 
@@ -91,6 +109,9 @@ class PlanetFlight:
     #: these); a new argument goes here too.
     PARAMETERS = ("dynamics", "ballistic_coefficient", "V_0", "h_0", "theta_0", "I_sp", "V_rest",
                   "eta", "Lambda", "rtol")
+    #: The arguments of dynamics 4 (tavmodel.parameters.LEVEL4_PARAMETERS): they join PARAMETERS
+    #: when the FMUs have them.
+    LEVEL4_PARAMETERS = ("rotation", "atmosphere")
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
 
@@ -99,33 +120,68 @@ class PlanetFlight:
                  V_0: float = P.V_0.default, h_0: float = P.h_0.default,
                  theta_0: float = P.theta_0.default, I_sp: float = P.I_sp.default,
                  V_rest: float = P.V_rest.default, eta: float = P.eta.default,
-                 Lambda: float = P.Lambda.default, rtol: float = P.rtol.default) -> None:
+                 Lambda: float = P.Lambda.default, rtol: float = P.rtol.default,
+                 rotation: int = P.rotation.default,
+                 atmosphere: int = P.atmosphere.default) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
-        P.dynamics.check(dynamics)
+        P.levels.check(dynamics)
+        P.rotation.check(rotation)
+        P.atmosphere.check(atmosphere)
+        if dynamics != SPHERICAL:
+            # levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they
+            # would ignore is refused (an importer sets every parameter; silence would mislead)
+            for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
+                if value != p.default:
+                    raise ValueError(f"{p.name} = {value!r} is valid only at dynamics 4 (dynamics "
+                                     f"= {dynamics!r} flies a non-rotating planet in its "
+                                     f"isothermal atmosphere); the valid value at dynamics "
+                                     f"{dynamics!r} is {p.default!r}")
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
         s = Scales(body, ballistic_coefficient)
         v0 = upsilon(V_0, s.V_H)
-        if not v0 < s.upsilon_o:
-            raise ValueError(f"V_0 = {V_0!r} m/s is outside the valid range (0, "
-                             f"{s.upsilon_o * s.V_H:.6g}) m/s: at or above {body.name}'s orbital "
-                             f"speed")
-        point_mass = {}
-        if dynamics == POINT_MASS:
+        kw = dict(upsilon_0=v0, upsilon_o=s.upsilon_o, i_sp=i_sp(I_sp, s.t_H),
+                  g_ratio=body.g_ratio, eta=eta, Lambda=Lambda, theta_0=theta_0, rtol=rtol,
+                  upsilon_rest=upsilon(V_rest, s.V_H))
+        self.sphere = None
+        if dynamics == SPHERICAL:
             P.h_0.check(h_0)
-            point_mass["mu_0"] = s.to_nondimensional(V_0, h_0)["mu"]
-        # the ground: the surface pressure as a mu-ratio of the initial mass [III.9]
-        mu_ground = s.to_nondimensional(V_0, 0.0)["mu"]
-        self.flight = Flight(dynamics, upsilon_0=v0, upsilon_o=s.upsilon_o,
-                             i_sp=i_sp(I_sp, s.t_H), g_ratio=body.g_ratio, eta=eta,
-                             Lambda=Lambda, theta_0=theta_0, rtol=rtol,
-                             upsilon_rest=upsilon(V_rest, s.V_H), mu_ground=mu_ground,
-                             **point_mass)
+            sphere = spherical.Sphere.of_planet(body, ballistic_coefficient, rotation, atmosphere)
+            zeta_0 = h_0 / s.H
+            self._check_level4_start(body, s, sphere, V_0, h_0, zeta_0, rotation)
+            self.flight = Flight(dynamics, zeta_0=zeta_0, sphere=sphere, **kw)
+            self.sphere = sphere
+        else:
+            if not v0 < s.upsilon_o:
+                raise ValueError(f"V_0 = {V_0!r} m/s is outside the valid range (0, "
+                                 f"{s.upsilon_o * s.V_H:.6g}) m/s: at or above {body.name}'s "
+                                 f"orbital speed")
+            if dynamics == POINT_MASS:
+                P.h_0.check(h_0)
+                kw["mu_0"] = s.to_nondimensional(V_0, h_0)["mu"]
+            # the ground: the surface pressure as a mu-ratio of the initial mass [III.9]
+            kw["mu_ground"] = s.to_nondimensional(V_0, 0.0)["mu"]
+            self.flight = Flight(dynamics, **kw)
+        self.dynamics, self.rotation, self.atmosphere = dynamics, rotation, atmosphere
         self.planet = body
         self.scales = s
         self.V_H, self.t_H, self.H = s.V_H, s.t_H, s.H
         self._mach_per_upsilon = mach_from_upsilon(1.0, body.gamma)  # M = v sqrt(2/gamma)
         self._set_outputs()
+
+    @staticmethod
+    def _check_level4_start(body, s, sphere, V_0, h_0, zeta_0, rotation):
+        """Refuse a level-4 start in planet mode's own terms (V_0, h_0 in SI) before Flight
+        refuses it in tau's: h_0 up to one radius, V_0 below the circular speed at h_0."""
+        h_max = spherical.ZETA_0_MAX_OVER_2VO2 * body.R
+        checks.in_range("h_0", h_0, 0.0, h_max, unit=" m")
+        v_c = spherical.upsilon_circular(spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o,
+                                         sphere.omega)
+        if not upsilon(V_0, s.V_H) < v_c:
+            way = ("on the non-rotating planet", "flying due east", "flying due west")[rotation]
+            raise ValueError(f"V_0 = {V_0!r} m/s is outside the valid range (0, "
+                             f"{v_c * s.V_H:.6g}) m/s at h_0 = {h_0!r} m {way}: at or above "
+                             f"{body.name}'s circular speed there (dynamics 4)")
 
     # -- flying -----------------------------------------------------------------------------------
     def advance(self, t: float) -> Optional[str]:
@@ -198,8 +254,16 @@ class PlanetFlight:
         self.upsilon, self.theta, self.mu = f.upsilon, f.theta, f.mu
         self.Delta, self.mass_ratio, self.load_factor = f.Delta, f.mass_ratio, f.load_factor
         self.tau, self.reason, self.theta_warned = f.tau, f.reason, f.theta_warned
-        self.Mach = f.upsilon * self._mach_per_upsilon
+        self.zeta = f.zeta
         s = self.scales
+        if self.sphere is not None:  # dynamics 4: geometric altitude, ground range, rho V^2/2
+            self.V, self.t = f.upsilon * s.V_H, f.tau * s.t_H
+            self.h, self.D = max(f.zeta * s.H, 0.0), 2.0 * s.H * f.Delta
+            # mu = (rho V_H^2/2)/(g m/(C_D S)): its isothermal-equivalent pressure is rho V_H^2/2
+            self.q = dynamic_pressure(s.pressure(f.mu, f.mass_ratio), f.upsilon)
+            self.Mach = self.V / self.sphere.speed_of_sound(f.zeta)
+            return
+        self.Mach = f.upsilon * self._mach_per_upsilon
         mu = f.mu
         p = s.pressure(mu, f.mass_ratio)
         if not p >= P_FLOOR:  # only where h = H ln(p0/p) has no finite value: see P_FLOOR

@@ -35,6 +35,7 @@ from math import cos, exp, inf, sin, sqrt
 
 from . import atmosphere as atm
 from . import checks
+from . import parameters as P
 from .equations import dlnm_dtau_IV8
 from .integrator import Event
 
@@ -232,8 +233,8 @@ class Sphere:
         2 (due west), at the planet's sidereal rate; atmosphere 0 (the planet's isothermal
         one, as the other levels) or 1 (its standard atmosphere). ballistic_coefficient is
         m0/(C_D S) in kg/m^2."""
-        checks.one_of("rotation", rotation, ROTATIONS)
-        checks.one_of("atmosphere", atmosphere, ATMOSPHERES)
+        P.rotation.check(rotation)
+        P.atmosphere.check(atmosphere)
         checks.positive("ballistic_coefficient", ballistic_coefficient, " kg/m2")
         if atmosphere == 1 and not planet.standard:
             raise ValueError(f"atmosphere = 1 is not valid for planet {planet.name!r}, which has "
@@ -256,10 +257,12 @@ class Sphere:
         return a.speed_of_sound(h)
 
 
-#: the FMU's `rotation`: 0 non-rotating, 1 due east, 2 due west (the direction of omega_number)
+#: the direction (omega_number's) of each `rotation` code (tavmodel.parameters.rotation): 0
+#: non-rotating, 1 due east, 2 due west
 ROTATIONS = {0: 0, 1: +1, 2: -1}
-#: the FMU's `atmosphere`: 0 the planet's isothermal atmosphere, 1 its standard atmosphere
-ATMOSPHERES = (0, 1)
+#: the `atmosphere` codes (tavmodel.parameters.atmosphere): 0 the planet's isothermal
+#: atmosphere, 1 its standard atmosphere
+ATMOSPHERES = P.atmosphere.choices
 
 
 # ---- cheap mu(zeta, ln m) of the standard atmospheres --------------------------------------------
