@@ -256,13 +256,34 @@ def _vh_parser(sub) -> None:
     v.set_defaults(func=commands.tav_vh)
 
 
+def _fidelity_parser(sub) -> None:
+    f = _one_line_errors(sub.add_parser(
+        "fidelity", help="fly a planet-mode mission at every level (1-3, and 4 with each "
+                         "rotation and atmosphere) and tabulate what each level's assumptions "
+                         "cost (docs/fidelity.md)"))
+    f.add_argument("mission", help="mission file (TOML), planet mode")
+    f.add_argument("-o", "--output-file",
+                   help="CSV to write (default results/<mission>_fidelity.csv)")
+    f.add_argument("--plot", metavar="PNG", help="also write the figure")
+    f.add_argument("--title")
+    _limit_flag(f, ["rows", "title", "input_mb"])
+    f.set_defaults(func=_fidelity)
+
+
+def _fidelity(args) -> None:
+    """tav fidelity: tavtools.fidelity (no FMU: tavmodel.PlanetFlight)."""
+    from .fidelity import tav_fidelity
+
+    return tav_fidelity(args)
+
+
 def parser() -> argparse.ArgumentParser:
     """The parser of the `tav` command: its sub-commands in the order `tav --help` lists them."""
     p = argparse.ArgumentParser(prog="tav", description="Trans-atmospheric vehicle model tools")
     p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_build_parser, _run_parser, _ssp_parser, _simulate_parser, _plot_parser,
-                _sweep_parser, _info_parser, _map_parser, _vh_parser):
+                _sweep_parser, _info_parser, _map_parser, _vh_parser, _fidelity_parser):
         add(sub)
     return p
 

@@ -10,7 +10,7 @@ import pytest
 import tavmodel
 from tools_harness import ROOT, one_line_error, tav, tav_main
 
-COMMANDS = ["build", "run", "ssp", "simulate", "plot", "sweep", "info", "map", "vh"]
+COMMANDS = ["build", "run", "ssp", "simulate", "plot", "sweep", "info", "map", "vh", "fidelity"]
 
 
 def test_version_is_tavmodels(tmp_path):

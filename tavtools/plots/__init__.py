@@ -7,15 +7,17 @@ or gids, so tests can check what is drawn; `save` writes it.
     corridor    corridor_figure: the upsilon-mu corridor (tav plot, tav sweep)
     maps        contour_figure: a closed-form map (tav map)
     vh          vh_figure: assumption III.12 along a flight (tav vh)
+    fidelity    fidelity_figure: one mission at every level (tav fidelity)
     ssp         ssp_figure: an SSP run (tav ssp run)
 """
 from .common import TITLE_CHARACTERS, pyplot, save, shade_thrust, short_title, time_axis
 from .corridor import corridor_figure
+from .fidelity import fidelity_figure
 from .maps import contour_figure
 from .ssp import ssp_figure
 from .trajectory import mission_figure, split_points, start_state, trajectory_figure
 from .vh import vh_figure
 
-__all__ = ["TITLE_CHARACTERS", "contour_figure", "corridor_figure", "mission_figure", "pyplot",
+__all__ = ["TITLE_CHARACTERS", "contour_figure", "corridor_figure", "fidelity_figure", "mission_figure", "pyplot",
            "save", "shade_thrust", "short_title", "split_points", "ssp_figure", "start_state",
            "time_axis", "trajectory_figure", "vh_figure"]
