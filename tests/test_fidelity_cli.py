@@ -3,6 +3,7 @@ PlanetFlight flown here, a refused setting as a row, bad input as one line, Ctrl
 rows flown, outputs written whole and never over the mission."""
 import math
 import os
+import re
 import signal
 import subprocess
 import time
@@ -12,7 +13,7 @@ import pytest
 
 from tavmodel import planets
 from tavmodel.planet_flight import PlanetFlight
-from tools_harness import (EXAMPLES, PNG, TAV, comments, ok, one_line_error, read_csv, tav,
+from tools_harness import (EXAMPLES, PNG, ROOT, TAV, comments, ok, one_line_error, read_csv, tav,
                            write_mission)
 
 MARS_EAST = """
@@ -263,3 +264,36 @@ def test_the_figure_draws_every_level_and_the_differences():
         assert r.curves["V"][0] == pytest.approx(3200.0, rel=1e-12)
         if r.setting.dynamics >= 3:
             assert r.curves["h"][0] == pytest.approx(50.0e3, rel=1e-12)
+
+
+# -- docs/fidelity.md cannot drift from the command ------------------------------------------------
+
+NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?")
+
+
+def _table_after(lines, marker):
+    i = lines.index(marker) + 1
+    out = []
+    while i < len(lines) and lines[i].startswith("|"):
+        out.append(lines[i])
+        i += 1
+    return out
+
+
+def _cells_agree(doc, run):
+    """Same words, and every number within one unit of its last printed digit."""
+    assert NUMBER.sub("#", doc) == NUMBER.sub("#", run), (doc, run)
+    for d, r in zip(NUMBER.finditer(doc), NUMBER.finditer(run)):
+        unit = 10.0 ** -len(d.group(1) or "")
+        assert abs(float(d.group(0)) - float(r.group(0))) <= unit * (1 + 1e-9), (doc, run)
+
+
+@pytest.mark.parametrize("example", ["earth_glide_fidelity", "mars_glide_fidelity"])
+def test_the_docs_tables_are_the_commands_output(tmp_path, example):
+    proc = ok(tav("fidelity", EXAMPLES / f"{example}.toml", "-o", "t.csv", cwd=tmp_path))
+    run = [x for x in proc.stdout.splitlines() if x.startswith("|")]
+    page = (ROOT / "docs" / "fidelity.md").read_text().splitlines()
+    doc = _table_after(page, f"<!-- tav fidelity examples/{example}.toml -->")
+    assert len(doc) == len(run) == 11
+    for d, r in zip(doc, run):
+        _cells_agree(d, r)
