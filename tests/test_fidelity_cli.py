@@ -297,3 +297,25 @@ def test_the_docs_tables_are_the_commands_output(tmp_path, example):
     assert len(doc) == len(run) == 11
     for d, r in zip(doc, run):
         _cells_agree(d, r)
+
+
+def test_a_planet_without_a_standard_atmosphere_is_compared_over_its_isothermal_one():
+    import dataclasses
+
+    from tavtools import fidelity as fd
+
+    flatland = dataclasses.replace(planets.EARTH, name="Flatland", standard="")
+    got = [(s.dynamics, s.rotation, s.atmosphere) for s in fd.settings(flatland)]
+    assert got == [(1, 0, 0), (2, 0, 0), (3, 0, 0), (4, 0, 0), (4, 1, 0), (4, 2, 0)]
+    mission = fd.load(EXAMPLES / "earth_glide_fidelity.toml")
+    assert fd.reference(flatland, mission) == fd.Setting(4, 0, 0)
+    assert fd.reference(planets.EARTH, mission) == fd.Setting(4, 0, 1)
+
+
+def test_what_chooses_nothing_is_reported_as_unused(tmp_path):
+    m = write_mission(tmp_path, MARS_EAST.replace("[parameters]", "[parameters]\ndynamics = 3\n"
+                                                  "atmosphere = 0\nupsilon_0 = 5.0"))
+    proc = ok(tav("fidelity", m, "-o", "t.csv", cwd=tmp_path))
+    line = [x for x in proc.stdout.splitlines() if x.startswith("not used here")]
+    assert line == ["not used here (every level and atmosphere is flown): dynamics, atmosphere, "
+                    "upsilon_0"]
