@@ -8,6 +8,7 @@ so that `tav --help` is quick and `tav ssp run` never imports tavmodel (tavtools
 """
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 import time
@@ -15,8 +16,8 @@ from argparse import Namespace
 from pathlib import Path
 from typing import Any, Callable, Optional
 
+from . import interrupt, paths
 from . import limits as _limits
-from . import paths
 from .tables import FIGURE, TABLE, TABLE_OR_PARQUET, plan, plan_folder
 
 DEFAULT_FMU = paths.TAV_FMU
@@ -208,9 +209,10 @@ def tav_simulate(args: Namespace) -> None:
                   f"{mission.rows()} rows, at t = {t_end!r} {mission.time_unit}")
     else:
         print(stop_summary(result, mission))
-    write_csv(result, out, units=table_units(md, mission.planet), status=status,
-              notes=_notes("simulate", mission, fmu))
-    print(f"wrote {out} ({len(result)} rows{', partial' if stopped else ''})")
+    with interrupt.shielded():
+        write_csv(result, out, units=table_units(md, mission.planet), status=status,
+                  notes=_notes("simulate", mission, fmu))
+        print(f"wrote {out} ({len(result)} rows{', partial' if stopped else ''})")
     if stopped is not None:
         raise stopped
     if png:
@@ -320,16 +322,17 @@ def tav_sweep(args: Namespace) -> None:
                                                  f"{done} of {n} points")
     notes = [f"tav sweep: {base.source} through {fmu}, {n} points ({mode})"]
     summary = sw.summary_table(points, missions, outcomes)
-    write_csv(summary, out, units=sw.summary_units(summary, md, base.planet, spec), notes=notes,
-              status=status)
-    print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
-    if stream is not None:
-        if stream.names is None:
-            stream.discard()
-            print("no point ran: no trajectory table written", file=sys.stderr)
-        else:
-            units = sw.trajectories_units(md, base.planet, missions)
-            print(f"wrote {stream.finish(units=units, notes=notes, status=status)}")
+    with interrupt.shielded():  # the tables of the points done are written whole
+        write_csv(summary, out, units=sw.summary_units(summary, md, base.planet, spec),
+                  notes=notes, status=status)
+        print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
+        if stream is not None:
+            if stream.names is None:
+                stream.discard()
+                print("no point ran: no trajectory table written", file=sys.stderr)
+            else:
+                units = sw.trajectories_units(md, base.planet, missions)
+                print(f"wrote {stream.finish(units=units, notes=notes, status=status)}")
     if stopped is not None:
         raise stopped
     if png:
@@ -386,10 +389,11 @@ def tav_map(args: Namespace) -> None:
     bodies += [float(x) for x in args.upsilon_o or []]
     if not bodies:
         bodies = ["Earth"]
-    axes = [maps.parse_values("--Lambda", args.Lambda), maps.parse_values("--eta", args.eta),
-            maps.parse_values("--upsilon-0", args.upsilon_0)]
-    lim.check("cells", len(bodies) * axes[0].size * axes[1].size * axes[2].size,
-              f"grid cells ({len(bodies)} x {' x '.join(str(a.size) for a in axes)})")
+    flags = (("--Lambda", args.Lambda), ("--eta", args.eta), ("--upsilon-0", args.upsilon_0))
+    counts = [maps.value_count(flag, text) for flag, text in flags]
+    lim.check("cells", len(bodies) * math.prod(counts),
+              f"grid cells ({len(bodies)} x {' x '.join(map(str, counts))})")
+    axes = [maps.parse_values(flag, text) for flag, text in flags]
     out = Path(args.output_file or Path("results") / "map.csv")
     out, png = plan([("-o", out, TABLE_OR_PARQUET, "a table (CSV, or Parquet with pyarrow)"),
                      ("--plot", args.plot, FIGURE, "a figure")], [])

@@ -40,7 +40,7 @@ from . import interrupt, progress as _progress
 from .limits import Limits
 from .mission import PLANET_NAME, Mission, finish
 from .model_description import table_units
-from .simulate import EVENT_NAMES, PartialRun, SimulationError, run_fmpy
+from .simulate import EVENT_NAMES, SimulationError, run_fmpy
 
 PathLike = Union[str, Path]
 OnResult = Optional[Callable[[int, dict], Any]]
@@ -165,7 +165,7 @@ def _work_folder():
         return work
 
 
-def extracted(digest: str, blob: bytes) -> tuple:
+def extracted(digest: str, blob: bytes, limits: Optional[Limits] = None) -> tuple:
     """(directory, model description) of the FMU with this SHA-256, extracted once per process
     (checked as an untrusted archive: tavtools.archives)."""
     if digest not in _CACHE:
@@ -178,15 +178,15 @@ def extracted(digest: str, blob: bytes) -> tuple:
         work = Path(_work_folder())
         fmu_file = work / "TAV.fmu"
         fmu_file.write_bytes(blob)
-        unzipped = archives.extract(fmu_file, work / "fmu", "the sweep's FMU")
+        unzipped = archives.extract(fmu_file, work / "fmu", "the sweep's FMU", limits)
         _CACHE[digest] = (str(unzipped), read_model_description(str(unzipped)))
     return _CACHE[digest]
 
 
-def run_point(digest: str, blob: bytes, kwargs: dict) -> dict:
+def run_point(digest: str, blob: bytes, kwargs: dict, limits: Optional[Limits] = None) -> dict:
     """Run one point (fmpy keyword arguments from simulate.fmpy_arguments) on the cached FMU;
     returns {"result", "log", "error", "seconds", "pid"}. FMU refusals come back in "error"."""
-    directory, md = extracted(digest, blob)
+    directory, md = extracted(digest, blob, limits)
     start = time.perf_counter()
     try:
         result, log = run_fmpy(directory, md, kwargs)
@@ -202,7 +202,8 @@ def _unfinished():
 
 
 def _fmu_bytes(fmu, limits=None):
-    """(SHA-256, bytes) of the FMU file, checked as an untrusted archive."""
+    """(SHA-256, bytes) of the FMU file, read once with a size bound and checked as an
+    untrusted archive."""
     import io
 
     from . import archives
@@ -210,8 +211,8 @@ def _fmu_bytes(fmu, limits=None):
     path = Path(fmu)
     if not path.is_file():
         raise FileNotFoundError(f"FMU {str(fmu)!r} not found (build it with `tav build`)")
-    blob = path.read_bytes()
-    with archives.open_zip(io.BytesIO(blob), f"FMU {fmu}") as z:
+    blob = archives.read_bounded(path, f"FMU {fmu}", limits)
+    with archives.open_zip(io.BytesIO(blob), f"FMU {fmu}", limits) as z:
         archives.check(z, f"FMU {fmu}", limits)
     return hashlib.sha256(blob).hexdigest(), blob
 
@@ -225,15 +226,15 @@ class _Sink:
         self.out, self.waiting, self.next = [], {}, 0
 
     def put(self, i, outcome):
-        self.waiting[i] = outcome
-        while self.next in self.waiting:
-            o = self.waiting.pop(self.next)
-            if self.on_result is not None:
-                with interrupt.deferred():  # a point is written whole, or not at all
+        with interrupt.deferred():  # a point is written and counted whole, or not at all
+            self.waiting[i] = outcome
+            while self.next in self.waiting:
+                o = self.waiting.pop(self.next)
+                if self.on_result is not None:
                     self.on_result(self.next, o)
-                o = {k: v for k, v in o.items() if k not in ("result", "log")}
-            self.out.append(o)
-            self.next += 1
+                    o = {k: v for k, v in o.items() if k not in ("result", "log")}
+                self.out.append(o)
+                self.next += 1
 
     def fill_unfinished(self):
         for i in range(self.next, self.n):
@@ -253,14 +254,13 @@ def run_serial(fmu: PathLike, kwargs_list: Sequence[dict], progress: Optional[bo
     sink = _Sink(len(kwargs_list), on_result)
     try:
         for i, kw in enumerate(kwargs_list):
-            try:
-                sink.put(i, run_point(digest, blob, kw))
-            except PartialRun as e:
-                raise SweepInterrupted(e.signum, sink.fill_unfinished()) from None
+            sink.put(i, run_point(digest, blob, kw, limits))
             if bar is not None:
                 bar.update(1)
             if interrupt.requested() is not None:
-                raise SweepInterrupted(interrupt.requested(), sink.fill_unfinished())
+                raise interrupt.Interrupted(interrupt.requested())
+    except interrupt.Interrupted as e:  # in a point (PartialRun, dropped) or between two
+        raise SweepInterrupted(e.signum, sink.fill_unfinished()) from None
     finally:
         if bar is not None:
             bar.close()
@@ -310,7 +310,7 @@ def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
                 config = dask.config.set({"temporary-directory": scratch})
                 own_cluster = local_cluster(n_workers, local_directory=scratch)
                 client = own_client = Client(own_cluster)
-        return _run_on(client, digest, blob, kwargs_list, progress, on_result, window)
+        return _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limits)
     finally:
         if own_client is not None:
             own_client.close()
@@ -321,7 +321,7 @@ def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
             shutil.rmtree(scratch, ignore_errors=True)
 
 
-def _run_on(client, digest, blob, kwargs_list, progress, on_result, window):
+def _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limits=None):
     from dask.distributed import wait
 
     n = len(kwargs_list)
@@ -336,7 +336,7 @@ def _run_on(client, digest, blob, kwargs_list, progress, on_result, window):
     try:
         while sink.next < n:
             while submitted < n and submitted < sink.next + window:
-                f = client.submit(run_point, digest, blob_future, kwargs_list[submitted],
+                f = client.submit(run_point, digest, blob_future, kwargs_list[submitted], limits,
                                   pure=False, key=f"tav-point-{submitted}-{digest[:8]}-{stamp}")
                 running[f] = submitted
                 submitted += 1

@@ -83,11 +83,12 @@ class System:
 
 def fmu_variables(fmu: Union[PathLike, bytes], label: str,
                   limits: Optional[Limits] = None) -> dict:
-    """{name: (type, causality, unit)} from an FMU's modelDescription.xml (a file, or the bytes
-    of an FMU inside a package), the FMU checked as an untrusted archive first."""
+    """{name: (type, causality, unit, (min, max))} from an FMU's modelDescription.xml (a file,
+    or the bytes of an FMU inside a package), the FMU checked as an untrusted archive first;
+    min and max are text, or None where the variable and its declared type give none."""
     source = io.BytesIO(fmu) if isinstance(fmu, bytes) else fmu
     try:
-        with archives.open_zip(source, label) as z:
+        with archives.open_zip(source, label, limits) as z:
             entries = dict((norm, info) for info, norm in archives.check(z, label, limits))
             if "modelDescription.xml" not in entries:
                 raise SspError(f"{label}: not an FMU (no modelDescription.xml at its root)")
@@ -96,11 +97,12 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
         raise SspError(f"{label}: modelDescription.xml is not well-formed XML ({e})") from None
     except archives.ArchiveError as e:
         raise SspError(str(e)) from None
-    units = {}
+    units, bounds = {}, {}
     for tdef in root.iter("SimpleType"):
         for t in tdef:
             if t.get("unit"):
                 units[tdef.get("name")] = t.get("unit")
+            bounds[tdef.get("name")] = (t.get("min"), t.get("max"))
     out = {}
     variables = root.find("ModelVariables")
     if variables is None:
@@ -109,8 +111,10 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
         if len(sv) == 0:
             raise SspError(f"{label}: variable {sv.get('name')!r} has no type element")
         t = sv[0]
+        declared = bounds.get(t.get("declaredType"), (None, None))
         out[sv.get("name")] = (t.tag, sv.get("causality", "local"),
-                               t.get("unit") or units.get(t.get("declaredType")))
+                               t.get("unit") or units.get(t.get("declaredType")),
+                               (t.get("min", declared[0]), t.get("max", declared[1])))
     return out
 
 
@@ -130,19 +134,19 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
     if not ssp.is_file():
         raise SspError(f"{label}: no such file")
     try:
-        z = zipfile.ZipFile(ssp)
-    except (zipfile.BadZipFile, OSError) as e:
-        raise SspError(f"{label}: not an SSP package (not a zip file: {e})") from None
+        z = archives.open_zip(ssp, str(label), limits)
+    except archives.ArchiveError as e:
+        raise SspError(str(e)) from None
     with z:
         try:
             checked = {norm: info for info, norm in archives.check(z, str(label), limits)}
         except archives.ArchiveError as e:
             raise SspError(str(e)) from None
-        names = set(z.namelist())
+        names = set(checked)  # normalised: a reference is looked up by its normal form too
 
         def read(name):
             try:
-                return archives.read_entry(z, checked[name], str(label))
+                return archives.read_entry(z, checked[archives.entry_name(name)], str(label))
             except archives.ArchiveError as e:
                 raise SspError(str(e)) from None
 
@@ -158,7 +162,7 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
         types = {}
         for c in element.findall("ssd:Elements/ssd:Component", NS):
             name, source = c.get("name"), c.get("source")
-            if source not in names:
+            if source is None or archives.entry_name(source) not in names:
                 raise SspError(f"{label}: component {name!r}: {source!r} is not in the package")
             _check_bindings(c, names, read, label, f"component {name!r}")
             for con in c.findall("ssd:Connectors/ssd:Connector", NS):
@@ -166,15 +170,15 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
                 types[name, con.get("name")] = typed[0].tag.split("}")[1] if typed else None
         _check_bindings(element, names, read, label, "the system")
         start, stop, step = _experiment_of(root, label)
-        fmus = {c.get("source"): read(c.get("source"))
+        fmus = {archives.entry_name(c.get("source")): read(c.get("source"))
                 for c in element.findall("ssd:Elements/ssd:Component", NS)}
     ssd = _fmpy_ssd(ssp, label)
     components = {}
     for e in ssd.system.elements:
         if not hasattr(e, "source"):  # a signal dictionary reference or a sub-system
             continue
-        units = {n: u for n, (_, _, u) in fmu_variables(fmus[e.source], f"{label}: {e.source}",
-                                                        limits).items()}
+        units = {n: u for n, (_, _, u, _) in fmu_variables(fmus[archives.entry_name(e.source)],
+                                                        f"{label}: {e.source}", limits).items()}
         components[e.name] = Component(
             source=e.source, connectors=[(c.name, c.kind, types.get((e.name, c.name)))
                                          for c in e.connectors],
@@ -215,7 +219,7 @@ def _check_bindings(element: ET.Element, names: set, read, label: PathLike, owne
         src = b.get("source")
         if src is None:
             continue
-        if src not in names:
+        if archives.entry_name(src) not in names:
             raise SspError(f"{label}: {owner}: parameter values {src!r} are not in the package")
         _parse(read(src), src, label, "SystemStructureParameterValues.xsd")
 
