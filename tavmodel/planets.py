@@ -18,20 +18,54 @@ standard_atmosphere() is the planet's published reference atmosphere (docs/fidel
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Union
 
 from . import checks, codes
 from . import parameters as P
 from .atmosphere import TABLES, US1976, IsothermalAtmosphere, TabulatedAtmosphere
 from .scales import scale_speed, scale_time, upsilon_orbit
 
-HOUR = 3600.0
+HOUR = 3600.0  # s
 
-G0 = 9.80665  # standard gravity, the unit of weight in I_sp and in g_ratio = g/g0
+#: Standard gravity [m/s2], the unit of weight in I_sp and in g_ratio = g/g0.
+G0 = 9.80665
 
 
 @dataclass(frozen=True)
 class Planet:
-    """A planet with an isothermal reference atmosphere. SI units."""
+    """A planet with an isothermal reference atmosphere [II.2], SI units; immutable.
+
+    The derived scales (H, V_H, t_H, upsilon_o, g_ratio) are properties, so they always follow
+    from the fields by the equations of :mod:`tavmodel.scales`.
+
+    Parameters
+    ----------
+    name : str
+        The planet's name, used in messages ("Earth").
+    g : float
+        Surface gravity [m/s2], > 0 (constant with altitude, as the scales assume).
+    R : float
+        Mean radius [m], > 0.
+    p0 : float
+        Surface pressure [Pa], > 0.
+    T : float
+        Reference temperature of the isothermal atmosphere [K], > 0.
+    R_s : float
+        Specific gas constant of the atmosphere [J/(kg K)], > 0.
+    gamma : float
+        Ratio of specific heats [-], in the range of :data:`tavmodel.parameters.gamma`.
+    rotation_rate : float
+        Sidereal rotation rate Omega [rad/s]; > 0 prograde (eastward), < 0 retrograde; |Omega|
+        below sqrt(g/R), the rate at which the equator would be in orbit. 0 by default.
+    standard : str
+        Key of the planet's standard atmosphere: "us1976", a key of
+        :data:`tavmodel.atmosphere.TABLES`, or "" for none (the default).
+
+    Raises
+    ------
+    ValueError
+        A field out of its range, naming it as ``NAME.FIELD``, its value and the valid range.
+    """
 
     name: str
     g: float  # surface gravity, m/s^2
@@ -43,7 +77,7 @@ class Planet:
     rotation_rate: float = 0.0  # sidereal, rad/s; > 0 prograde (eastward), < 0 retrograde
     standard: str = ""  # key of the standard atmosphere: "us1976" or a key of atmosphere.TABLES
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for field in ("g", "R", "p0", "T", "R_s"):
             checks.positive(f"{self.name}.{field}", getattr(self, field))
         P.gamma.check(self.gamma, f"{self.name}.gamma")
@@ -54,35 +88,56 @@ class Planet:
         checks.one_of(f"{self.name}.standard", self.standard, ("", "us1976", *TABLES))
 
     @property
-    def H(self):
-        """Scale height R_s T / g [II.2], m."""
+    def H(self) -> float:
+        """Scale height H = R_s T / g [m] [II.2]."""
         return self.R_s * self.T / self.g
 
     @property
-    def V_H(self):
+    def V_H(self) -> float:
+        """Scale speed V_H = sqrt(2 g H) [m/s] [III.3a]."""
         return scale_speed(self.g, self.H)
 
     @property
-    def t_H(self):
+    def t_H(self) -> float:
+        """Scale time t_H = sqrt(2 H / g) [s] [III.10]."""
         return scale_time(self.g, self.H)
 
     @property
-    def upsilon_o(self):
+    def upsilon_o(self) -> float:
+        """Orbital upsilon-number upsilon_o = sqrt(R / (2 H)) [-] (III.4 at V_o = sqrt(g R))."""
         return upsilon_orbit(self.R, self.H)
 
     @property
-    def g_ratio(self):
+    def g_ratio(self) -> float:
+        """g/g0 [-], g0 = G0 the standard gravity (the weight unit of I_sp, IV.8)."""
         return self.g / G0
 
-    def atmosphere(self):
-        """The isothermal exponential atmosphere the scales are built on."""
+    def atmosphere(self) -> IsothermalAtmosphere:
+        """The isothermal exponential atmosphere the scales are built on [II.2].
+
+        Returns
+        -------
+        IsothermalAtmosphere
+            p = p0 exp(-h/H) with this planet's p0, T, R_s, g and gamma.
+        """
         return IsothermalAtmosphere(self.p0, self.T, self.R_s, self.g, self.gamma)
 
-    def standard_atmosphere(self):
-        """The planet's published reference atmosphere (same interface as atmosphere()).
+    def standard_atmosphere(self) -> Union[US1976, TabulatedAtmosphere]:
+        """The planet's published reference atmosphere (same interface as :meth:`atmosphere`).
 
-        Raises ValueError for a planet without one (a user-defined planet, unless given a
-        standard key)."""
+        US 1976 for Earth, VIRA (Venus-GRAM) for Venus, the Mars-GRAM and Titan-GRAM mean
+        profiles (docs/fidelity.md); one object per planet, cached.
+
+        Returns
+        -------
+        US1976 or TabulatedAtmosphere
+            The atmosphere of the planet's ``standard`` key.
+
+        Raises
+        ------
+        ValueError
+            The planet has none (a user-defined planet, unless given a ``standard`` key).
+        """
         if not self.standard:
             raise ValueError(f"planet {self.name!r} has no standard atmosphere; the valid "
                              f"planets are {', '.join(p.name for p in BY_INDEX.values())} (or a "
@@ -98,11 +153,23 @@ def _standard_atmosphere(key, name, R_s, gamma):
     return TabulatedAtmosphere(name, TABLES[key], R_s, gamma)
 
 
-def sidereal_rate(period_hours):
-    """Omega = 2 pi / P for a sidereal rotation period P in hours (negative: retrograde)."""
+def sidereal_rate(period_hours: float) -> float:
+    """Omega = 2 pi / P, the rotation rate of a sidereal rotation period P.
+
+    Parameters
+    ----------
+    period_hours : float
+        Sidereal rotation period P [h], nonzero; negative for a retrograde planet.
+
+    Returns
+    -------
+    float
+        Omega [rad/s], negative for a negative period.
+    """
     return 2.0 * math.pi / (period_hours * HOUR)
 
 
+#: The presets: NASA planetary fact sheets (module docstring); Titan rotates synchronously.
 EARTH = Planet("Earth", g=9.807, R=6371.0e3, p0=101325.0, T=288.15, R_s=287.05, gamma=1.40,
                rotation_rate=sidereal_rate(23.9345), standard="us1976")
 MARS = Planet("Mars", g=3.728, R=3389.5e3, p0=636.0, T=210.0, R_s=191.8, gamma=1.31,
@@ -118,8 +185,25 @@ BY_INDEX = {code: {p.name: p for p in (EARTH, MARS, VENUS, TITAN)}[name]
 BY_NAME = {p.name.lower(): p for p in BY_INDEX.values()}
 
 
-def get(name_or_index):
-    """A preset by name (case-insensitive) or by the FMU's planet index 1-4."""
+def get(name_or_index: Union[str, int]) -> Planet:
+    """A preset by name or by the FMU's planet index.
+
+    Parameters
+    ----------
+    name_or_index : str or int
+        "Earth", "Mars", "Venus" or "Titan" (case-insensitive, spaces around ignored), or the
+        FMU's ``planet`` code 1-4 (:data:`tavmodel.codes.PLANETS`).
+
+    Returns
+    -------
+    Planet
+        The preset.
+
+    Raises
+    ------
+    ValueError
+        An unknown name or code, naming it and the valid ones.
+    """
     if isinstance(name_or_index, str):
         key = name_or_index.strip().lower()
         if key not in BY_NAME:
