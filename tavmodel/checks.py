@@ -7,6 +7,7 @@ decide and only a refused array is searched for its first offender, so checking 
 beside the closed forms it guards.
 """
 import math
+from typing import Any, Container, Tuple
 
 INF = math.inf
 
@@ -33,14 +34,52 @@ def _refuse(name, x, low, high, low_open, high_open, unit):
     raise ValueError(f"{name} = {_fmt(x)} is not a finite number; the valid range is {valid}")
 
 
-def interval(name, value, low=-INF, high=INF, low_open=False, high_open=False, unit=""):
-    """low <= value <= high (open ends as asked) and finite; returns value."""
+def interval(name: str, value: Any, low: float = -INF, high: float = INF,
+             low_open: bool = False, high_open: bool = False, unit: str = "") -> Any:
+    """Refuse a value outside [low, high] (open ends as asked) or not finite.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, as the message shows it.
+    value : float or array_like
+        A number, or anything numpy reads as an array of them (every element is checked; an
+        empty array passes).
+    low, high : float
+        The ends of the valid range, in the value's unit (infinite by default).
+    low_open, high_open : bool
+        Whether each end is excluded (False: included).
+    unit : str
+        Appended to the range in the message (" m/s"); "" for a non-dimensional value.
+
+    Returns
+    -------
+    float or array_like
+        value, unchanged.
+
+    Raises
+    ------
+    ValueError
+        "NAME = VALUE is outside the valid range [LOW, HIGH]UNIT", or "... is not a finite
+        number; the valid range is ..." for a NaN or an infinity (the first offender of an
+        array).
+    """
     bounds(name, value, low, high, low_open, high_open, unit)
     return value
 
 
-def bounds(name, value, low=-INF, high=INF, low_open=False, high_open=False, unit=""):
-    """interval() that returns (min, max) of the value, which callers may reuse."""
+def bounds(name: str, value: Any, low: float = -INF, high: float = INF,
+           low_open: bool = False, high_open: bool = False,
+           unit: str = "") -> Tuple[float, float]:
+    """:func:`interval` that returns the value's (min, max), which callers may reuse.
+
+    Parameters and Raises as :func:`interval`.
+
+    Returns
+    -------
+    tuple of float
+        (min, max) of the value; (value, value) for a number, (inf, -inf) for an empty array.
+    """
     if isinstance(value, (int, float)):
         if not (math.isfinite(value) and _inside(value, low, high, low_open, high_open)):
             _refuse(name, value, low, high, low_open, high_open, unit)
@@ -59,29 +98,71 @@ def bounds(name, value, low=-INF, high=INF, low_open=False, high_open=False, uni
     _refuse(name, a[~ok].flat[0], low, high, low_open, high_open, unit)
 
 
-def finite(name, value):
+def finite(name: str, value: Any) -> Any:
+    """Refuse a NaN or an infinity; returns value (:func:`interval` without ends)."""
     return interval(name, value)
 
 
-def positive(name, value, unit=""):
-    """0 < value < inf."""
+def positive(name: str, value: Any, unit: str = "") -> Any:
+    """Refuse a value outside (0, inf); returns value (:func:`interval`, unit as there)."""
     return interval(name, value, 0.0, INF, low_open=True, high_open=True, unit=unit)
 
 
-def non_negative(name, value, unit=""):
+def non_negative(name: str, value: Any, unit: str = "") -> Any:
+    """Refuse a value outside [0, inf); returns value (:func:`interval`, unit as there)."""
     return interval(name, value, 0.0, INF, high_open=True, unit=unit)
 
 
-def in_range(name, value, low, high, low_open=False, high_open=False, unit=""):
+def in_range(name: str, value: Any, low: float, high: float, low_open: bool = False,
+             high_open: bool = False, unit: str = "") -> Any:
+    """Refuse a value outside [low, high] (open ends as asked); :func:`interval` with both
+    ends required."""
     return interval(name, value, low, high, low_open, high_open, unit)
 
 
-def below_orbit(name, value, upsilon_o):
-    """Equilibrium flight needs 0 < upsilon < upsilon_o (V.4: lift cannot be negative)."""
+def below_orbit(name: str, value: Any, upsilon_o: float) -> Any:
+    """Refuse an upsilon-number outside (0, upsilon_o): equilibrium flight needs lift, which
+    V.4 makes negative at and above orbital speed.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name.
+    value : float or array_like
+        An upsilon-number V/V_H [-] [III.4].
+    upsilon_o : float
+        The orbital upsilon-number [-].
+
+    Returns
+    -------
+    float or array_like
+        value, unchanged.
+
+    Raises
+    ------
+    ValueError
+        As :func:`interval`.
+    """
     return interval(name, value, 0.0, upsilon_o, low_open=True, high_open=True)
 
 
-def one_of(name, value, choices):
+def one_of(name: str, value: Any, choices: Container[Any]) -> Any:
+    """Refuse a value not among choices; returns value.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name.
+    value : object
+        The value (a code, a key).
+    choices : container
+        The valid values (a dict's keys count), sortable for the message.
+
+    Raises
+    ------
+    ValueError
+        "NAME = VALUE is not one of [CHOICES]".
+    """
     if value not in choices:
         raise ValueError(f"{name} = {value!r} is not one of {sorted(choices)}")
     return value
