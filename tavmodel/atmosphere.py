@@ -62,6 +62,7 @@ near 100 km and by less than 1e-4 above 130 km.
 
 import math
 from bisect import bisect_right
+from types import ModuleType
 
 from . import _atmosphere_mars, _atmosphere_titan, _atmosphere_venus, checks
 from . import parameters as P
@@ -71,12 +72,34 @@ from ._us1976_table import TABLE_ABOVE_86KM as _TABLE_ABOVE_86KM
 class IsothermalAtmosphere:
     """p = p0 exp(-h/H) with H = R_s T / g [II.2]; T, g and the composition fixed.
 
-    p0 surface pressure (Pa), T temperature (K), R_s specific gas constant (J/(kg K)), g gravity
-    (m/s^2, constant with altitude, as the scales assume), gamma ratio of specific heats.
-    Defined for every finite altitude, negative ones included.
+    Defined for every finite altitude, negative ones included. Every method takes plain floats.
+
+    Parameters
+    ----------
+    p0 : float
+        Surface pressure [Pa], > 0.
+    T : float
+        Temperature [K], > 0.
+    R_s : float
+        Specific gas constant [J/(kg K)], > 0.
+    g : float
+        Gravity [m/s2], > 0, constant with altitude (as the scales assume).
+    gamma : float
+        Ratio of specific heats [-], in the range of :data:`tavmodel.parameters.gamma`.
+
+    Attributes
+    ----------
+    H : float
+        Scale height R_s T / g [m] [II.2].
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its value and the valid range; each method
+        likewise for a non-finite altitude h (or a non-positive pressure p).
     """
 
-    def __init__(self, p0, T, R_s, g, gamma):
+    def __init__(self, p0: float, T: float, R_s: float, g: float, gamma: float) -> None:
         checks.positive("p0", p0, " Pa")
         checks.positive("T", T, " K")
         checks.positive("R_s", R_s, " J/(kg K)")
@@ -95,27 +118,33 @@ class IsothermalAtmosphere:
             f"g={self.g!r}, gamma={self.gamma!r})"
         )
 
-    def pressure(self, h):
+    def pressure(self, h: float) -> float:
+        """Pressure p0 exp(-h/H) [Pa] at the altitude h [m] [II.2]."""
         checks.finite("h", h)
         return self.p0 * math.exp(-h / self.H)
 
-    def temperature(self, h):
+    def temperature(self, h: float) -> float:
+        """Temperature [K] at h [m]: T everywhere."""
         checks.finite("h", h)
         return self.T
 
-    def density(self, h):
+    def density(self, h: float) -> float:
+        """Density p / (R_s T) [kg/m3] at h [m] (ideal gas)."""
         return self.pressure(h) / (self.R_s * self.T)
 
-    def scale_height(self, h):
+    def scale_height(self, h: float) -> float:
+        """Pressure scale height -1/(d ln p/dh) [m] at h [m]: H everywhere [II.2]."""
         checks.finite("h", h)
         return self.H
 
-    def speed_of_sound(self, h):
+    def speed_of_sound(self, h: float) -> float:
+        """Speed of sound sqrt(gamma R_s T) [m/s] at h [m] (the one III.7 uses)."""
         checks.finite("h", h)
         return math.sqrt(self.gamma * self.R_s * self.T)
 
-    def altitude_from_pressure(self, p):
-        """h = H ln(p0/p), the inverse of pressure(h); any p > 0."""
+    def altitude_from_pressure(self, p: float) -> float:
+        """Altitude h = H ln(p0/p) [m] of the pressure p [Pa], any p > 0: the inverse of
+        :meth:`pressure` [II.2]."""
         checks.positive("p", p, " Pa")
         return self.H * math.log(self.p0 / p)
 
@@ -290,9 +319,29 @@ def _hermite_root(zs, i, y, dy, target):
 class US1976:
     """U.S. Standard Atmosphere 1976 (NOAA-S/T 76-1562), 0 to 1000 km geometric altitude.
 
-    All methods take geometric altitude h in metres (plain floats) and raise ValueError for h
-    outside [h_min, h_max] or not finite. temperature() is the kinetic temperature (T_M M/M0
-    from 80 to 86 km, per Table 8 of the standard); molecular_scale_temperature() is T_M.
+    All methods take geometric altitude h in metres (plain floats). temperature() is the
+    kinetic temperature (T_M M/M0 from 80 to 86 km, per Table 8 of the standard);
+    molecular_scale_temperature() is T_M. How each quantity is computed and how closely it
+    reproduces the standard's tables: the module docstring.
+
+    Attributes
+    ----------
+    h_min, h_max : float
+        The range of altitudes [m], 0 to 1000 km.
+    p_min, p_max : float
+        The pressures [Pa] at h_max and at h_min (101325 Pa).
+    gamma : float
+        Ratio of specific heats, 1.40 [-].
+    R_air : float
+        Specific gas constant R*/M0 of sea-level air [J/(kg K)].
+
+    Raises
+    ------
+    ValueError
+        From every method, for h outside [h_min, h_max] or not finite (p outside
+        [p_min, p_max] for altitude_from_pressure), naming the value and the range.
+    TypeError
+        From every method, for an h (or p) that is not a number.
     """
 
     h_min = 0.0
@@ -315,37 +364,40 @@ class US1976:
             )
         return h
 
-    def pressure(self, h):
-        """Pressure, Pa."""
+    def pressure(self, h: float) -> float:
+        """Pressure [Pa] at h [m]: the standard's hydrostatic layers to 86 km, its tabulated
+        values interpolated above."""
         z = self._check_h(h)
         if z <= _Z_86:
             return _low_pressure(*_low_layer(z))
         i = _segment(z)
         return math.exp(_hermite(_TZ, i, z, _TLNP, _TDLNP)[0])
 
-    def temperature(self, h):
-        """Kinetic temperature, K."""
+    def temperature(self, h: float) -> float:
+        """Kinetic temperature [K] at h [m] (the standard's eqs. 25-31 above 86 km)."""
         z = self._check_h(h)
         if z <= _Z_86:
             return _low_layer(z)[2] * _m_ratio(z)
         return _high_temperature(z)
 
-    def molecular_scale_temperature(self, h):
-        """T_M = T M0/M, K: the temperature the standard's 0-86 km layers are linear in."""
+    def molecular_scale_temperature(self, h: float) -> float:
+        """T_M = T M0/M [K] at h [m]: the temperature the standard's 0-86 km layers are linear
+        in."""
         z = self._check_h(h)
         if z <= _Z_86:
             return _low_layer(z)[2]
         return _high_temperature(z) * M0 / self.mean_molar_mass(z)
 
-    def mean_molar_mass(self, h):
-        """Mean molar mass M, kg/kmol (M0 = 28.9644 below 80 km)."""
+    def mean_molar_mass(self, h: float) -> float:
+        """Mean molar mass M [kg/kmol] at h [m] (M0 = 28.9644 below 80 km, Table 8 to 86 km,
+        rho R* T / p above)."""
         z = self._check_h(h)
         if z <= _Z_86:
             return M0 * _m_ratio(z)
         return self.density(z) * R_STAR * _high_temperature(z) / self.pressure(z)
 
-    def density(self, h):
-        """Mass density, kg/m^3."""
+    def density(self, h: float) -> float:
+        """Mass density [kg/m3] at h [m]."""
         z = self._check_h(h)
         if z <= _Z_86:
             b, H, t_m = _low_layer(z)
@@ -353,8 +405,8 @@ class US1976:
         i = _segment(z)
         return math.exp(_hermite(_TZ, i, z, _TLNR, _TDLNR)[0])
 
-    def speed_of_sound(self, h):
-        """sqrt(gamma p / rho) = sqrt(gamma R* T / M), gamma = 1.4, m/s.
+    def speed_of_sound(self, h: float) -> float:
+        """Speed of sound sqrt(gamma p / rho) = sqrt(gamma R* T / M) [m/s] at h [m], gamma 1.4.
 
         The standard defines it to 86 km only (there with T_M and M0, the same value); above,
         this is the same ideal-gas formula with the local mean molar mass, for Mach numbers of
@@ -365,14 +417,14 @@ class US1976:
             return math.sqrt(GAMMA * R_STAR * _low_layer(z)[2] / M0)
         return math.sqrt(GAMMA * self.pressure(z) / self.density(z))
 
-    def gravity(self, h):
-        """g0 (r0/(r0 + h))^2, m/s^2."""
+    def gravity(self, h: float) -> float:
+        """Gravity g0 (r0/(r0 + h))^2 [m/s2] at h [m], r0 the standard's effective radius."""
         z = self._check_h(h)
         r = R0 / (R0 + z)
         return G0 * r * r
 
-    def scale_height(self, h):
-        """Local pressure scale height -1 / (d ln p / dh), m.
+    def scale_height(self, h: float) -> float:
+        """Local pressure scale height -1 / (d ln p / dh) [m] at h [m].
 
         Below 86 km this equals R* T_M / (M0 g(h)); above, see the module docstring.
         """
@@ -384,8 +436,9 @@ class US1976:
         i = _segment(z)
         return -1.0 / _hermite(_TZ, i, z, _TLNP, _TDLNP)[1]
 
-    def altitude_from_pressure(self, p):
-        """Geometric altitude h where pressure(h) == p, m; p in [p_min, p_max]."""
+    def altitude_from_pressure(self, p: float) -> float:
+        """Geometric altitude h [m] where pressure(h) == p, for p [Pa] in [p_min, p_max]: the
+        layers' closed-form inverse to 86 km, a safeguarded Newton root of the table above."""
         if not (isinstance(p, (int, float)) or hasattr(p, "__float__")):
             raise TypeError(f"p = {p!r} is not a number")
         p = float(p)
@@ -425,17 +478,50 @@ class TabulatedAtmosphere:
     rho = p / (Z R_s T) with Z = p/(rho R_s T) of the table linear between nodes, so p = Z rho
     R_s T holds everywhere and rho is the published value at every node. Z carries what a
     single R_s cannot: the table's own mean molar mass (it falls in a thermosphere: Z = 2.2 at
-    150 km on Venus) and any non-ideal gas in it (Z = 0.95 at Titan's surface). Above the table: isothermal at the
-    top temperature, p = p_top exp(-(h - h_top)/H_top) with the top's local scale height, any
-    altitude. Below it (integrator trial steps, terrain below the datum such as Hellas at
+    150 km on Venus) and any non-ideal gas in it (Z = 0.95 at Titan's surface). Above the
+    table: isothermal at the top temperature, p = p_top exp(-(h - h_top)/H_top) with the top's
+    local scale height, any altitude. Below it (integrator trial steps, terrain below the datum such as Hellas at
     -8 km on Mars): isothermal at the bottom values with the bottom's scale height, down to
     h_min = h_bottom - H_bottom. speed_of_sound is sqrt(gamma p/rho) with the planet's gamma.
 
     Arguments: name (for messages), a generated table module (Z_M, T_K, P_PA, RHO, D_LNP_DZ,
     SOURCE), the planet's specific gas constant R_s and gamma.
+
+    Parameters
+    ----------
+    name : str
+        The planet's name, for messages ("Mars").
+    table : module
+        A generated table module of :data:`TABLES`: Z_M [m], T_K [K], P_PA [Pa], RHO [kg/m3],
+        D_LNP_DZ [1/m] and SOURCE (the publication).
+    R_s : float
+        The planet's specific gas constant [J/(kg K)], > 0.
+    gamma : float
+        Ratio of specific heats [-], in the range of :data:`tavmodel.parameters.gamma`.
+
+    Attributes
+    ----------
+    source : str
+        The table's published source.
+    h_bottom, h_top : float
+        The table's lowest and highest altitudes [m].
+    H_bottom, H_top : float
+        The local scale heights there [m], which continue the table isothermally.
+    h_min : float
+        The lowest altitude answered, h_bottom - H_bottom [m].
+    p_max : float
+        The pressure at h_min [Pa].
+
+    Raises
+    ------
+    ValueError
+        R_s or gamma out of range; from every method, h below h_min or not finite (p outside
+        (0, p_max] for altitude_from_pressure), naming the value and the range.
+    TypeError
+        From every method, for an h (or p) that is not a number.
     """
 
-    def __init__(self, name, table, R_s, gamma):
+    def __init__(self, name: str, table: ModuleType, R_s: float, gamma: float) -> None:
         checks.positive("R_s", R_s, " J/(kg K)")
         P.gamma.check(gamma)
         self.name = name
@@ -492,32 +578,32 @@ class TabulatedAtmosphere:
             return column[-1]
         return column[i] + f * (column[i + 1] - column[i])
 
-    def pressure(self, h):
-        """Pressure, Pa."""
+    def pressure(self, h: float) -> float:
+        """Pressure [Pa] at h [m]."""
         return math.exp(self._ln_pressure(self._check_h(h)))
 
-    def temperature(self, h):
-        """Temperature, K (the table's, linear between nodes; constant beyond the table)."""
+    def temperature(self, h: float) -> float:
+        """Temperature [K] at h [m] (the table's, linear between nodes; constant beyond it)."""
         return self._linear(self._T, self._check_h(h))
 
-    def gas_factor(self, h):
-        """Z = p/(rho R_s T): 1 for an ideal gas of the planet's mean molar mass."""
+    def gas_factor(self, h: float) -> float:
+        """Z = p/(rho R_s T) [-] at h [m]: 1 for an ideal gas of the planet's mean molar mass."""
         return self._linear(self._Z, self._check_h(h))
 
-    def density(self, h):
-        """Mass density, kg/m^3."""
+    def density(self, h: float) -> float:
+        """Mass density p / (Z R_s T) [kg/m3] at h [m]; the published value at every node."""
         h = self._check_h(h)
         return (math.exp(self._ln_pressure(h))
                 / (self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)))
 
-    def speed_of_sound(self, h):
-        """sqrt(gamma p/rho), m/s, with the planet's (constant) gamma."""
+    def speed_of_sound(self, h: float) -> float:
+        """Speed of sound sqrt(gamma p/rho) [m/s] at h [m], with the planet's constant gamma."""
         h = self._check_h(h)
         return math.sqrt(self.gamma * self._linear(self._Z, h) * self.R_s
                          * self._linear(self._T, h))
 
-    def scale_height(self, h):
-        """Local pressure scale height -1/(d ln p/dh), m."""
+    def scale_height(self, h: float) -> float:
+        """Local pressure scale height -1/(d ln p/dh) [m] at h [m]."""
         h = self._check_h(h)
         i, _ = self._locate(h)
         if i < 0:
@@ -526,8 +612,8 @@ class TabulatedAtmosphere:
             return self.H_top
         return -1.0 / _hermite(self._z, i, h, self._lnp, self._dlnp)[1]
 
-    def altitude_from_pressure(self, p):
-        """Geometric altitude h where pressure(h) == p, m; any p in (0, p_max]."""
+    def altitude_from_pressure(self, p: float) -> float:
+        """Geometric altitude h [m] where pressure(h) == p, for any p [Pa] in (0, p_max]."""
         if not (isinstance(p, (int, float)) or hasattr(p, "__float__")):
             raise TypeError(f"p = {p!r} is not a number")
         p = float(p)
