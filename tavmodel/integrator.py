@@ -16,8 +16,12 @@ its target, because a master that changed an input is likely to change it again 
 communication point, which would throw the rest of a longer step away.
 """
 import math
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from ._dop853_kernels import KERNELS
+
+#: A right-hand side: the state (or its first `reads` components) to its derivative.
+RHS = Callable[[List[float]], List[float]]
 
 SAFETY = 0.9
 MIN_FACTOR = 0.2
@@ -37,12 +41,22 @@ class Event:
     """A terminal event: g(y) crosses zero in `direction` (+1 rising, -1 falling).
 
     It counts as reached at a point where direction * g(y) >= 0, so a flight that starts past
-    its limit stops at once instead of running through it.
+    its limit stops at once instead of running through it. The solver locates the crossing on
+    the dense output by Illinois regula falsi, to a few ulps of t.
+
+    Parameters
+    ----------
+    name : str
+        The event's name, which the flight reports as its stop reason ('orbit').
+    g : callable
+        g(y) -> float of the whole state y (a list of floats).
+    direction : int
+        +1: reached where g rises through 0; -1: where it falls through 0.
     """
 
     __slots__ = ("name", "g", "direction")
 
-    def __init__(self, name, g, direction):
+    def __init__(self, name: str, g: Callable[[List[float]], float], direction: int) -> None:
         self.name = name
         self.g = g
         self.direction = direction
@@ -58,11 +72,52 @@ class Solver:
     reads = m says that fun reads only y[:m] (the later components are quadratures of the
     first m): the stages then pass fun a list of those m values only. atol is one number for
     every component. The stages are the generated kernels of tavmodel._dop853_kernels, one per
-    (state size, m) pair listed there.
+    (state size, m) pair listed there. The method: Hairer, Norsett & Wanner, Solving Ordinary
+    Differential Equations I (2nd ed., Springer 1993), section II.10 (DOP853, its error estimate
+    and 7th-order dense output); the starting step is their algorithm of II.4.
+
+    Parameters
+    ----------
+    fun : callable
+        The autonomous right-hand side fun(y) -> list of floats, y the state (or its first
+        `reads` components); non-finite values reject the trial step.
+    t0 : float
+        The initial time (the flight's tau [-]).
+    y0 : sequence of float
+        The initial state; its size and `reads` must have a generated kernel.
+    rtol, atol : float
+        Relative and absolute tolerances of the error norm (atol one number for every
+        component).
+    events : iterable of Event
+        The terminal events, checked after each accepted step.
+    max_step : float
+        The largest step (inf: none).
+    max_steps_per_advance : int
+        The work budget of one :meth:`advance`.
+    reads : int, optional
+        m: fun reads only y[:m]; all of y by default.
+
+    Attributes
+    ----------
+    t, y : float, list of float
+        The end of the last step and the state there (the solver runs ahead of the caller).
+    event, event_time, event_y : Event, float, list of float
+        The event reached and where, None while none is.
+    n_steps, n_rejected : int
+        Accepted and rejected steps so far.
+
+    Raises
+    ------
+    ValueError
+        No generated kernel for this state size and `reads`, naming the valid pairs.
+    IntegrationError
+        A non-finite derivative at the start point.
     """
 
-    def __init__(self, fun, t0, y0, rtol=1e-10, atol=1e-12, events=(), max_step=math.inf,
-                 max_steps_per_advance=MAX_STEPS_PER_ADVANCE, reads=None):
+    def __init__(self, fun: RHS, t0: float, y0: Sequence[float], rtol: float = 1e-10,
+                 atol: float = 1e-12, events: Iterable[Event] = (), max_step: float = math.inf,
+                 max_steps_per_advance: int = MAX_STEPS_PER_ADVANCE,
+                 reads: Optional[int] = None) -> None:
         n = len(y0)
         m = n if reads is None else reads
         try:
@@ -86,7 +141,7 @@ class Solver:
         self.h_abs = self._initial_step()
 
     # -- state ------------------------------------------------------------------------------
-    def restart(self, t, y):
+    def restart(self, t: float, y: Sequence[float]) -> None:
         """Start afresh at (t, y), e.g. after the inputs changed. Keeps the step-size guess.
 
         Cheap on purpose (a master may change an input at every communication point): fun(y)
@@ -111,8 +166,9 @@ class Solver:
                     self._set_event(ev, t, y)
                     break
 
-    def get_state(self):
-        """Everything needed to continue bit-identically, as JSON-friendly values."""
+    def get_state(self) -> Dict[str, Any]:
+        """Everything needed to continue bit-identically, as JSON-friendly values (floats,
+        lists, None; the event as its index in `events`)."""
         return {
             "t_old": self.t_old, "t": self.t, "y_old": self.y_old, "y": self.y,
             "f_old": self.f_old, "f": self.f, "K": None if self.K is None else list(self.K),
@@ -123,7 +179,9 @@ class Solver:
             "n_steps": self.n_steps, "n_rejected": self.n_rejected,
         }
 
-    def set_state(self, s):
+    def set_state(self, s: Dict[str, Any]) -> None:
+        """Take a state of :meth:`get_state` of a solver with the same fun and events."""
+
         def copy(x):
             return None if x is None else list(x)
 
@@ -140,8 +198,25 @@ class Solver:
         self.n_steps, self.n_rejected = s["n_steps"], s["n_rejected"]
 
     # -- stepping ---------------------------------------------------------------------------
-    def advance(self, t_target):
-        """State at t_target, or at the first event before it."""
+    def advance(self, t_target: float) -> Tuple[List[float], Optional[Event]]:
+        """The state at t_target, or at the first event before it.
+
+        Parameters
+        ----------
+        t_target : float
+            The time to reach; one inside the last step costs only its dense output.
+
+        Returns
+        -------
+        tuple
+            (y(t_target), None), or (y at the event, the Event) with its time in event_time.
+
+        Raises
+        ------
+        IntegrationError
+            More than max_steps_per_advance steps, a step-size underflow or a derivative that
+            stays non-finite; the solver's state is then that before the call.
+        """
         if t_target <= self.t and self.event is None:  # the common case: inside the last step
             return self.solution_at(t_target), None
         saved = None
@@ -170,8 +245,15 @@ class Solver:
                 raise
             steps += 1
 
-    def solution_at(self, t):
-        """Dense output on the last step [t_old, t] (7th order)."""
+    def solution_at(self, t: float) -> List[float]:
+        """The state at t from the dense output of the last step [t_old, t] (7th order,
+        Hairer-Norsett-Wanner II.6 and II.10).
+
+        Raises
+        ------
+        IntegrationError
+            No step covers t (the solver restarted at t and has not stepped since).
+        """
         if t == self.t:
             return self.y
         if t == self.t_old:
