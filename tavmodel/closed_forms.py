@@ -13,7 +13,10 @@ Every function takes floats or arrays (broadcast together) and returns float64 a
 scalar input); limits that are never reached come back as inf, never NaN. The public
 functions spell v0 and v_o as the library does everywhere, upsilon_0 and upsilon_o.
 """
+from typing import Tuple
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import checks
 from .equations import mu_V7, theta_V14, upsilon_V8, speed_V9  # noqa: F401  (re-exported)
@@ -206,29 +209,130 @@ def _distance_to_orbit(v0, L, v_o, k, s):
 
 # -- public closed forms --------------------------------------------------------------------
 
-def upsilon(tau, upsilon_0, Lambda, eta, upsilon_o):
-    """v(tau) [VI.2; VII.2 with C kept]; held at v_o after orbit and at 0 after rest."""
+def upsilon(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+            upsilon_o: ArrayLike) -> np.ndarray:
+    """v(tau) [VI.2; VII.2 with C kept]; held at v_o after orbit and at 0 after rest.
+
+    Parameters
+    ----------
+    tau : array_like
+        Time t/t_H [-] [III.11], >= 0.
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        upsilon [-] at tau, broadcast over the arguments (0-d for scalars).
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
     return _dispatch({BOOST: _v_boost, NEUTRAL: _v_neutral, TANH: _v_tanh, STEADY: _v_steady,
                       COTH: _v_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
 
 
-def distance(tau, upsilon_0, Lambda, eta, upsilon_o):
-    """Delta(tau) [VI.5, VII.5 with C kept]; held at its value at orbit or rest beyond them."""
+def distance(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+             upsilon_o: ArrayLike) -> np.ndarray:
+    """Delta(tau) [VI.5, VII.5 with C kept]; held at its value at orbit or rest beyond them.
+
+    Parameters
+    ----------
+    tau : array_like
+        Time t/t_H [-] [III.11], >= 0.
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        Delta = D/(2H) [-] flown by tau.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
     return _dispatch({BOOST: _d_boost, NEUTRAL: _d_neutral, TANH: _d_tanh, STEADY: _d_steady,
                       COTH: _d_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
 
 
-def distance_from_upsilon(v, upsilon_0, Lambda, eta, upsilon_o):
-    """Delta at speed v [VI.7, VII.7] (v on the way from v0 to the flight's limit)."""
+def distance_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
+                          eta: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
+    """Delta at speed v [VI.7, VII.7] (v on the way from v0 to the flight's limit).
+
+    Parameters
+    ----------
+    v : array_like
+        upsilon-number [-], >= 0.
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        Delta [-] at which the flight has the speed v.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o, v), _ = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
     with np.errstate(divide="ignore"):
         return _distance_v(v, upsilon_0, Lambda, upsilon_o, Lambda * eta - 1.0)[()]
 
 
-def tau_from_upsilon(v, upsilon_0, Lambda, eta, upsilon_o):
-    """tau at which the speed is v (the inverse of upsilon(tau)); inf where never reached."""
+def tau_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+                     upsilon_o: ArrayLike) -> np.ndarray:
+    """tau at which the speed is v (VI.2, VII.2 solved for tau: the inverse of :func:`upsilon`).
+
+    Parameters
+    ----------
+    v : array_like
+        upsilon-number [-], >= 0.
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        tau [-]; inf where v is never reached (the wrong side of upsilon_0, or beyond the
+        flight's limit).
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o, v), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
 
     def at(f):  # the time to v is the time to the limit, less the time from v to it
@@ -246,35 +350,152 @@ def tau_from_upsilon(v, upsilon_0, Lambda, eta, upsilon_o):
     return np.where(np.isfinite(t) & (t >= 0), t, np.inf)[()]
 
 
-def time_to_orbit(upsilon_0, Lambda, eta, upsilon_o):
-    """tau at which v reaches v_o (VI.2 up to v = v_o, before its tan pole); inf if never."""
+def time_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+                  upsilon_o: ArrayLike) -> np.ndarray:
+    """tau at which v reaches v_o (VI.2 up to v = v_o, before its tan pole).
+
+    Parameters
+    ----------
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        tau [-] at orbit; inf where the flight never reaches it.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({BOOST: _orbit_boost, NEUTRAL: _orbit_neutral, COTH: _orbit_coth},
                      b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def distance_to_orbit(upsilon_0, Lambda, eta, upsilon_o):
-    """Delta at orbit, (Lambda v_o^2/2) ln[Lambda eta / (s + v0^2/v_o^2)]; inf if never."""
+def distance_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+                      upsilon_o: ArrayLike) -> np.ndarray:
+    """Delta at orbit, (Lambda v_o^2/2) ln[Lambda eta / (s + v0^2/v_o^2)] (VI.7 at v = v_o).
+
+    Parameters
+    ----------
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        Delta [-] at orbit; inf where the flight never reaches it.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({BOOST: _distance_to_orbit, NEUTRAL: _distance_to_orbit,
                       COTH: _distance_to_orbit}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def time_to_rest(upsilon_0, Lambda, eta, upsilon_o):
-    """tau at which v reaches 0: tau_f = Lambda v_o atanh(v0/(v_o k)) / k; inf if never."""
+def time_to_rest(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+                 upsilon_o: ArrayLike) -> np.ndarray:
+    """tau at which v reaches 0: tau_f = Lambda v_o atanh(v0/(v_o k)) / k (VII.2 with C kept,
+    at v = 0).
+
+    Parameters
+    ----------
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        tau [-] at rest; inf where the flight never comes to rest (Lambda eta >= 1, or above
+        the steady speed).
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({TANH: _rest_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def glide_range(upsilon_0, Lambda, eta, upsilon_o):
+def glide_range(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
+                upsilon_o: ArrayLike) -> np.ndarray:
     """Delta to rest, (Lambda v_o^2/2) ln[s / (s + v0^2/v_o^2)]; for eta = 0 Eggers' formula
-    -(Lambda v_o^2/2) ln(1 - v0^2/v_o^2) [VII.7]; inf where rest is never reached."""
+    -(Lambda v_o^2/2) ln(1 - v0^2/v_o^2) [VII.7] (Eggers, Allen & Neice, NACA Report 1382).
+
+    Parameters
+    ----------
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    ndarray
+        Delta [-] at rest; inf where rest is never reached.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
     return _dispatch({TANH: _range_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def mass_ratio(tau, eta, i_sp, g_ratio=1.0):
-    """m/m0 = exp(-(g/g0) eta tau / i_sp) at constant eta [IV.8 integrated]."""
+def mass_ratio(tau: ArrayLike, eta: ArrayLike, i_sp: ArrayLike,
+               g_ratio: ArrayLike = 1.0) -> np.ndarray:
+    """m/m0 = exp(-(g/g0) eta tau / i_sp) at constant eta [IV.8 integrated].
+
+    Parameters
+    ----------
+    tau : array_like
+        Time t/t_H [-].
+    eta : array_like
+        Thrust-to-weight ratio [-], constant.
+    i_sp : array_like
+        Non-dimensional specific impulse I_sp/t_H [-], > 0.
+    g_ratio : array_like
+        g/g0 [-].
+
+    Returns
+    -------
+    ndarray
+        m/m0 [-].
+
+    Raises
+    ------
+    ValueError
+        i_sp not positive, naming its value and the range.
+    """
     checks.positive("i_sp", i_sp)
     return np.exp(-np.asarray(g_ratio) * eta * np.asarray(tau) / i_sp)[()]
 
@@ -301,10 +522,37 @@ def _quadrature_antiderivatives(v, s, Lambda, upsilon_o):
     return np.where(s == 0, tau0, tau), np.where(s == 0, Delta0, Delta)
 
 
-def equilibrium_quadrature(v, upsilon_0, Lambda, eta, upsilon_o):
-    """(tau, Delta) at speed v of equilibrium flight with theta from V.11 (i_sp term dropped)
-    fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
-    integrable. v and v0 must lie on the same side of the steady speed k v_o."""
+def equilibrium_quadrature(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
+                           eta: ArrayLike,
+                           upsilon_o: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
+    """(tau, Delta) at speed v of equilibrium flight with theta from V.11 (i_sp term dropped,
+    V.14) fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
+    integrable (partial fractions). v and v0 must lie on the same side of the steady speed
+    k v_o.
+
+    Parameters
+    ----------
+    v : array_like
+        upsilon-number [-], > 0.
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+
+    Returns
+    -------
+    tuple of ndarray
+        (tau, Delta) [-] from upsilon_0 to v.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     checks.positive("upsilon", v)
     (upsilon_0, Lambda, eta, upsilon_o, v), _ = _prepare(upsilon_0, Lambda, eta, upsilon_o, v=v)
     s = Lambda * eta - 1.0
@@ -313,9 +561,39 @@ def equilibrium_quadrature(v, upsilon_0, Lambda, eta, upsilon_o):
     return (t1 - t0)[()], (d1 - d0)[()]
 
 
-def equilibrium_quadrature_isp(v, upsilon_0, Lambda, eta, upsilon_o, i_sp, g_ratio=1.0):
+def equilibrium_quadrature_isp(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
+                               eta: ArrayLike, upsilon_o: ArrayLike, i_sp: ArrayLike,
+                               g_ratio: ArrayLike = 1.0) -> Tuple[np.ndarray, np.ndarray]:
     """(tau, Delta) at speed v with the full V.11 (i_sp term kept) fed back into V.6, by
-    adaptive quadrature of dtau = dv / (dv/dtau) (scipy.integrate.quad, epsrel 1e-13)."""
+    adaptive quadrature of dtau = dv / (dv/dtau) (scipy.integrate.quad, epsrel 1e-13).
+
+    Parameters
+    ----------
+    v : array_like
+        upsilon-number [-].
+    upsilon_0 : array_like
+        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+    Lambda : array_like
+        Lift-to-drag ratio L/D [-], > 0.
+    eta : array_like
+        Thrust-to-weight ratio F/(m g) [-], >= 0, constant.
+    upsilon_o : array_like
+        Orbital upsilon-number sqrt(R/(2H)) [-], > 0.
+    i_sp : array_like
+        Non-dimensional specific impulse I_sp/t_H [-], > 0.
+    g_ratio : array_like
+        g/g0 [-].
+
+    Returns
+    -------
+    tuple of ndarray
+        (tau, Delta) [-] from upsilon_0 to v.
+
+    Raises
+    ------
+    ValueError
+        An argument out of its range, naming it, its first offending value and the range.
+    """
     from scipy.integrate import quad
 
     from .equations import dv_dtau_V6, theta_V11
@@ -338,28 +616,34 @@ def equilibrium_quadrature_isp(v, upsilon_0, Lambda, eta, upsilon_o, i_sp, g_rat
 
 # --- Chapman and Vinh variables [Discussion] -------------------------------------------------
 
-def chapman_Z(mu, v):
-    """Chapman's Z in Vinh's form, Z = mu v / sqrt(2)."""
+def chapman_Z(mu: ArrayLike, v: ArrayLike) -> np.ndarray:
+    """Chapman's Z in Vinh's form, Z = mu v / sqrt(2) [-] of the mu-ratio and upsilon-number
+    (Chapman, NASA TR R-11; Vinh, Busemann & Culp, ch. 11)."""
     return mu * v / np.sqrt(2.0)
 
 
-def vinh_u(v, upsilon_o):
-    """Vinh's u = v^2 / v_o^2 (orbital speed fraction squared)."""
+def vinh_u(v: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
+    """Vinh's u = v^2 / v_o^2 [-], the squared fraction of orbital speed (Vinh, Busemann &
+    Culp, ch. 11)."""
     return (np.asarray(v) / upsilon_o) ** 2
 
 
-def vinh_Z_equilibrium(u, Lambda, H_over_R):
-    """Vinh (11.30): Z = (1/Lambda) sqrt(H/R) (1 - u)/sqrt(u), which is V.7 again."""
+def vinh_Z_equilibrium(u: ArrayLike, Lambda: ArrayLike, H_over_R: ArrayLike) -> np.ndarray:
+    """Vinh (11.30): Z = (1/Lambda) sqrt(H/R) (1 - u)/sqrt(u) [-], which is V.7 again.
+
+    u is :func:`vinh_u` [-], Lambda = L/D [-] and H_over_R the scale height over the radius
+    [-] (1/(2 upsilon_o^2))."""
     return (1.0 / Lambda) * np.sqrt(H_over_R) * (1.0 - u) / np.sqrt(u)
 
 
-def vinh_glide_angle(v, Lambda, upsilon_o):
-    """Vinh's variable-gravity glide angle theta = -(1/Lambda) [1 + v^2 + u^2/(2(1-u))]^-1."""
+def vinh_glide_angle(v: ArrayLike, Lambda: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
+    """Vinh's variable-gravity glide angle theta = -(1/Lambda) [1 + v^2 + u^2/(2(1-u))]^-1
+    [rad] (Vinh, Busemann & Culp, ch. 11), u = :func:`vinh_u`."""
     u = vinh_u(v, upsilon_o)
     return -1.0 / (Lambda * (1.0 + np.asarray(v) ** 2 + u ** 2 / (2.0 * (1.0 - u))))
 
 
-def glide_angle_difference(v, upsilon_o):
+def glide_angle_difference(v: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
     """Relative difference (theta_paper - theta_Vinh)/theta_Vinh of the glide angles (V.14 with
     eta = 0 against Vinh); independent of Lambda: u^2 / (2 (1-u) (1 + v^2))."""
     u = vinh_u(v, upsilon_o)
