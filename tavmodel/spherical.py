@@ -32,11 +32,15 @@ the start checks. Standard library only: these run on the FMU's hot path.
 import math
 from bisect import bisect_right
 from math import cos, exp, inf, sin, sqrt
+from typing import Any, Callable, List, Optional, Tuple
 
 from . import atmosphere as atm
 from . import checks
 from .equations import dlnm_dtau_IV8
 from .integrator import Event
+
+#: mu_at(zeta, ln m): the mu-ratio [-] at the altitude zeta = h/H for m/m0 = exp(ln m).
+MuAt = Callable[[float, float], float]
 
 #: The integrator's trial stages may look below the ground, which stops a flight at zeta = 0:
 #: the atmosphere answers there down to one reference scale height (each standard atmosphere
@@ -48,12 +52,15 @@ ZETA_0_MAX_OVER_2VO2 = 1.0
 _LN_MU_MAX = 700.0  # a trial stage whose mu would leave the double range is rejected
 
 
-def r_ratio(zeta, v_o):
-    """r/R = 1 + h/R = 1 + zeta/(2 v_o^2), since H/R = 1/(2 v_o^2)."""
+def r_ratio(zeta: float, v_o: float) -> float:
+    """r/R = 1 + h/R = 1 + zeta/(2 v_o^2) [-], since H/R = 1/(2 v_o^2) (III.4 at V_o).
+
+    zeta is the altitude h/H [-], v_o the orbital upsilon-number upsilon_o [-]."""
     return 1.0 + zeta / (2.0 * v_o * v_o)
 
 
-def point_mass_rates(v, theta, zeta, mu, eta, Lambda, v_o, omega, dlnm):
+def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
+                     Lambda: float, v_o: float, omega: float, dlnm: float) -> List[float]:
     """The level-4 rates [dv, dtheta, dzeta, dDelta, dln m]/dtau at y = (v, theta, zeta, Delta,
     ln m) with mu the mu-ratio there and dlnm the mass flow (IV.8):
         tangential    dv/dtau = eta - mu v^2 - (g/g0 - omega^2 v_o^2 r/R) sin(theta)
@@ -63,7 +70,28 @@ def point_mass_rates(v, theta, zeta, mu, eta, Lambda, v_o, omega, dlnm):
                       (IV.5 with g(r), V^2/r, the transport and the Coriolis terms)
         altitude      dzeta/dtau = 2 v sin(theta) (V_H t_H = 2H)
         ground range  dDelta/dtau = v cos(theta) R/r
-    with g/g0 = (R/r)^2 and r/R = r_ratio(zeta, v_o)."""
+    with g/g0 = (R/r)^2 and r/R = r_ratio(zeta, v_o): IV.4, IV.5 extended to the planar
+    equatorial case of the equations over a rotating spherical planet (Vinh, Busemann & Culp,
+    Hypersonic and Planetary Entry Flight Mechanics, 1980, ch. 2), derived in docs/fidelity.md.
+
+    Parameters
+    ----------
+    v, theta, zeta, mu : float
+        upsilon-number [-], flight-path angle [rad], altitude h/H [-] and mu-ratio [-] there.
+    eta, Lambda : float
+        Thrust-to-weight F/(m g) and lift-to-drag L/D [-].
+    v_o : float
+        Orbital upsilon-number upsilon_o [-].
+    omega : float
+        Rotation number Omega t_H [-], signed (:func:`omega_number`).
+    dlnm : float
+        The mass flow dln(m)/dtau [-] [IV.8].
+
+    Returns
+    -------
+    list of float
+        [dv, dtheta, dzeta, dDelta, dln m]/dtau [-] (dtheta in rad).
+    """
     vo2 = v_o * v_o
     r_R = 1.0 + zeta / (2.0 * vo2)
     gravity = 1.0 / (r_R * r_R)
@@ -78,38 +106,76 @@ def point_mass_rates(v, theta, zeta, mu, eta, Lambda, v_o, omega, dlnm):
             dlnm]
 
 
-def mu_isothermal(zeta, lnm, mu_ground):
-    """mu over the isothermal reference: mu_ground exp(-zeta) m0/m (p/p0 = exp(-h/H))."""
+def mu_isothermal(zeta: float, lnm: float, mu_ground: float) -> float:
+    """mu [-] over the isothermal reference: mu_ground exp(-zeta) m0/m (p/p0 = exp(-h/H),
+    II.2 in III.9), at zeta = h/H [-] and lnm = ln(m/m0) [-]."""
     return mu_ground * exp(-zeta - lnm)
 
 
-def mu_scale(V_H, g, ballistic_coefficient):
+def mu_scale(V_H: float, g: float, ballistic_coefficient: float) -> float:
     """The factor that turns density into mu at the reference mass: V_H^2/(2 g m0/(C_D S));
-    mu = rho * mu_scale * m0/m."""
+    mu = rho * mu_scale * m0/m (III.9 with rho V_H^2/2 for p).
+
+    Parameters
+    ----------
+    V_H : float
+        Scale speed [m/s].
+    g : float
+        Surface gravity [m/s2].
+    ballistic_coefficient : float
+        m0/(C_D S) [kg/m2].
+
+    Returns
+    -------
+    float
+        mu per unit density [m3/kg].
+    """
     return V_H * V_H / (2.0 * g * ballistic_coefficient)
 
 
-def omega_number(rotation_rate, t_H, direction):
-    """omega = direction Omega t_H: direction +1 due east, -1 due west, 0 non-rotating
-    (Omega < 0 for a retrograde planet)."""
+def omega_number(rotation_rate: float, t_H: float, direction: int) -> float:
+    """omega = direction Omega t_H [-]: direction +1 due east, -1 due west, 0 non-rotating
+    (Omega < 0 for a retrograde planet).
+
+    rotation_rate is Omega [rad/s], t_H the scale time [s] [III.10]."""
     return direction * rotation_rate * t_H
 
 
-def upsilon_circular(r_R, v_o, omega):
+def upsilon_circular(r_R: float, v_o: float, omega: float) -> float:
     """Planet-relative speed of a circular orbit at r along the flight: the normal balance
     g - V^2/r - 2 Omega V - Omega^2 r = 0, i.e. (V + Omega r)^2 = g r, in upsilon:
-    v = v_o / sqrt(r/R) - omega v_o^2 r/R. v_o without rotation at r = R."""
+    v = v_o / sqrt(r/R) - omega v_o^2 r/R [-]. v_o without rotation at r = R.
+
+    r_R is r/R [-] (:func:`r_ratio`), v_o the orbital upsilon-number [-], omega the signed
+    rotation number [-] (:func:`omega_number`)."""
     return v_o / sqrt(r_R) - omega * v_o * v_o * r_R
 
 
 # ---- the flight's right-hand side, events and start -------------------------------------------
 
-def flight_rhs(mu_at, v_o, omega, i_sp, g_ratio):
+def flight_rhs(mu_at: MuAt, v_o: float, omega: float, i_sp: float, g_ratio: float
+               ) -> Tuple[Callable[[List[float]], List[float]], Callable[[float, float], None]]:
     """(f, set_inputs): the level-4 right-hand side f(y), y = (v, theta, zeta, Delta, ln m), and
     the setter of the inputs (eta, Lambda) it holds in its closure's cells, so that an input
     change costs no new function (Flight.set_inputs). mu_at(zeta, lnm) gives mu (a Sphere's
     mu_at, or any function; inf rejects the stage). f returns infinities for a trial stage it
-    cannot evaluate, which makes the solver shrink the step."""
+    cannot evaluate, which makes the solver shrink the step.
+
+    Parameters
+    ----------
+    mu_at : callable
+        mu_at(zeta, ln m) -> mu [-].
+    v_o, omega : float
+        Orbital upsilon-number and signed rotation number [-].
+    i_sp, g_ratio : float
+        Non-dimensional specific impulse I_sp/t_H and g/g0 [-] (the mass flow, IV.8).
+
+    Returns
+    -------
+    tuple
+        (f, set_inputs): f(y) -> the rates of :func:`point_mass_rates`; set_inputs(eta,
+        Lambda) -> None. Call set_inputs before f.
+    """
     eta = Lam = dlnm = None
     inf5 = [inf] * 5
     rates = point_mass_rates
@@ -133,22 +199,26 @@ def flight_rhs(mu_at, v_o, omega, i_sp, g_ratio):
     return f, set_inputs
 
 
-def point_mass_rhs(eta, Lambda, v_o, omega, i_sp, g_ratio, mu_at):
+def point_mass_rhs(eta: float, Lambda: float, v_o: float, omega: float, i_sp: float,
+                   g_ratio: float, mu_at: MuAt) -> Callable[[List[float]], List[float]]:
     """The level-4 right-hand side f(y) for inputs held constant (flight_rhs's f). mu_at(zeta,
     lnm) gives mu: mu_isothermal, or a standard atmosphere's density times mu_scale times
-    exp(-lnm)."""
+    exp(-lnm). Arguments as :func:`flight_rhs` and :func:`point_mass_rates` (all [-])."""
     f, set_inputs = flight_rhs(mu_at, v_o, omega, i_sp, g_ratio)
     set_inputs(eta, Lambda)
     return f
 
 
-def flight_events(v_o, upsilon_rest, omega):
+def flight_events(v_o: float, upsilon_rest: float, omega: float) -> List[Event]:
     """The stops of a level-4 flight, as those of dynamics 3:
       orbit   v rises to upsilon_circular at the flight's r: the planet-relative speed at which
               the normal acceleration needs no lift (theta = 0), i.e. the inertial speed
               V + Omega r of a circular orbit at r;
       rest    v falls to upsilon_rest;
-      ground  zeta falls to 0 (h = 0, the planet's mean radius)."""
+      ground  zeta falls to 0 (h = 0, the planet's mean radius).
+
+    v_o, upsilon_rest and omega are the orbital upsilon-number, the rest speed and the signed
+    rotation number [-]; returns the three Events in that order."""
     vo2 = v_o * v_o
     w = omega * vo2
 
@@ -161,11 +231,18 @@ def flight_events(v_o, upsilon_rest, omega):
             Event("ground", lambda y: -y[2], +1)]
 
 
-def check_start(sphere, v_o, upsilon_0, theta_0, zeta_0):
+def check_start(sphere: "Sphere", v_o: float, upsilon_0: float, theta_0: float,
+                zeta_0: Optional[float]) -> None:
     """Refuse a level-4 start outside the valid ranges (ValueError naming the argument, its
     value and the range): zeta_0 in [0, 2 v_o^2] (h_0 up to one radius), theta_0 in
     [-pi/2, pi/2], |omega| below 1/v_o (the rate at which the equator would orbit), upsilon_0 in
-    (0, upsilon_circular at zeta_0) (the start below orbit, as levels 1-3 ask of v_o)."""
+    (0, upsilon_circular at zeta_0) (the start below orbit, as levels 1-3 ask of v_o).
+
+    Raises
+    ------
+    ValueError
+        sphere not a Sphere, zeta_0 None, or an argument out of its range.
+    """
     if not isinstance(sphere, Sphere):
         raise ValueError(f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
                          f"values at dynamics 4 are a Sphere, or None with mu_ground given (the "
@@ -193,11 +270,30 @@ class Sphere:
     atmosphere) or Sphere.of_planet (planet mode: the FMU's `rotation` and `atmosphere`).
     mu_ground is mu at the ground for the initial mass; atmosphere and H (m) are the dimensional
     atmosphere and scale height behind it, where there are ones (speed_of_sound uses them).
+
+    Parameters
+    ----------
+    mu_at : callable
+        mu_at(zeta, ln m) -> mu [-]; mu_at(0, 0) > 0.
+    omega : float
+        The signed rotation number Omega t_H [-], finite.
+    atmosphere : object, optional
+        The dimensional atmosphere behind mu_at (speed_of_sound(h) [m/s] for Mach).
+    H : float, optional
+        The reference scale height [m] that zeta is measured in.
+    description : str
+        For repr.
+
+    Raises
+    ------
+    ValueError
+        omega not finite, or mu_at(0, 0) not positive.
     """
 
     __slots__ = ("omega", "mu_at", "mu_ground", "atmosphere", "H", "description")
 
-    def __init__(self, mu_at, omega=0.0, atmosphere=None, H=None, description=""):
+    def __init__(self, mu_at: MuAt, omega: float = 0.0, atmosphere: Optional[Any] = None,
+                 H: Optional[float] = None, description: str = "") -> None:
         checks.finite("omega", omega)
         self.mu_at = mu_at
         self.omega = float(omega)
@@ -211,27 +307,41 @@ class Sphere:
         return f"Sphere({self.description}, omega={self.omega!r})"
 
     @classmethod
-    def isothermal(cls, mu_ground, omega=0.0, atmosphere=None, H=None):
-        """The isothermal atmosphere of the scales: mu = mu_ground exp(-zeta) m0/m."""
+    def isothermal(cls, mu_ground: float, omega: float = 0.0, atmosphere: Optional[Any] = None,
+                   H: Optional[float] = None) -> "Sphere":
+        """The isothermal atmosphere of the scales: mu = mu_ground exp(-zeta) m0/m [II.2, III.9].
+
+        mu_ground [-] > 0 is mu at the ground for the initial mass; the rest as the class."""
         checks.positive("mu_ground", mu_ground)
         return cls(_isothermal_mu(mu_ground, 1.0), omega, atmosphere, H,
                    f"isothermal, mu_ground={mu_ground!r}")
 
     @classmethod
-    def standard(cls, atmosphere, H, mu_scale, omega=0.0):
+    def standard(cls, atmosphere: Any, H: float, mu_scale: float,
+                 omega: float = 0.0) -> "Sphere":
         """A dimensional atmosphere (atmosphere.US1976, a TabulatedAtmosphere, or any object with
-        density(h)) over the scale height H (m): mu = rho(zeta H) mu_scale m0/m."""
+        density(h)) over the scale height H (m): mu = rho(zeta H) mu_scale m0/m.
+
+        mu_scale [m3/kg] > 0 is that of :func:`mu_scale`; H [m] > 0."""
         checks.positive("H", H, " m")
         checks.positive("mu_scale", mu_scale)
         mu_at = _mu_function(atmosphere, H, mu_scale)
         return cls(mu_at, omega, atmosphere, H, f"{atmosphere!r} over H={H!r} m")
 
     @classmethod
-    def of_planet(cls, planet, ballistic_coefficient, rotation=0, atmosphere=0):
+    def of_planet(cls, planet: Any, ballistic_coefficient: float, rotation: int = 0,
+                  atmosphere: int = 0) -> "Sphere":
         """Planet mode: rotation 0 (non-rotating), 1 (the flight due east along the equator),
         2 (due west), at the planet's sidereal rate; atmosphere 0 (the planet's isothermal
         one, as the other levels) or 1 (its standard atmosphere). ballistic_coefficient is
-        m0/(C_D S) in kg/m^2."""
+        m0/(C_D S) in kg/m^2; planet a :class:`~tavmodel.planets.Planet`.
+
+        Raises
+        ------
+        ValueError
+            rotation or atmosphere not a valid code, atmosphere = 1 on a planet without a
+            standard atmosphere, or ballistic_coefficient not positive.
+        """
         checks.one_of("rotation", rotation, ROTATIONS)
         checks.one_of("atmosphere", atmosphere, ATMOSPHERES)
         checks.positive("ballistic_coefficient", ballistic_coefficient, " kg/m2")
@@ -245,7 +355,7 @@ class Sphere:
         k = mu_scale(planet.V_H, planet.g, ballistic_coefficient)
         return cls.standard(planet.standard_atmosphere(), planet.H, k, omega)
 
-    def speed_of_sound(self, zeta):
+    def speed_of_sound(self, zeta: float) -> float:
         """The atmosphere's speed of sound at zeta, m/s (for Mach): below the bottom of its
         range at the bottom, above the top at the top (where the flight's density is
         continued isothermally)."""
