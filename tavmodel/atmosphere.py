@@ -90,7 +90,7 @@ class IsothermalAtmosphere:
     Attributes
     ----------
     H : float
-        Scale height R_s T / g [m] [II.2].
+        Scale height R_s T / g [m] (II.2).
 
     Raises
     ------
@@ -119,7 +119,7 @@ class IsothermalAtmosphere:
         )
 
     def pressure(self, h: float) -> float:
-        """Pressure p0 exp(-h/H) [Pa] at the altitude h [m] [II.2]."""
+        """Pressure p0 exp(-h/H) [Pa] at the altitude h [m] (II.2)."""
         checks.finite("h", h)
         return self.p0 * math.exp(-h / self.H)
 

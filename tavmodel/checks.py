@@ -129,7 +129,7 @@ def below_orbit(name: str, value: Any, upsilon_o: float) -> Any:
     name : str
         The argument's name.
     value : float or array_like
-        An upsilon-number V/V_H [-] [III.4].
+        An upsilon-number V/V_H [-] (III.4).
     upsilon_o : float
         The orbital upsilon-number [-].
 

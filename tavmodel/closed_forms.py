@@ -216,9 +216,9 @@ def upsilon(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayL
     Parameters
     ----------
     tau : array_like
-        Time t/t_H [-] [III.11], >= 0.
+        Time t/t_H [-] (III.11), >= 0.
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -248,9 +248,9 @@ def distance(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: Array
     Parameters
     ----------
     tau : array_like
-        Time t/t_H [-] [III.11], >= 0.
+        Time t/t_H [-] (III.11), >= 0.
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -282,7 +282,7 @@ def distance_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
     v : array_like
         upsilon-number [-], >= 0.
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -314,7 +314,7 @@ def tau_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta:
     v : array_like
         upsilon-number [-], >= 0.
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -357,7 +357,7 @@ def time_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     Parameters
     ----------
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -387,7 +387,7 @@ def distance_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     Parameters
     ----------
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -418,7 +418,7 @@ def time_to_rest(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     Parameters
     ----------
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -449,7 +449,7 @@ def glide_range(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     Parameters
     ----------
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -535,7 +535,7 @@ def equilibrium_quadrature(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike
     v : array_like
         upsilon-number [-], > 0.
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like
@@ -572,7 +572,7 @@ def equilibrium_quadrature_isp(v: ArrayLike, upsilon_0: ArrayLike, Lambda: Array
     v : array_like
         upsilon-number [-].
     upsilon_0 : array_like
-        Initial upsilon-number [-] [III.4], 0 < upsilon_0 < upsilon_o.
+        Initial upsilon-number [-] (III.4), 0 < upsilon_0 < upsilon_o.
     Lambda : array_like
         Lift-to-drag ratio L/D [-], > 0.
     eta : array_like

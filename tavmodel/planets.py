@@ -89,17 +89,17 @@ class Planet:
 
     @property
     def H(self) -> float:
-        """Scale height H = R_s T / g [m] [II.2]."""
+        """Scale height H = R_s T / g [m] (II.2)."""
         return self.R_s * self.T / self.g
 
     @property
     def V_H(self) -> float:
-        """Scale speed V_H = sqrt(2 g H) [m/s] [III.3a]."""
+        """Scale speed V_H = sqrt(2 g H) [m/s] (III.3a)."""
         return scale_speed(self.g, self.H)
 
     @property
     def t_H(self) -> float:
-        """Scale time t_H = sqrt(2 H / g) [s] [III.10]."""
+        """Scale time t_H = sqrt(2 H / g) [s] (III.10)."""
         return scale_time(self.g, self.H)
 
     @property

@@ -85,7 +85,7 @@ def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
     omega : float
         Rotation number Omega t_H [-], signed (:func:`omega_number`).
     dlnm : float
-        The mass flow dln(m)/dtau [-] [IV.8].
+        The mass flow dln(m)/dtau [-] (IV.8).
 
     Returns
     -------
@@ -137,7 +137,7 @@ def omega_number(rotation_rate: float, t_H: float, direction: int) -> float:
     """omega = direction Omega t_H [-]: direction +1 due east, -1 due west, 0 non-rotating
     (Omega < 0 for a retrograde planet).
 
-    rotation_rate is Omega [rad/s], t_H the scale time [s] [III.10]."""
+    rotation_rate is Omega [rad/s], t_H the scale time [s] (III.10)."""
     return direction * rotation_rate * t_H
 
 
