@@ -109,10 +109,29 @@ class Engine:
     """The engine behind Propulsion.fmu: the values of its variables (outputs as properties,
     computed at the current communication point) and what the FMI calls do with them.
 
+    Holds the parameters (eta_0, burnout_mass_ratio, upsilon_cutoff, t_cutoff) and inputs
+    (mass_ratio, upsilon) as attributes of their variables' names, the communication point,
+    the committed cut-off (the latch) and why initialisation failed, if it did. It knows no
+    FMI state: :class:`Propulsion` (on tavfmi.fmi2) checks each call against tavfmi.states and
+    routes fmi2SetupExperiment to :meth:`setup_experiment`, fmi2ExitInitializationMode to
+    :meth:`initialize`, fmi2DoStep to :meth:`step`, fmi2SetReal of an input to
+    :meth:`set_inputs`, fmi2GetReal/GetInteger to the attributes and properties, and
+    fmi2GetFMUstate/SetFMUstate (and their serialised forms) to :meth:`state` and
+    :meth:`restore`. No exception leaves it for a refusal: it logs an error instead.
+
     Parameters
     ----------
     log_error, log_warning, log_info : callable
-        Log a message with status Error (the call then answers Error), Warning, or OK.
+        Log a message (str) with status Error (the call then answers Error), Warning, or OK.
+
+    Attributes
+    ----------
+    eta : float
+        Output: thrust-to-weight ratio eta_0 / mass_ratio [-], 0 after the cut-off.
+    cutoff : int
+        Output: the cut-off's code (CUTOFFS: 0 none, 1 burnout, 2 target speed, 3 time).
+    cutoff_time : float
+        Output: the communication point of the cut-off, in the master's time unit; -1 before.
     """
 
     #: what an FMU state holds besides the parameters and inputs, with the type each must have
@@ -133,15 +152,18 @@ class Engine:
 
     # -- the outputs -----------------------------------------------------------------------------
     @property
-    def eta(self):
+    def eta(self) -> float:
+        """Thrust-to-weight ratio F/(m g) [-] at the current communication point."""
         return self._status()[0]
 
     @property
-    def cutoff(self):
+    def cutoff(self) -> int:
+        """The cut-off code at the current communication point (CUTOFF_NONE while burning)."""
         return self._status()[1]
 
     @property
-    def cutoff_time(self):
+    def cutoff_time(self) -> float:
+        """When the engine cut off, in the master's time unit; -1 while it has not."""
         return self._status()[2]
 
     def _condition(self):
@@ -166,7 +188,10 @@ class Engine:
         return self.eta_0 / self.mass_ratio, CUTOFF_NONE, -1.0
 
     # -- inputs and parameters -------------------------------------------------------------------
-    def set_inputs(self, pairs):
+    def set_inputs(self, pairs) -> None:
+        """Take (name, value) pairs of the inputs mass_ratio and upsilon (fmi2SetReal); a value
+        out of range is refused with a logged error and the last valid one kept, a mass_ratio
+        of 0 ("no value yet") ignored with a warning."""
         for name, value in pairs:
             self._set_input(name, value)
 
@@ -202,11 +227,14 @@ class Engine:
         return problems
 
     # -- the FMI calls ---------------------------------------------------------------------------
-    def setup_experiment(self, start_time):
+    def setup_experiment(self, start_time: float) -> None:
+        """fmi2SetupExperiment: the first communication point, in the master's time unit."""
         self.time = start_time
         self.last_step = 0.0
 
-    def initialize(self):
+    def initialize(self) -> None:
+        """fmi2ExitInitializationMode: check the parameters together (eta_0 / burnout_mass_ratio
+        within eta's range); on a failure log it as an error and refuse every step after."""
         problems = self._check_parameters()
         if problems:
             self.failure = "initialisation failed: " + "; ".join(problems)
@@ -215,7 +243,15 @@ class Engine:
         self.failure = None
         self.initialized = True
 
-    def step(self, current_time, step_size):
+    def step(self, current_time: float, step_size: float) -> bool:
+        """fmi2DoStep: commit a cut-off reached at current_time, then move to the step's end.
+
+        Returns
+        -------
+        bool
+            False if the step was refused (not initialised, or a bug caught and logged), True
+            otherwise (a refused step size is logged as an error, the time kept).
+        """
         try:
             return self._step(current_time, step_size)
         except Exception as e:  # a bug must not become fmi2Fatal and lose the instance
@@ -242,7 +278,8 @@ class Engine:
         return True
 
     # -- FMU state: parameters, inputs and the latch ---------------------------------------------
-    def state(self):
+    def state(self) -> dict:
+        """The parameters, inputs, time, latch and failure as JSON-friendly values (FMU state)."""
         state = {name: getattr(self, name) for name in _PARAMETERS + _INPUTS}
         state.update({name: getattr(self, name) for name in self._STATE}, failure=self.failure)
         return state
@@ -267,7 +304,13 @@ class Engine:
 
 
 class Propulsion(fmi2.Slave):
-    """Constant-thrust engine with burnout, target-speed and time cut-off; output eta."""
+    """Constant-thrust engine with burnout, target-speed and time cut-off; output eta.
+
+    The FMI 2.0 Co-Simulation slave pythonfmu instantiates: tavfmi.fmi2.Slave (the FMI states,
+    checked get/set, logging, FMU states) over the variables of this module's VARIABLES table,
+    with an :class:`Engine` (make_model) as its model. to_xml adds what pythonfmu does not
+    write: every output depends on both inputs at the same communication point.
+    """
 
     description = DESCRIPTION
     VARIABLES = VARIABLES

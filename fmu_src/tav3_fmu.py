@@ -10,4 +10,8 @@ import tav3_slave
 
 
 class TAV(tav3_slave.Tav3Slave, Fmi3Slave):
-    """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
+    """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html.
+
+    The FMI 3.0 Co-Simulation instance pythonfmu3 creates; everything is tav3_slave.Tav3Slave's
+    (the FMI layer) and its composed tav_logic.TavLogic's (the model).
+    """

@@ -81,7 +81,20 @@ class _Enumeration(Enumeration):
 
 
 class Tav3Slave(Fmi3Slave):
-    """FMI 3.0 Co-Simulation layer: variables from the interface table, logging, XML, state."""
+    """FMI 3.0 Co-Simulation layer: variables from the interface table, logging, XML, state.
+
+    Holds the FMI state (tavfmi.states), the worst status logged during the current call (the
+    C shim turns an Error into fmi3Error), the inputs of a set call under way and a composed
+    :class:`tav_logic.TavLogic` (attribute ``logic``), which holds the variables' values. It
+    registers every variable of interface.VARIABLES as its FMI 3.0 type (Float64, Int32 or an
+    enumeration) with getters and setters on the logic, plus the independent variable time.
+    fmi3EnterInitializationMode and fmi3ExitInitializationMode (logic.initialize), fmi3DoStep
+    (logic.step), fmi3Set/GetFloat64, Int32 (logic.set_inputs for inputs,
+    logic.preview_outputs for outputs read during initialisation) and fmi3Get/SetFMUState
+    (logic.state, logic.restore_or_refuse) are checked against the state table here before
+    they reach the logic. The FMU's entry script (tav3_fmu.py) derives the class pythonfmu3
+    instantiates from this one.
+    """
 
     log_categories = dict(Fmi3Slave.log_categories, logStatusWarning=WARNING_CATEGORY,
                           logEvents="Flight events: orbit, rest, ground (the FMU asks to "

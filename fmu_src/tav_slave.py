@@ -10,7 +10,16 @@ from tavfmi import fmi2
 
 
 class TAV(fmi2.Slave):
-    """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html."""
+    """Trans-atmospheric vehicle: inputs eta, Lambda; see documentation/index.html.
+
+    The FMI 2.0 Co-Simulation slave of TAV.fmu that pythonfmu instantiates (tav_fmu.py names
+    it): tavfmi.fmi2.Slave over the variables of interface.VARIABLES, with a
+    :class:`tav_logic.TavLogic` (make_model) as its model. Every FMI call reaches tavfmi.fmi2
+    first, which checks it against the state table tavfmi.states and routes it to the logic
+    (fmi2SetupExperiment, fmi2ExitInitializationMode, fmi2DoStep, fmi2Set/GetReal and
+    fmi2Set/GetInteger, fmi2Get/SetFMUstate); it adds the logEvents and logStatusWarning log
+    categories.
+    """
 
     description = DESCRIPTION
     VARIABLES = VARIABLES
