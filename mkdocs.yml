@@ -100,6 +100,7 @@ nav:
       - tavmodel.parameters: api/parameters.md
       - tavmodel.codes: api/codes.md
       - tavmodel.checks: api/checks.md
+      - fmu_src (the FMUs' Python code): api/fmu_src.md
   - Design decisions: design-decisions.md
   - Changelog: changelog.md
   - References: references.md
