@@ -9,7 +9,10 @@ initialisation and start-up drop out. Cases: the glide of benchmarks/fmu_step_co
 examples/mars_glide.toml (3.4 km/s at 75 km, level: a phugoid about the equilibrium glide; steps
 of 0.1 s = 0.0013 tau), all at the default rtol 1e-12.
 
-    python benchmarks/native_step_cost.py [--repeats 5]
+    python benchmarks/native_step_cost.py [--repeats 5] [--against OTHER/TAV.fmu]
+
+--against: also the C-master rows of another native TAV.fmu (e.g. one built from an earlier
+commit), each case alternating between the two builds, so a change is measured in one run.
 """
 import argparse
 import json
@@ -150,14 +153,37 @@ def paired(run, fmus, start, dt, short, long, repeats):
     return per_step, sorted(ratios)[len(ratios) // 2]
 
 
+def against(master, dirs, a, rounds=3):
+    """The C-master rows of --against beside this build's: per case, rounds of (against, this),
+    each the best of a.repeats; the best of the rounds."""
+    print()
+    print(f"1b. plain C master, one output read per step: --against {a.against} and this build "
+          f"(us per step, best of {rounds} alternating rounds)")
+    print(f"{'case':<36}{'against':>9}{'this':>8}{'added ns':>10}")
+    for name, (start, dt) in CASES.items():
+        best = {}
+        for _ in range(rounds):
+            for key in ("against", "native"):
+                us = c_master(master, dirs[key], start, dt, ["upsilon"], a.short, a.long,
+                              a.repeats)
+                best[key] = min(best.get(key, us), us)
+        print(f"{name:<36}{best['against']:9.3f}{best['native']:8.3f}"
+              f"{(best['native'] - best['against']) * 1e3:10.1f}")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--short", type=int, default=1000)
     p.add_argument("--long", type=int, default=41000)
     p.add_argument("--skip-importers", action="store_true", help="only the C master")
+    p.add_argument("--against", type=Path, help="another native TAV.fmu to compare with")
     a = p.parse_args()
     fmus, dirs, master = build()
+    if a.against:
+        dirs["against"] = BUILD / "against_dir"
+        with zipfile.ZipFile(a.against) as z:
+            z.extractall(dirs["against"])
     print(f"machine: {machine()}")
     print(f"C master pinned to CPU 0; steps {a.long} - {a.short}, best of {a.repeats}")
     print()
@@ -170,6 +196,8 @@ def main():
         target = TARGET_US.get(name)
         mark = "" if target is None else f"<= {target}" + (" ok" if nat <= target else " MISSED")
         print(f"{name:<36}{floor:8.3f}{nat:8.3f}{nat - floor:8.3f}{every:13.3f}{mark:>12}")
+    if a.against:
+        against(master, dirs, a)
     print()
     start, dt = CASES["dynamics 3, Mars entry (phugoid)"]
     env = python_env()

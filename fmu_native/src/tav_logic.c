@@ -537,7 +537,7 @@ static void rebase(TavLogic* L, double start_time)
 TavStatus tav_step(TavLogic* L, double t, double h)
 {
     TavData* d = &L->d;
-    char a[40], b[40], c[40];
+    char a[40], b[40];
     if (L->fmi == 3 && !d->started && isfinite(t)) {
         d->started = 1;
         rebase(L, t);
@@ -563,7 +563,6 @@ TavStatus tav_step(TavLogic* L, double t, double h)
 #ifdef TAV_FLOOR
     /* the do-nothing FMU of benchmarks/native_step_cost.py: this FMI layer, no physics */
     (void)b;
-    (void)c;
     return TAV_OK;
 #else
     const double tau = (t + h - d->t_start) / d->t_scale;
@@ -574,19 +573,20 @@ TavStatus tav_step(TavLogic* L, double t, double h)
         return TAV_ERROR;
     }
     char err[TAV_MESSAGE];
-    TavFlight before;
-    if (d->planet_mode) {
-        before = *f; /* the outputs in seconds can still refuse the new point (mass_ratio = 0) */
-    }
-    const int advanced = tav_flight_advance(f, tau, err, sizeof err);
-    if (advanced != 0) {
+    /* no copy of the flight for a rollback: advance refuses, the state unchanged, every point
+     * the outputs in seconds could refuse (they need mu > 0 and m/m0 > 0: the solver's points
+     * are finite, mu is floored at P_FLOOR, and m/m0 >= e^-700 where there is a ground) */
+    if (tav_flight_advance(f, tau, err, sizeof err) != 0) {
         LOG_ERROR("integration failed, state kept at t = %s: %s", R(a, t), err);
         return TAV_ERROR;
     }
-    if (copy_outputs(L, err, sizeof err) != 0) {
-        *f = before;
-        copy_outputs(L, c, sizeof c);
-        LOG_ERROR("doStep at t = %s failed: ValueError: %s", R(a, t), err);
+    char why[TAV_MESSAGE / 2];
+    if (copy_outputs(L, why, sizeof why) != 0) { /* cannot happen (above): never go on from it */
+        d->has_flight = 0;
+        d->has_failure = 1;
+        snprintf(d->failure, sizeof d->failure, "doStep at t = %s failed: ValueError: %s",
+                 R(a, t), why);
+        LOG_ERROR("%s", d->failure);
         return TAV_ERROR;
     }
     if (f->reason != 0 || (!f->theta_warned && tav_flight_theta_is_large(f))) {
