@@ -225,3 +225,63 @@ def test_model_exchange_calls_directly(native, tmp_path):
     _, ptr = _buf(4)
     assert status_of(lambda: fmu.setContinuousStates(ptr, 4)) != OK  # nx is 5
     s.close()
+
+
+def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path):
+    """The derivatives are evaluated once per change (a solver may read them all at once and one
+    by one as der(x_*)): each read after a change of the states, an input or an FMU state gives
+    the right-hand side there, IV.4, IV.5, IV.9, IV.8 of tavmodel.equations (the point mass,
+    unit time scale), to 1e-15 relative (the C terms are the same doubles but for the order of
+    a few products); going back to earlier states gives the earlier derivatives bit for bit."""
+    from tavmodel import equations as eq
+
+    d = tmp_path / "me"
+    with zipfile.ZipFile(native) as z:
+        z.extractall(d)
+    s = Instance(d, kind="me", dynamics=3, upsilon_0=12.0, theta_0=0.02, mu_0=0.004,
+                 Lambda=3.0, eta=0.2)
+    fmu, fmi3 = s.fmu, s.fmi3
+    i_sp, g_ratio = s.get("i_sp"), s.get("g_ratio")
+    names = ["der(x_upsilon)", "der(x_theta)", "der(x_ln_mu)", "der(x_Delta)",
+             "der(x_ln_mass_ratio)"]
+
+    def derivatives():
+        a, ptr = _buf(5)
+        (fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives)(ptr, 5)
+        assert list(a) == s.values(names)  # the same values whichever way they are read
+        return list(a)
+
+    def rhs(v, theta, ln_mu, Lambda, eta=0.2):
+        mu = math.exp(ln_mu)
+        return [eq.dv_dtau_IV4(v, theta, mu, eta), eq.dtheta_dtau_IV5(v, theta, mu, Lambda, V_O),
+                eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g_ratio), eq.dDelta_dtau(v, theta),
+                eq.dlnm_dtau_IV8(eta, i_sp, g_ratio)]
+
+    def set_states(x):
+        _, ptr = _buf(x)
+        assert status_of(lambda: fmu.setContinuousStates(ptr, 5)) == OK
+
+    assert s.exit() == OK
+    fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    x1 = [12.0, 0.02, math.log(0.004), 0.0, 0.0]
+    d1 = derivatives()
+    assert d1 == pytest.approx(rhs(12.0, 0.02, math.log(0.004), 3.0), rel=1e-15, abs=1e-300)
+    x2 = [11.5, -0.03, math.log(0.006), 2.0, -0.01]
+    set_states(x2)
+    d2 = derivatives()
+    assert d2 == pytest.approx(rhs(11.5, -0.03, math.log(0.006), 3.0), rel=1e-15)
+    assert d2[0] != d1[0] and d2[1] != d1[1]
+    state = fmu.getFMUState() if fmi3 else fmu.getFMUstate()
+    s.set("Lambda", 5.0)  # an input: IV.5's lift term
+    d3 = derivatives()
+    assert d3 == pytest.approx(rhs(11.5, -0.03, math.log(0.006), 5.0), rel=1e-15)
+    assert d3[1] != d2[1]
+    fmu.setTime(3.0)  # the dynamics are autonomous: the time changes nothing
+    assert derivatives() == d3
+    s.set("Lambda", 3.0)
+    set_states(x1)
+    assert derivatives() == d1
+    (fmu.setFMUState if fmi3 else fmu.setFMUstate)(state)
+    assert derivatives() == d2
+    s.close()

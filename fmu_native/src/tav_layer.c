@@ -188,6 +188,7 @@ TavStatus tav_state_set(TavLogic* L, const char* call, const void* state)
     L->d = s->data;
     L->d.initialized = initialized;
     L->preview_dirty = 1;
+    tav_rhs_changed(L);
     return TAV_OK;
 }
 

@@ -74,6 +74,12 @@ void tav_logic_reset(TavLogic* L)
     d->t_start = 0.0;
     d->t_scale = 1.0; /* t_H in planet mode: FMU time = t_scale * tau */
     L->preview_dirty = 1;
+    L->rhs_valid = 0;
+}
+
+void tav_rhs_changed(TavLogic* L)
+{
+    L->rhs_valid = 0;
 }
 
 void tav_logic_init(TavLogic* L, int fmi, int model_exchange, TavLog log, void* layer)
@@ -284,6 +290,7 @@ TavStatus tav_initialize(TavLogic* L)
     char err[TAV_MESSAGE / 2];
     int value_error;
     d->initialized = 1;
+    L->rhs_valid = 0;
     d->started = 0;
     d->terminated = 0;
     d->time = d->t_start;
@@ -437,10 +444,17 @@ static double extension_value(TavLogic* L, unsigned vr)
         if (f->reason != 0) {
             return 0.0;
         }
-        double dy[TAV_NMAX], dx[TAV_N_STATES];
-        tav_flight_rhs(f, y, dy);
-        y_to_x(f, dy, dx);
-        return dx[vr - TAV_VR_FIRST_DERIVATIVE] / d->t_scale;
+        const int cached = L->model_exchange && d->has_flight;
+        if (!cached || !L->rhs_valid) {
+            double dy[TAV_NMAX], dx[TAV_N_STATES];
+            tav_flight_rhs(f, y, dy);
+            y_to_x(f, dy, dx);
+            for (int i = 0; i < TAV_N_STATES; i++) {
+                L->rhs[i] = dx[i] / d->t_scale;
+            }
+            L->rhs_valid = cached;
+        }
+        return L->rhs[vr - TAV_VR_FIRST_DERIVATIVE];
     }
     const int e = (int)(vr - TAV_VR_FIRST_INDICATOR);
     if (e >= tav_flight_n_events(f)) {
@@ -489,6 +503,7 @@ TavStatus tav_set(TavLogic* L, const char* call, const char* kind, TavType type,
         }
     }
     TavStatus status = TAV_OK;
+    L->rhs_valid = 0;
     for (size_t i = 0; i < n; i++) {
         if (TAV_VARIABLES[vr[i]].causality == TAV_INPUT) {
             if (set_input(L, vr[i], values[i]) != TAV_OK) {
@@ -624,6 +639,7 @@ TavStatus tav_me_set_time(TavLogic* L, double time)
         return TAV_ERROR;
     }
     L->d.time = time;
+    L->rhs_valid = 0;
     return TAV_OK;
 }
 
@@ -636,6 +652,7 @@ TavStatus tav_me_set_states(TavLogic* L, const double* x, size_t n)
     if (!d->has_flight || d->flight.reason != 0) {
         return TAV_OK; /* no flight, or stopped: the state stays where the stop put it */
     }
+    L->rhs_valid = 0;
     /* the outputs must stay finite (the FMU's promise): a state where they are not (a NaN, an
      * infinity, v <= 0 in the equilibrium dynamics, m/m0 or mu beyond exp(709)) is outside the
      * model's domain and refused, the last valid one kept */
@@ -744,6 +761,7 @@ TavStatus tav_me_event_update(TavLogic* L, int* terminate, int* states_changed)
                 y[0] = f->upsilon_rest;
             }
             *states_changed = y[0] != f->y[0];
+            L->rhs_valid = 0;
             memcpy(f->y, y, sizeof y);
             y_to_x(f, f->y, d->x);
             f->tau = (d->time - d->t_start) / d->t_scale;

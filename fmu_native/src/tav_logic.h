@@ -53,10 +53,17 @@ typedef struct {
     int preview_dirty;
     int has_preview;  /* initialisation mode: the flight the parameters set so far give */
     TavFlight preview;
+    /* Model Exchange: the derivatives at (time, x, inputs, parameters) as last evaluated, valid
+     * until a set of one of them (tav_rhs_changed), so that a solver's reads of them, all at
+     * once or one by one, evaluate the right-hand side once */
+    int rhs_valid;
+    double rhs[TAV_N_STATES];
 } TavLogic;
 
 void tav_logic_init(TavLogic* L, int fmi, int model_exchange, TavLog log, void* layer);
 void tav_logic_reset(TavLogic* L);
+/* what the derivatives depend on may have changed (an FMU state taken, ...) */
+void tav_rhs_changed(TavLogic* L);
 
 /* -- values by value reference (get: 0 values after a refusal) --------------------------------- */
 /* call: the FMI function for the messages ("fmi2GetReal"); kind: its type ("Real", "Float64") */
