@@ -1,13 +1,11 @@
 """`tav build --native`: the native TAV.fmu (C, Co-Simulation and Model Exchange), FMI 2.0 or 3.0.
 
 The C sources are generated from the model's Python (fmu_native/generate.py) into the FMU's
-sources/ folder and compiled with the C compiler found as $CC, else cc or gcc; the binary needs
-only libc and libm. See docs/native.md.
+sources/ folder and compiled with the C compiler of tavtools.compiler ($CC, else cc, gcc or
+clang); the binary needs only libc and libm. See docs/native.md.
 """
-import os
 import platform
 import shutil
-import subprocess
 import sys
 import tempfile
 import zipfile
@@ -15,7 +13,7 @@ from pathlib import Path
 
 from fmu_native import generate
 
-from . import paths
+from . import compiler, paths
 
 DEFAULT_NATIVE = paths.NATIVE_FMU
 DEFAULT_NATIVE3 = paths.NATIVE_FMU3
@@ -28,15 +26,6 @@ CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fvisibil
 # report ends the process
 SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer",
             "-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all"]
-
-
-def compiler():
-    """The C compiler: $CC, else cc, gcc or clang on PATH."""
-    for cc in [os.environ.get("CC")] + ["cc", "gcc", "clang"]:
-        if cc and shutil.which(cc.split()[0]):
-            return cc.split()
-    raise RuntimeError("no C compiler found: set CC or install gcc (tav build --native compiles "
-                       "the FMU's C sources)")
 
 
 def platform_folder(fmi_version):
@@ -58,12 +47,10 @@ def library_suffix():
 
 def compile_library(source_dir, files, out, defines=(), sanitize=False, extra=()):
     """Compile source_dir/files (+ extra sources) into the shared library out."""
-    cmd = compiler() + CFLAGS + (SANITIZE if sanitize else []) + [f"-D{d}" for d in defines]
-    cmd += ["-I", str(source_dir), "-o", str(out)]
-    cmd += [str(Path(source_dir) / f) for f in files] + [str(e) for e in extra] + ["-lm"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise RuntimeError(f"compiling the native FMU failed ({' '.join(cmd)}):\n{res.stderr}")
+    args = CFLAGS + (SANITIZE if sanitize else []) + [f"-D{d}" for d in defines]
+    args += ["-I", str(source_dir), "-o", str(out)]
+    args += [str(Path(source_dir) / f) for f in files] + [str(e) for e in extra] + ["-lm"]
+    compiler.run(args, "native FMU")
     return out
 
 

@@ -17,9 +17,7 @@ untested.
 from __future__ import annotations
 
 import os
-import shlex
 import shutil
-import subprocess
 import sys
 import sysconfig
 import tempfile
@@ -27,6 +25,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 from typing import Callable, Dict, Optional, Sequence
+
+from . import compiler
 
 __all__ = [
     "INNER_LIBRARY",
@@ -83,7 +83,7 @@ def compile_shim(dest: Path, stop_time_vr: Optional[int] = None, warnings_are_no
                  python_version: Optional[str] = None) -> Path:
     """Compile the shim into the shared library ``dest`` and return ``dest``.
 
-    Runs ``${CC:-gcc} -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION=... -DSHIM_LIBPYTHON_SONAME=...
+    Runs ``$CC -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION=... -DSHIM_LIBPYTHON_SONAME=...
     [-DSHIM_STOP_TIME_VR=n] [-DSHIM_WARNINGS_ARE_NOTES=1] -o dest fmi2_shim.c -ldl``:
     ``stop_time_vr`` is the value reference of the Real output holding the exact stop time
     (reported as fmi2LastSuccessfulTime after a Discard); ``warnings_are_notes`` keeps logged
@@ -115,29 +115,16 @@ def python_defines(python_version: Optional[str] = None) -> list:
 
 def _compile(src: Path, dest: Path, flags: Sequence[str], what: str,
              python_version: Optional[str] = None) -> Path:
-    """``${CC:-gcc} -std=c99 -O2 -shared -fPIC <python_defines> *flags -o dest src -ldl``; returns
-    ``dest``. Raises RuntimeError naming the command (and ``what``) when no compiler exists or it
-    fails."""
+    """``$CC -std=c99 -O2 -shared -fPIC <python_defines> *flags -o dest src -ldl`` (the compiler
+    of tavtools.compiler); returns ``dest``. Raises RuntimeError naming the command (and
+    ``what``) when no compiler exists or it fails."""
     dest = Path(dest)
-    cc = shlex.split(os.environ.get("CC") or "gcc")
-    cmd = [*cc, "-std=c99", "-O2", "-shared", "-fPIC", *python_defines(python_version), *flags,
-           "-o", str(dest), str(src), "-ldl"]
-    printable = " ".join(shlex.quote(c) for c in cmd)
-    if not cc or shutil.which(cc[0]) is None:
-        raise RuntimeError(
-            f"cannot compile the {what}: compiler {cc[0] if cc else '<empty $CC>'!r} not found "
-            f"(command: {printable}); install gcc or set $CC"
-        )
     dest.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-    except OSError as exc:
-        raise RuntimeError(f"cannot run the C compiler: {printable}: {exc}") from exc
-    if proc.returncode != 0 or not dest.is_file():
-        raise RuntimeError(
-            f"compiling the {what} failed (exit {proc.returncode}): {printable}\n"
-            f"{proc.stdout}{proc.stderr}"
-        )
+    args = ["-std=c99", "-O2", "-shared", "-fPIC", *python_defines(python_version), *flags,
+            "-o", str(dest), str(src), "-ldl"]
+    compiler.run(args, what)
+    if not dest.is_file():
+        raise RuntimeError(f"compiling the {what} wrote no {dest}")
     return dest
 
 

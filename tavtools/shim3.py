@@ -39,7 +39,7 @@ def compile_shim3(dest: Path, stop_time_vr: Optional[int] = None,
                   python_version: Optional[str] = None) -> Path:
     """Compile the FMI 3.0 shim into the shared library ``dest`` and return ``dest``.
 
-    Runs ``${CC:-gcc} -std=c99 -O2 -shared -fPIC <tavtools.shim.python_defines>
+    Runs ``$CC -std=c99 -O2 -shared -fPIC <tavtools.shim.python_defines>
     [-DSHIM_STOP_TIME_VR=n] [-DSHIM_START_TIME_VR=m] [-DSHIM_WARNINGS_ARE_NOTES=1] -o dest
     fmi3_shim.c -ldl``; raises RuntimeError naming the command when no compiler exists or it
     fails."""

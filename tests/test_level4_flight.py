@@ -532,7 +532,8 @@ def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path)
 
     from fmu_native.generate import SRC, constants_header
     from tavmodel._dop853_kernels import KERNELS
-    from tavtools.build_native import CFLAGS, compiler
+    from tavtools.build_native import CFLAGS
+    from tavtools.compiler import command as compiler
 
     if not any(shutil.which(c) for c in ("cc", "gcc", "clang")):
         pytest.skip("no C compiler on PATH")

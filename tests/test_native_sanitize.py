@@ -26,7 +26,7 @@ FLAGS = ["-std=c99", "-O1", "-g", "-fno-omit-frame-pointer", "-ffp-contract=off"
 
 
 def _cc():
-    from tavtools.build_native import compiler
+    from tavtools.compiler import command as compiler
 
     return compiler()
 

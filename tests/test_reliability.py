@@ -110,7 +110,7 @@ SANITIZER_REPORT = re.compile(r"ERROR: (Address|Leak)Sanitizer|runtime error:|"
 
 def _sanitizer_env():
     """The environment of a child that loads the sanitized FMU."""
-    from tavtools.build_native import compiler
+    from tavtools.compiler import command as compiler
 
     libs = []
     for name in ("libasan.so", "libubsan.so"):

@@ -217,6 +217,39 @@ def test_compile_shim_reports_missing_compiler(tmp_path, monkeypatch):
         compile_shim(tmp_path / "x.so")
 
 
+def test_the_shim_and_the_native_build_find_one_compiler_alike(tmp_path, monkeypatch):
+    """tavtools.compiler for both: $CC split as a shell does (a quoted path with a space, an
+    argument), the same refusal naming the command for a $CC that is not there, and, with $CC
+    unset and nothing on PATH, one naming the compilers looked for."""
+    from tavtools import compiler
+    from tavtools.build_native import compile_library
+
+    gcc = shutil.which("gcc") or shutil.which("cc")
+    if gcc is None:
+        pytest.skip("no C compiler on PATH")
+    spaced = tmp_path / "my cc" / "gcc"
+    spaced.parent.mkdir()
+    spaced.symlink_to(gcc)
+    monkeypatch.setenv("CC", f'"{spaced}" -DTAV_UNUSED=1')
+    assert compiler.command() == [str(spaced), "-DTAV_UNUSED=1"]
+    assert compile_shim(tmp_path / "x.so").is_file()
+    src = tmp_path / "one.c"
+    src.write_text("int tav_one(void) { return 1; }\n")
+    assert compile_library(tmp_path, ["one.c"], tmp_path / "one.so").is_file()
+    monkeypatch.setenv("CC", "/nonexistent/tav-cc")
+    for build, flag in [(lambda: compile_shim(tmp_path / "y.so"), "-ldl"),
+                        (lambda: compile_library(tmp_path, ["one.c"], tmp_path / "y.so"), "-lm")]:
+        with pytest.raises(RuntimeError, match=r"compiler '/nonexistent/tav-cc' \(from \$CC\) "
+                                               r"not found \(command: /nonexistent/tav-cc -std=c99 "
+                                               rf".*{flag}\); install gcc or set \$CC"):
+            build()
+    monkeypatch.delenv("CC")
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    with pytest.raises(RuntimeError, match=r"no C compiler found \(\$CC is unset; none of cc, "
+                                           r"gcc, clang is on PATH\) \(command: cc -std=c99"):
+        compile_library(tmp_path, ["one.c"], tmp_path / "z.so")
+
+
 def test_shim_exports_full_fmi2_cs_api(fmu_dir):
     lib = ctypes.CDLL(str(fmu_dir / "binaries" / "linux64" / f"{MODEL_ID}.so"))
     names = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
