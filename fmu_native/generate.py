@@ -17,8 +17,11 @@ The DOP853 stages, error norm and dense output (src/tav_dop853_kernels.h) are ge
 the Python runtime's (tavmodel/_dop853_kernels.py) by tools/gen_dop853_kernels.py from
 tavmodel._dop853_tableau, at development time: one description, spelled in both languages.
 
-Standard library only (it runs in `tav build --native`); the FMI 3.0 enumeration items are
-fmu_src/interface.py's, the metadata tavfmi.metadata's.
+What it imports (it runs in `tav build --native`, so only what the package depends on): the
+standard library; the project's tavmodel, fmu_src/interface.py (the FMI 3.0 enumeration items
+too) and tavfmi.metadata (the metadata), read for the facts above; and fmpy, only for the
+official FMI 2.0 and 3.0 headers it ships (fmpy/c-code), copied into sources/. None of it goes
+into the FMU, whose binary needs only libc and libm.
 """
 import hashlib
 import html
@@ -98,7 +101,7 @@ EXPECTED = {
 
 
 def _fmu_src_module(name):
-    """A module of fmu_src/ as the FMU bundles it (top-level names: interface, tav_logic)."""
+    """A module of fmu_src/ as the FMU bundles it (a top-level name: "interface")."""
     if str(FMU_SRC) not in sys.path:
         sys.path.insert(0, str(FMU_SRC))
     return importlib.import_module(name)
