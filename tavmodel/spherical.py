@@ -53,15 +53,15 @@ ZETA_0_MAX_OVER_2VO2 = 1.0
 _LN_MU_MAX = 700.0  # a trial stage whose mu would leave the double range is rejected
 
 
-def r_ratio(zeta: float, v_o: float) -> float:
+def r_ratio(zeta: float, upsilon_o: float) -> float:
     """r/R = 1 + h/R = 1 + zeta/(2 v_o^2) [-], since H/R = 1/(2 v_o^2) (III.4 at V_o).
 
-    zeta is the altitude h/H [-], v_o the orbital upsilon-number upsilon_o [-]."""
-    return 1.0 + zeta / (2.0 * v_o * v_o)
+    zeta is the altitude h/H [-], upsilon_o (v_o in the formulas) the orbital upsilon-number [-]."""
+    return 1.0 + zeta / (2.0 * upsilon_o * upsilon_o)
 
 
 def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
-                     Lambda: float, v_o: float, omega: float, dlnm: float) -> List[float]:
+                     Lambda: float, upsilon_o: float, omega: float, dlnm: float) -> List[float]:
     """The level-4 rates [dv, dtheta, dzeta, dDelta, dln m]/dtau at y = (v, theta, zeta, Delta,
     ln m) with mu the mu-ratio there and dlnm the mass flow (IV.8):
         tangential    dv/dtau = eta - mu v^2 - (g/g0 - omega^2 v_o^2 r/R) sin(theta)
@@ -81,7 +81,7 @@ def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
         upsilon-number [-], flight-path angle [rad], altitude h/H [-] and mu-ratio [-] there.
     eta, Lambda : float
         Thrust-to-weight F/(m g) and lift-to-drag L/D [-].
-    v_o : float
+    upsilon_o : float
         Orbital upsilon-number upsilon_o [-].
     omega : float
         Rotation number Omega t_H [-], signed (:func:`omega_number`).
@@ -93,7 +93,7 @@ def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
     list of float
         [dv, dtheta, dzeta, dDelta, dln m]/dtau [-] (dtheta in rad).
     """
-    vo2 = v_o * v_o
+    vo2 = upsilon_o * upsilon_o
     r_R = 1.0 + zeta / (2.0 * vo2)
     gravity = 1.0 / (r_R * r_R)
     transport = omega * omega * vo2 * r_R
@@ -142,19 +142,19 @@ def omega_number(rotation_rate: float, t_H: float, direction: int) -> float:
     return direction * rotation_rate * t_H
 
 
-def upsilon_circular(r_R: float, v_o: float, omega: float) -> float:
+def upsilon_circular(r_R: float, upsilon_o: float, omega: float) -> float:
     """Planet-relative speed of a circular orbit at r along the flight: the normal balance
     g - V^2/r - 2 Omega V - Omega^2 r = 0, i.e. (V + Omega r)^2 = g r, in upsilon:
     v = v_o / sqrt(r/R) - omega v_o^2 r/R [-]. v_o without rotation at r = R.
 
-    r_R is r/R [-] (:func:`r_ratio`), v_o the orbital upsilon-number [-], omega the signed
-    rotation number [-] (:func:`omega_number`)."""
-    return v_o / sqrt(r_R) - omega * v_o * v_o * r_R
+    r_R is r/R [-] (:func:`r_ratio`), upsilon_o (v_o) the orbital upsilon-number [-], omega
+    the signed rotation number [-] (:func:`omega_number`)."""
+    return upsilon_o / sqrt(r_R) - omega * upsilon_o * upsilon_o * r_R
 
 
 # ---- the flight's right-hand side, events and start -------------------------------------------
 
-def flight_rhs(mu_at: MuAt, v_o: float, omega: float, i_sp: float, g_ratio: float
+def flight_rhs(mu_at: MuAt, upsilon_o: float, omega: float, i_sp: float, g_ratio: float
                ) -> Tuple[Callable[[List[float]], List[float]], Callable[[float, float], None]]:
     """(f, set_inputs): the level-4 right-hand side f(y), y = (v, theta, zeta, Delta, ln m), and
     the setter of the inputs (eta, Lambda) it holds in its closure's cells, so that an input
@@ -166,7 +166,7 @@ def flight_rhs(mu_at: MuAt, v_o: float, omega: float, i_sp: float, g_ratio: floa
     ----------
     mu_at : callable
         mu_at(zeta, ln m) -> mu [-].
-    v_o, omega : float
+    upsilon_o, omega : float
         Orbital upsilon-number and signed rotation number [-].
     i_sp, g_ratio : float
         Non-dimensional specific impulse I_sp/t_H and g/g0 [-] (the mass flow, IV.8).
@@ -194,23 +194,23 @@ def flight_rhs(mu_at: MuAt, v_o: float, omega: float, i_sp: float, g_ratio: floa
         if mu == inf:
             return inf5
         try:
-            return rates(v, y[1], zeta, mu, eta, Lam, v_o, omega, dlnm)
+            return rates(v, y[1], zeta, mu, eta, Lam, upsilon_o, omega, dlnm)
         except ValueError:  # sin/cos of an infinite theta in a trial stage: reject
             return inf5
     return f, set_inputs
 
 
-def point_mass_rhs(eta: float, Lambda: float, v_o: float, omega: float, i_sp: float,
+def point_mass_rhs(eta: float, Lambda: float, upsilon_o: float, omega: float, i_sp: float,
                    g_ratio: float, mu_at: MuAt) -> Callable[[List[float]], List[float]]:
     """The level-4 right-hand side f(y) for inputs held constant (flight_rhs's f). mu_at(zeta,
     lnm) gives mu: mu_isothermal, or a standard atmosphere's density times mu_scale times
     exp(-lnm). Arguments as :func:`flight_rhs` and :func:`point_mass_rates` (all [-])."""
-    f, set_inputs = flight_rhs(mu_at, v_o, omega, i_sp, g_ratio)
+    f, set_inputs = flight_rhs(mu_at, upsilon_o, omega, i_sp, g_ratio)
     set_inputs(eta, Lambda)
     return f
 
 
-def flight_events(v_o: float, upsilon_rest: float, omega: float) -> List[Event]:
+def flight_events(upsilon_o: float, upsilon_rest: float, omega: float) -> List[Event]:
     """The stops of a level-4 flight, as those of dynamics 3:
       orbit   v rises to upsilon_circular at the flight's r: the planet-relative speed at which
               the normal acceleration needs no lift (theta = 0), i.e. the inertial speed
@@ -218,21 +218,21 @@ def flight_events(v_o: float, upsilon_rest: float, omega: float) -> List[Event]:
       rest    v falls to upsilon_rest;
       ground  zeta falls to 0 (h = 0, the planet's mean radius).
 
-    v_o, upsilon_rest and omega are the orbital upsilon-number, the rest speed and the signed
-    rotation number [-]; returns the three Events in that order."""
-    vo2 = v_o * v_o
+    upsilon_o, upsilon_rest and omega are the orbital upsilon-number, the rest speed and the
+    signed rotation number [-]; returns the three Events in that order."""
+    vo2 = upsilon_o * upsilon_o
     w = omega * vo2
 
     def orbit(y):
         r_R = 1.0 + y[2] / (2.0 * vo2)
-        return y[0] - (v_o / sqrt(r_R) - w * r_R) if r_R > 0.0 else -inf
+        return y[0] - (upsilon_o / sqrt(r_R) - w * r_R) if r_R > 0.0 else -inf
 
     return [Event("orbit", orbit, +1),
             Event("rest", lambda y: y[0] - upsilon_rest, -1),
             Event("ground", lambda y: -y[2], +1)]
 
 
-def check_start(sphere: "Sphere", v_o: float, upsilon_0: float, theta_0: float,
+def check_start(sphere: "Sphere", upsilon_o: float, upsilon_0: float, theta_0: float,
                 zeta_0: Optional[float]) -> None:
     """Refuse a level-4 start outside the valid ranges (ValueError naming the argument, its
     value and the range): zeta_0 in [0, 2 v_o^2] (h_0 up to one radius), theta_0 in
@@ -248,14 +248,15 @@ def check_start(sphere: "Sphere", v_o: float, upsilon_0: float, theta_0: float,
         raise ValueError(f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
                          f"values at dynamics 4 are a Sphere, or None with mu_ground given (the "
                          f"isothermal non-rotating planet)")
-    zeta_max = ZETA_0_MAX_OVER_2VO2 * 2.0 * v_o * v_o
+    zeta_max = ZETA_0_MAX_OVER_2VO2 * 2.0 * upsilon_o * upsilon_o
     if zeta_0 is None:
         raise ValueError(f"zeta_0 = None: dynamics 4 starts from the altitude zeta_0 = h_0/H, "
                          f"valid range [0, {zeta_max:g}]")
     checks.in_range("zeta_0", zeta_0, 0.0, zeta_max)
     checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
-    checks.in_range("omega", sphere.omega, -1.0 / v_o, 1.0 / v_o, low_open=True, high_open=True)
-    v_c = upsilon_circular(r_ratio(zeta_0, v_o), v_o, sphere.omega)
+    checks.in_range("omega", sphere.omega, -1.0 / upsilon_o, 1.0 / upsilon_o, low_open=True,
+                    high_open=True)
+    v_c = upsilon_circular(r_ratio(zeta_0, upsilon_o), upsilon_o, sphere.omega)
     checks.in_range("upsilon_0", upsilon_0, 0.0, v_c, low_open=True, high_open=True)
 
 
