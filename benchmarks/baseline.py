@@ -10,6 +10,7 @@ that starts with a label and goes on with numbers, the row of the round whose nu
 lowest, compared column by column from the first one that differs (the least disturbed run),
 before beside after.
 """
+
 import re
 import sys
 
@@ -56,28 +57,37 @@ def main():
     if "--rounds" in args:
         i = args.index("--rounds")
         rounds = int(args[i + 1])
-        del args[i:i + 2]
+        del args[i : i + 2]
     if len(args) < 2:
         sys.exit(__doc__)
     rev, script, rest = args[0], args[1], args[2:]
     src = baseline_tree(rev)
     best = {"before": {}, "after": {}}
     for r in range(1, rounds + 1):
-        for side, tree, path in (("before", src, src / "benchmarks" / script),
-                                 ("after", ROOT, HERE / script)):
-            print(f"== round {r}, {side} ({rev if side == 'before' else 'this tree'}): "
-                  f"{script} {' '.join(rest)}", flush=True)
+        for side, tree, path in (
+            ("before", src, src / "benchmarks" / script),
+            ("after", ROOT, HERE / script),
+        ):
+            print(
+                f"== round {r}, {side} ({rev if side == 'before' else 'this tree'}): "
+                f"{script} {' '.join(rest)}",
+                flush=True,
+            )
             out = run_in(tree, [path, *rest], cwd=tree, capture_output=True, text=True).stdout
             print(out, flush=True)
             keep_best(best[side], rows(out))
-    print(f"== best of {rounds} rounds (per row, the round with the lowest numbers, first "
-          f"differing column first)")
+    print(
+        f"== best of {rounds} rounds (per row, the round with the lowest numbers, first "
+        f"differing column first)"
+    )
     for label, after in best["after"].items():
         before = best["before"].get(label)
         if before is None:
             continue
-        print(f"{label:<28} before {' '.join(f'{x:g}' for x in before):<40} "
-              f"after {' '.join(f'{x:g}' for x in after)}")
+        print(
+            f"{label:<28} before {' '.join(f'{x:g}' for x in before):<40} "
+            f"after {' '.join(f'{x:g}' for x in after)}"
+        )
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ is the best of --repeats. Run it pinned (`taskset -c 0`) on a busy machine. Accu
 same runs: dynamics 1 against the closed forms chained step by step, 2 and 3 against scipy's
 DOP853 restarted at every step (tests/piecewise_refs.py).
 """
+
 import argparse
 import json
 import math
@@ -32,18 +33,37 @@ CASES = {
 STEPS = (0.01, 0.1)
 SPAN = 22.0  # tau
 MASTERS = ("none", "constant", "changing")
-OUTPUTS = ["upsilon", "theta", "mu", "Delta", "mass_ratio", "load_factor", "V", "h", "D", "q",
-           "Mach", "tau", "event_time"]
+OUTPUTS = [
+    "upsilon",
+    "theta",
+    "mu",
+    "Delta",
+    "mass_ratio",
+    "load_factor",
+    "V",
+    "h",
+    "D",
+    "q",
+    "Mach",
+    "tau",
+    "event_time",
+]
 
 
 def schedule(n, h, Lambda0, eta0):
     # the same sinusoids as tests/piecewise_refs.schedule (kept here: the workers import
     # nothing of the repository, see the module docstring)
-    return [(Lambda0 * (1.0 + 0.1 * math.sin(2 * math.pi * k * h / 10.0)),
-             eta0 * (1.0 + 0.1 * math.cos(2 * math.pi * k * h / 10.0))) for k in range(n)]
+    return [
+        (
+            Lambda0 * (1.0 + 0.1 * math.sin(2 * math.pi * k * h / 10.0)),
+            eta0 * (1.0 + 0.1 * math.cos(2 * math.pi * k * h / 10.0)),
+        )
+        for k in range(n)
+    ]
 
 
 # -- workers ---------------------------------------------------------------------------------
+
 
 def fmu_worker(unzipped, repeats, floor):
     """us/step of each (dynamics, h, master) for one extracted FMU; the changing runs' states."""
@@ -63,8 +83,12 @@ def fmu_worker(unzipped, repeats, floor):
             for master in MASTERS:
                 best, rows = math.inf, None
                 for _ in range(repeats):
-                    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=ident,
-                                    instanceName="bench")
+                    fmu = FMU2Slave(
+                        guid=md.guid,
+                        unzipDirectory=unzipped,
+                        modelIdentifier=ident,
+                        instanceName="bench",
+                    )
                     fmu.instantiate()
                     fmu.setupExperiment(startTime=0.0)
                     fmu.enterInitializationMode()
@@ -74,7 +98,9 @@ def fmu_worker(unzipped, repeats, floor):
                         else:
                             fmu.setReal([vr[name]], [value])
                     fmu.exitInitializationMode()
-                    values = None if master == "none" else (sched if master == "changing" else const)
+                    values = (
+                        None if master == "none" else (sched if master == "changing" else const)
+                    )
                     out = []
                     t0 = time.perf_counter()
                     for k in range(n):
@@ -89,8 +115,9 @@ def fmu_worker(unzipped, repeats, floor):
                 key = f"{dyn} {h} {master}"
                 results[key] = best / n * 1e6
                 if master == "changing" and not floor:
-                    results[key + " rows"] = [(r[OUTPUTS.index("tau")], r[0], r[1], r[2], r[3],
-                                               r[4]) for r in rows]
+                    results[key + " rows"] = [
+                        (r[OUTPUTS.index("tau")], r[0], r[1], r[2], r[3], r[4]) for r in rows
+                    ]
     return results
 
 
@@ -104,8 +131,10 @@ def flight_worker(repeats):
         kw = dict(dynamics=p.pop("dynamics"), upsilon_o=19.4, i_sp=10.0, **p)
         for h in STEPS:
             n = int(round(SPAN / h))
-            for master, values in (("constant", None),
-                                   ("changing", schedule(n, h, p["Lambda"], p["eta"]))):
+            for master, values in (
+                ("constant", None),
+                ("changing", schedule(n, h, p["Lambda"], p["eta"])),
+            ):
                 best = math.inf
                 for _ in range(repeats):
                     f = Flight(**kw)
@@ -121,6 +150,7 @@ def flight_worker(repeats):
 
 # -- the run ---------------------------------------------------------------------------------
 
+
 def extract(fmu, dest):
     from fmpy import extract as fmpy_extract
 
@@ -131,9 +161,11 @@ def build_baseline(rev):
     """TAV.fmu of revision rev, built by that revision's own tools, and its source tree."""
     src = baseline_tree(rev)
     fmu = BUILD / "baseline" / "TAV.fmu"
-    code = ("import tavmodel; from tavtools.build import build_tav; "
-            f"assert tavmodel.__file__.startswith({str(src)!r}), tavmodel.__file__; "
-            f"build_tav({str(fmu)!r})")
+    code = (
+        "import tavmodel; from tavtools.build import build_tav; "
+        f"assert tavmodel.__file__.startswith({str(src)!r}), tavmodel.__file__; "
+        f"build_tav({str(fmu)!r})"
+    )
     run_in(src, ["-c", code], cwd=src)
     return fmu, src
 
@@ -157,6 +189,7 @@ def errors(rows, dyn, h):
     """Max relative error of upsilon (and theta absolute, dynamics 3) against the reference."""
     sys.path.insert(0, str(ROOT / "tests"))
     import numpy as np
+
     import piecewise_refs as ref
 
     p = CASES[dyn]
@@ -213,8 +246,10 @@ def main():
         print(f"before = {a.baseline} ({fl['before']['tavmodel']}), after = this tree")
     print()
     print("through fmpy (FMU2Slave: setReal(Lambda, eta) + doStep + getReal of 13 outputs)")
-    head = (f"{'case':<24}{'h':>6}{'floor':>8}{'none':>8}{'const':>8}{'chang.':>8}"
-            f"{'ratio':>7}{'ratio/none':>11}{'added':>8}{'target':>8}{'max rel err':>13}")
+    head = (
+        f"{'case':<24}{'h':>6}{'floor':>8}{'none':>8}{'const':>8}{'chang.':>8}"
+        f"{'ratio':>7}{'ratio/none':>11}{'added':>8}{'target':>8}{'max rel err':>13}"
+    )
     print(head)
     for dyn in CASES:
         for h in STEPS:
@@ -225,9 +260,11 @@ def main():
                 err, th = errors(r[f"{dyn} {h} changing rows"], dyn, h)
                 e = f"{err:.1e}" + (f" th {th:.0e}" if th is not None else "")
                 ok = "met" if chg / const <= 3.0 else "MISSED"
-                print(f"{f'dynamics {dyn} {name}':<24}{h:>6}{fl_chg:8.1f}{none:8.1f}{const:8.1f}"
-                      f"{chg:8.1f}{chg / const:7.2f}{chg / none:11.2f}{chg - const:8.1f}"
-                      f"{ok:>8}  {e}")
+                print(
+                    f"{f'dynamics {dyn} {name}':<24}{h:>6}{fl_chg:8.1f}{none:8.1f}{const:8.1f}"
+                    f"{chg:8.1f}{chg / const:7.2f}{chg / none:11.2f}{chg - const:8.1f}"
+                    f"{ok:>8}  {e}"
+                )
     print()
     print("in-process Flight (set_inputs + advance per step)")
     print(f"{'case':<24}{'h':>6}{'const':>8}{'chang.':>8}{'ratio':>7}{'added':>8}")
@@ -235,8 +272,9 @@ def main():
         for h in STEPS:
             for name in flights:
                 c, g = fl[name][f"{dyn} {h} constant"], fl[name][f"{dyn} {h} changing"]
-                print(f"{f'dynamics {dyn} {name}':<24}{h:>6}{c:8.2f}{g:8.2f}{g / c:7.2f}"
-                      f"{g - c:8.2f}")
+                print(
+                    f"{f'dynamics {dyn} {name}':<24}{h:>6}{c:8.2f}{g:8.2f}{g / c:7.2f}{g - c:8.2f}"
+                )
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
 """Vectorised closed forms over 10^6 points against a bare numpy expression of the same formula."""
+
 import sys
 import time
 from pathlib import Path
@@ -32,24 +33,28 @@ def main(n=1_000_000):
 
     def bare_boost():
         return v_o * k * np.tan(np.arctan(v0 / (v_o * k)) + k * tau / (L * v_o))
+
     rows.append(("boost upsilon(tau)", lambda: cf.upsilon(tau, v0, L, eta, v_o), bare_boost))
     # glide, VII.2 with C: v = v_o tanh(atanh(v0/v_o) - tau/(Lambda v_o))
     Lg = 3.0
 
     def bare_glide():
         return v_o * np.tanh(np.maximum(np.arctanh(v0 / v_o) - tau / (Lg * v_o), 0.0))
+
     rows.append(("glide upsilon(tau)", lambda: cf.upsilon(tau, v0, Lg, 0.0, v_o), bare_glide))
 
     # glide range, VII.7 as implemented for any s < 0: (Lambda v_o^2/2) ln[s/(s + v0^2/v_o^2)]
     sg = -1.0
 
     def bare_range():
-        return 0.5 * Lg * v_o ** 2 * np.log(sg / (sg + (v0 / v_o) ** 2))
+        return 0.5 * Lg * v_o**2 * np.log(sg / (sg + (v0 / v_o) ** 2))
+
     rows.append(("glide range (VII.7)", lambda: cf.glide_range(v0, Lg, 0.0, v_o), bare_range))
     # time to orbit of a boost: (atan(1/k) - atan(v0/(v_o k))) Lambda v_o / k
 
     def bare_orbit():
         return (np.arctan(1.0 / k) - np.arctan(v0 / (v_o * k))) * (L * v_o / k)
+
     rows.append(("boost time to orbit", lambda: cf.time_to_orbit(v0, L, eta, v_o), bare_orbit))
     ratios = []
     for name, ours, bare in rows:

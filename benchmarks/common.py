@@ -1,4 +1,5 @@
 """Helpers shared by the benchmarks: building the FMUs under test and the floor FMU."""
+
 import os
 import platform
 import shutil
@@ -20,8 +21,9 @@ def build_fmus():
 
     BUILD.mkdir(parents=True, exist_ok=True)
     tav = build_tav(BUILD / "TAV.fmu")
-    floor = build_fmu(HERE / "floor_fmu.py", "Floor", BUILD / "Floor.fmu",
-                      extra_files=[HERE / "floor_slave.py"])
+    floor = build_fmu(
+        HERE / "floor_fmu.py", "Floor", BUILD / "Floor.fmu", extra_files=[HERE / "floor_slave.py"]
+    )
     return tav, floor
 
 
@@ -36,8 +38,9 @@ def machine():
         pass
     import os
 
-    return (f"{platform.platform()}, Python {platform.python_version()}, {cpu}, "
-            f"{os.cpu_count()} CPUs")
+    return (
+        f"{platform.platform()}, Python {platform.python_version()}, {cpu}, {os.cpu_count()} CPUs"
+    )
 
 
 def baseline_tree(rev):

@@ -2,6 +2,7 @@
 
 It is TAV's FMI layer (same variables, getters, XML, shim: tav_slave.TAV on tavfmi.fmi2) with
 the physics taken out of its model."""
+
 from tav_logic import TavLogic
 from tav_slave import TAV
 

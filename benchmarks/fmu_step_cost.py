@@ -4,6 +4,7 @@ Per-step cost = (long run - short run) / (extra steps), so fixed per-run costs (
 initialise, result allocation) drop out; those are reported separately. Errors against the
 closed forms are measured on the same runs (dynamics 1 and 2 on their oracles; dynamics 3, which
 has none, against scipy's DOP853 at rtol 1e-13)."""
+
 import argparse
 import time
 
@@ -43,12 +44,16 @@ def point_mass_reference(times, start):
     def rhs(t, y):
         v, th, lnmu = y[0], y[1], y[2]
         mu = math.exp(lnmu)
-        return [eq.dv_dtau_IV4(v, th, mu, 0.0), eq.dtheta_dtau_IV5(v, th, mu, L, v_o),
-                eq.dlnmu_dtau_IV9(v, th, 0.0, 10.0, 1.0)]
+        return [
+            eq.dv_dtau_IV4(v, th, mu, 0.0),
+            eq.dtheta_dtau_IV5(v, th, mu, L, v_o),
+            eq.dlnmu_dtau_IV9(v, th, 0.0, 10.0, 1.0),
+        ]
 
     y0 = [start["upsilon_0"], start["theta_0"], math.log(start["mu_0"])]
-    sol = solve_ivp(rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-13, atol=1e-15,
-                    t_eval=times)
+    sol = solve_ivp(
+        rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-13, atol=1e-15, t_eval=times
+    )
     return sol.y[0]
 
 
@@ -59,6 +64,7 @@ def main():
     p.add_argument("--repeats", type=int, default=3)
     a = p.parse_args()
     import sys
+
     sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
     from tavmodel import closed_forms as cf
 
@@ -76,8 +82,7 @@ def main():
         if dyn == 2:
             start["i_sp"] = 1e300
         if dyn == 3:  # on the equilibrium glide: mu from V.7, theta from V.14
-            start.update(mu_0=(1 / 10.0 ** 2 - 1 / 19.4 ** 2) / 5.0,
-                         theta_0=-1 / 5.0 / (1 + 10.0 ** 2))
+            start.update(mu_0=(1 / 10.0**2 - 1 / 19.4**2) / 5.0, theta_0=-1 / 5.0 / (1 + 10.0**2))
         us, fixed, res = per_step(tav, start, dt, a.short, a.long, a.repeats)
         err = ""
         if dyn == 1:
@@ -89,7 +94,9 @@ def main():
         else:  # no closed form: an independent scipy DOP853 solution at rtol 1e-13
             ref = point_mass_reference(res["time"], start)
             err = f"{np.max(np.abs(res['upsilon'] - ref) / ref):.1e}"
-        print(f"{'TAV dynamics ' + str(dyn):<22}{us:10.2f}{us / floor_us:8.2f}{fixed:10.1f}{err:>14}")
+        print(
+            f"{'TAV dynamics ' + str(dyn):<22}{us:10.2f}{us / floor_us:8.2f}{fixed:10.1f}{err:>14}"
+        )
 
 
 if __name__ == "__main__":

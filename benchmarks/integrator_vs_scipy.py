@@ -4,7 +4,7 @@ A co-simulation step asks for the state one communication step ahead. The FMU's 
 it from DOP853's dense output (restarting only when an input changes); an FMU built on scipy
 would call solve_ivp over each step. Both are timed over the same glide with the same rtol, and
 their errors against the closed form are printed next to the times."""
-import math
+
 import sys
 import time
 from pathlib import Path
@@ -40,8 +40,14 @@ def main(n=2000, h=0.01, rtol=1e-12):
         t0 = time.perf_counter()
         theirs = []
         for k in range(n):
-            sol = solve_ivp(rhs, (k * h, (k + 1) * h), y, method="DOP853", rtol=rtol_scipy,
-                            atol=rtol_scipy * 1e-3)
+            sol = solve_ivp(
+                rhs,
+                (k * h, (k + 1) * h),
+                y,
+                method="DOP853",
+                rtol=rtol_scipy,
+                atol=rtol_scipy * 1e-3,
+            )
             y = sol.y[:, -1]
             theirs.append(y[0])
         return (time.perf_counter() - t0) / n, np.max(np.abs(np.array(theirs) - exact) / exact)
@@ -57,10 +63,15 @@ def main(n=2000, h=0.01, rtol=1e-12):
         t_s, e_s = scipy_per_step(r)
         rows.append((t_s, e_s))
         print(f"{f'scipy solve_ivp DOP853 per step, rtol {r:g}':<46}{t_s * 1e6:10.2f}{e_s:14.1e}")
-    t_scipy = min(t for t, e in rows if e <= err_ours) if any(e <= err_ours for _, e in rows) \
+    t_scipy = (
+        min(t for t, e in rows if e <= err_ours)
+        if any(e <= err_ours for _, e in rows)
         else rows[0][0]
-    print(f"speed-up against the fastest scipy run at least as accurate: {t_scipy / t_ours:.0f}x "
-          f"(target >= 20x)")
+    )
+    print(
+        f"speed-up against the fastest scipy run at least as accurate: {t_scipy / t_ours:.0f}x "
+        f"(target >= 20x)"
+    )
     return t_scipy / t_ours
 
 

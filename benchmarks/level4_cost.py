@@ -21,6 +21,7 @@ linear) makes the step size collapse and recover.
 
 Run pinned on a busy machine: taskset -c 0 .venv/bin/python benchmarks/level4_cost.py
 """
+
 import argparse
 import math
 import sys
@@ -37,12 +38,23 @@ from tavmodel.flight import Flight  # noqa: E402
 EARTH = planets.EARTH
 BETA = 300.0
 FLIGHTS = {  # V0 m/s, h0 m, theta0, L/D, eta, I_sp s, span in tau
-    "entry": (15.0 * EARTH.V_H, EARTH.H * math.log(EARTH.p0 / (EARTH.g * BETA) / 1e-3), -0.05,
-              2.0, 0.05, 10.0 * EARTH.t_H, 22.0),
+    "entry": (
+        15.0 * EARTH.V_H,
+        EARTH.H * math.log(EARTH.p0 / (EARTH.g * BETA) / 1e-3),
+        -0.05,
+        2.0,
+        0.05,
+        10.0 * EARTH.t_H,
+        22.0,
+    ),
     "glide": (6000.0, 80e3, 0.0, 0.5, 0.0, 300.0, 9.5),
 }
 LEVELS = {  # name: None for dynamics 3, else (rotation, atmosphere) of dynamics 4
-    "3": None, "4 iso": (0, 0), "4 iso east": (1, 0), "4 std": (0, 1), "4 std east": (1, 1),
+    "3": None,
+    "4 iso": (0, 0),
+    "4 iso east": (1, 0),
+    "4 std": (0, 1),
+    "4 std east": (1, 1),
 }
 STEPS = (0.01, 0.1)
 MASTERS = ("constant", "changing")
@@ -50,8 +62,15 @@ MASTERS = ("constant", "changing")
 
 def make(flight, level):
     V0, h0, theta0, Lam, eta, I_sp, _ = FLIGHTS[flight]
-    kw = dict(upsilon_0=V0 / EARTH.V_H, upsilon_o=EARTH.upsilon_o, i_sp=I_sp / EARTH.t_H,
-              g_ratio=EARTH.g_ratio, eta=eta, Lambda=Lam, theta_0=theta0)
+    kw = dict(
+        upsilon_0=V0 / EARTH.V_H,
+        upsilon_o=EARTH.upsilon_o,
+        i_sp=I_sp / EARTH.t_H,
+        g_ratio=EARTH.g_ratio,
+        eta=eta,
+        Lambda=Lam,
+        theta_0=theta0,
+    )
     if LEVELS[level] is None:
         mu_ground = EARTH.p0 / (EARTH.g * BETA)
         return Flight(3, mu_0=mu_ground * math.exp(-h0 / EARTH.H), mu_ground=mu_ground, **kw)
@@ -61,8 +80,13 @@ def make(flight, level):
 
 def schedule(n, h, Lambda0, eta0):
     # tests/piecewise_refs.schedule's sinusoids (kept here: a benchmark imports no test)
-    return [(Lambda0 * (1.0 + 0.1 * math.sin(2 * math.pi * k * h / 10.0)),
-             eta0 * (1.0 + 0.1 * math.cos(2 * math.pi * k * h / 10.0))) for k in range(n)]
+    return [
+        (
+            Lambda0 * (1.0 + 0.1 * math.sin(2 * math.pi * k * h / 10.0)),
+            eta0 * (1.0 + 0.1 * math.cos(2 * math.pi * k * h / 10.0)),
+        )
+        for k in range(n)
+    ]
 
 
 def run(flight, level, h, master):
@@ -88,8 +112,10 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
     print(f"# {machine()}")
-    print("| flight | h | master | level | us/step | ratio to 3 | added us | integrator steps "
-          "| us per integrator step |")
+    print(
+        "| flight | h | master | level | us/step | ratio to 3 | added us | integrator steps "
+        "| us per integrator step |"
+    )
     print("|---|---:|---|---|---:|---:|---:|---:|---:|")
     for flight in FLIGHTS:
         for h in STEPS:
@@ -106,9 +132,11 @@ def main():
                 base = best["3"] / n * 1e6
                 for lv in LEVELS:
                     us = best[lv] / n * 1e6
-                    print(f"| {flight} | {h} | {master} | {lv} | {us:.2f} | {us / base:.2f} | "
-                          f"{us - base:+.2f} | {steps[lv]} | {best[lv] / steps[lv] * 1e6:.1f} |",
-                          flush=True)
+                    print(
+                        f"| {flight} | {h} | {master} | {lv} | {us:.2f} | {us / base:.2f} | "
+                        f"{us - base:+.2f} | {steps[lv]} | {best[lv] / steps[lv] * 1e6:.1f} |",
+                        flush=True,
+                    )
     steps_table()
 
 
@@ -126,13 +154,23 @@ def steps_table():
     for p, (V0, h0, Lam, beta, t_end) in GLIDES.items():
         counts = []
         for atmosphere in (0, 1):
-            f = Flight(4, V0 / p.V_H, p.upsilon_o, 300.0 / p.t_H, g_ratio=p.g_ratio, Lambda=Lam,
-                       zeta_0=h0 / p.H, sphere=sp.Sphere.of_planet(p, beta, 0, atmosphere))
+            f = Flight(
+                4,
+                V0 / p.V_H,
+                p.upsilon_o,
+                300.0 / p.t_H,
+                g_ratio=p.g_ratio,
+                Lambda=Lam,
+                zeta_0=h0 / p.H,
+                sphere=sp.Sphere.of_planet(p, beta, 0, atmosphere),
+            )
             assert f.advance(t_end / p.t_H) is None
             counts.append((f.solver.n_steps, f.solver.n_rejected))
         (a, b), (c, d) = counts
-        print(f"| {p.name}, {V0 / 1e3:g} km/s at {h0 / 1e3:g} km, {t_end:g} s | {a} ({b}) | "
-              f"{c} ({d}) | {(c + d) / (a + b):.1f} |")
+        print(
+            f"| {p.name}, {V0 / 1e3:g} km/s at {h0 / 1e3:g} km, {t_end:g} s | {a} ({b}) | "
+            f"{c} ({d}) | {(c + d) / (a + b):.1f} |"
+        )
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ rotation. Prints Markdown tables (docs/fidelity.md quotes them).
 
     .venv/bin/python benchmarks/level4_missions.py
 """
+
 import math
 import sys
 from pathlib import Path
@@ -37,8 +38,13 @@ MISSIONS = [  # name, planet, V0 m/s, h0 m, L/D
     ("Mars, 3.2 km/s at 50 km, L/D 0.5", planets.MARS, 3200.0, 50e3, 0.5),
 ]
 SETTINGS = [  # label, None for dynamics 3 or (rotation, atmosphere)
-    ("level 3", None), ("level 4", (0, 0)), ("4, east", (1, 0)), ("4, west", (2, 0)),
-    ("4, standard atm.", (0, 1)), ("4, standard, east", (1, 1)), ("4, standard, west", (2, 1)),
+    ("level 3", None),
+    ("level 4", (0, 0)),
+    ("4, east", (1, 0)),
+    ("4, west", (2, 0)),
+    ("4, standard atm.", (0, 1)),
+    ("4, standard, east", (1, 1)),
+    ("4, standard, west", (2, 1)),
 ]
 REFERENCE = "level 4"
 
@@ -46,20 +52,27 @@ REFERENCE = "level 4"
 def fly(planet, V0, h0, Lam, setting):
     """{stop, t s, range km, decel g, q kPa, h km} of one flight, or the refusal's text."""
     mu_ground = planet.p0 / (planet.g * BETA)
-    kw = dict(upsilon_0=V0 / planet.V_H, upsilon_o=planet.upsilon_o, i_sp=300.0 / planet.t_H,
-              g_ratio=planet.g_ratio, Lambda=Lam, upsilon_rest=V_END / planet.V_H)
+    kw = dict(
+        upsilon_0=V0 / planet.V_H,
+        upsilon_o=planet.upsilon_o,
+        i_sp=300.0 / planet.t_H,
+        g_ratio=planet.g_ratio,
+        Lambda=Lam,
+        upsilon_rest=V_END / planet.V_H,
+    )
     try:
         if setting is None:
             f = Flight(3, mu_0=mu_ground * math.exp(-h0 / planet.H), mu_ground=mu_ground, **kw)
         else:
-            f = Flight(4, zeta_0=h0 / planet.H, sphere=sp.Sphere.of_planet(planet, BETA, *setting),
-                       **kw)
+            f = Flight(
+                4, zeta_0=h0 / planet.H, sphere=sp.Sphere.of_planet(planet, BETA, *setting), **kw
+            )
     except ValueError as e:
         return str(e)
     decel = q = 0.0
     k = 0
     while True:
-        a = f.mu * f.upsilon ** 2
+        a = f.mu * f.upsilon**2
         decel = max(decel, a)
         q = max(q, a * planet.g * BETA * f.mass_ratio)
         if f.reason is not None:
@@ -70,8 +83,14 @@ def fly(planet, V0, h0, Lam, setting):
         h = planet.H * (math.log(mu_ground) - math.log(f.mu) - math.log(f.mass_ratio))
     else:
         h = f.zeta * planet.H
-    return {"stop": f.reason, "t": f.tau * planet.t_H, "range": 2.0 * planet.H * f.Delta / 1e3,
-            "decel": decel, "q": q / 1e3, "h": h / 1e3}
+    return {
+        "stop": f.reason,
+        "t": f.tau * planet.t_H,
+        "range": 2.0 * planet.H * f.Delta / 1e3,
+        "decel": decel,
+        "q": q / 1e3,
+        "h": h / 1e3,
+    }
 
 
 def main():
@@ -84,8 +103,10 @@ def main():
         print("|---|---|---:|---:|---:|---:|---:|")
         for label, r in rows.items():
             if isinstance(r, str):
-                print(f"| {label} | refused: the start is above the circular speed "
-                      f"(upsilon_0 in {r.split(' is outside the valid range ')[1]}) | | | | | |")
+                print(
+                    f"| {label} | refused: the start is above the circular speed "
+                    f"(upsilon_0 in {r.split(' is outside the valid range ')[1]}) | | | | | |"
+                )
                 continue
             cells = []
             for key in keys:

@@ -3,6 +3,7 @@
 Run pinned to one CPU (`taskset -c 0 python benchmarks/libcosim_step_cost.py`; the script also
 pins itself): unpinned on 2 cores, libcosim timings were seen to vary 3-6x. Each figure is a long
 run minus a short run, in a fresh process, so load and instantiation costs drop out."""
+
 import json
 import os
 import subprocess
@@ -10,7 +11,7 @@ import sys
 
 from common import build_fmus, machine
 
-WORKER = r'''
+WORKER = r"""
 import json, sys, time
 from fmpy import read_model_description
 from libcosimpy.CosimExecution import CosimExecution
@@ -29,13 +30,18 @@ for k, val in start.items():
 t0 = time.perf_counter()
 ok = ex.simulate_until(n * step)
 print("RESULT " + json.dumps({"ok": bool(ok), "seconds": time.perf_counter() - t0}), flush=True)
-'''
+"""
 
 
 def timed(fmu, n, start):
     env = dict(os.environ)
-    out = subprocess.run(["taskset", "-c", "0", sys.executable, "-c", WORKER, str(fmu), str(n),
-                          json.dumps(start)], capture_output=True, text=True, check=True, env=env)
+    out = subprocess.run(
+        ["taskset", "-c", "0", sys.executable, "-c", WORKER, str(fmu), str(n), json.dumps(start)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+    )
     r = json.loads(next(x for x in out.stdout.splitlines() if x.startswith("RESULT "))[7:])
     assert r["ok"], r
     return r["seconds"]

@@ -2,13 +2,14 @@
 
 Steps the FMU with fmpy's FMU2Slave directly (simulate_fmu would store every row); RSS is read
 from /proc/self/statm at 10^4, 10^5 and 10^6 steps, in a fresh process."""
+
 import json
 import subprocess
 import sys
 
 from common import build_fmus, machine
 
-WORKER = r'''
+WORKER = r"""
 import json, resource, sys
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -33,22 +34,31 @@ for i in range(1, 1_000_001):
     s.getReal(outs)
     if i in (10_000, 100_000, 1_000_000):
         marks[i] = rss()
-print(json.dumps({"rss_mb": marks, "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
-'''
+peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"rss_mb": marks, "peak_mb": peak_mb}))
+"""
 
 
 def main():
     tav, _ = build_fmus()
     print(f"machine: {machine()}")
-    print(f"{'dynamics':<10}{'RSS 1e4':>10}{'RSS 1e5':>10}{'RSS 1e6':>10}{'growth 1e5->1e6':>18}"
-          f"{'peak':>8}  (MB)")
+    print(
+        f"{'dynamics':<10}{'RSS 1e4':>10}{'RSS 1e5':>10}{'RSS 1e6':>10}{'growth 1e5->1e6':>18}"
+        f"{'peak':>8}  (MB)"
+    )
     for dyn in (1, 3):
-        out = subprocess.run([sys.executable, "-c", WORKER, str(tav), str(dyn)],
-                             capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", WORKER, str(tav), str(dyn)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         r = json.loads(out.stdout.strip().splitlines()[-1])
         m = {int(k): v for k, v in r["rss_mb"].items()}
-        print(f"{dyn:<10}{m[10000]:10.1f}{m[100000]:10.1f}{m[1000000]:10.1f}"
-              f"{m[1000000] - m[100000]:18.2f}{r['peak_mb']:8.1f}")
+        print(
+            f"{dyn:<10}{m[10000]:10.1f}{m[100000]:10.1f}{m[1000000]:10.1f}"
+            f"{m[1000000] - m[100000]:18.2f}{r['peak_mb']:8.1f}"
+        )
 
 
 if __name__ == "__main__":

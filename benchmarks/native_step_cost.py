@@ -14,6 +14,7 @@ of 0.1 s = 0.0013 tau), all at the default rtol 1e-12.
 --against: also the C-master rows of another native TAV.fmu (e.g. one built from an earlier
 commit), each case alternating between the two builds, so a change is measured in one run.
 """
+
 import argparse
 import json
 import os
@@ -41,14 +42,34 @@ GLIDE = dict(upsilon_0=10.0, Lambda=5.0, eta=0.0)
 CASES = {  # name: (start values, communication step in the FMU's time unit)
     "dynamics 1, glide": (dict(GLIDE, dynamics=1), 0.001),
     "dynamics 2, glide": (dict(GLIDE, dynamics=2, i_sp=1e300), 0.001),
-    "dynamics 3, glide": (dict(GLIDE, dynamics=3, mu_0=(1 / 10.0 ** 2 - 1 / 19.4 ** 2) / 5.0,
-                               theta_0=-1 / 5.0 / (1 + 10.0 ** 2)), 0.001),
-    "dynamics 3, Mars entry (phugoid)": (dict(planet=2, dynamics=3, V_0=3400.0, h_0=75000.0,
-                                              theta_0=0.0, ballistic_coefficient=400.0,
-                                              Lambda=3.0, eta=0.0), 0.1),
+    "dynamics 3, glide": (
+        dict(
+            GLIDE,
+            dynamics=3,
+            mu_0=(1 / 10.0**2 - 1 / 19.4**2) / 5.0,
+            theta_0=-1 / 5.0 / (1 + 10.0**2),
+        ),
+        0.001,
+    ),
+    "dynamics 3, Mars entry (phugoid)": (
+        dict(
+            planet=2,
+            dynamics=3,
+            V_0=3400.0,
+            h_0=75000.0,
+            theta_0=0.0,
+            ballistic_coefficient=400.0,
+            Lambda=3.0,
+            eta=0.0,
+        ),
+        0.1,
+    ),
 }
-TARGET_US = {"dynamics 1, glide": 0.2, "dynamics 2, glide": 0.2,
-             "dynamics 3, Mars entry (phugoid)": 0.5}
+TARGET_US = {
+    "dynamics 1, glide": 0.2,
+    "dynamics 2, glide": 0.2,
+    "dynamics 3, Mars entry (phugoid)": 0.5,
+}
 
 
 def build():
@@ -56,9 +77,11 @@ def build():
     from tavtools.build_native import build_native
 
     BUILD.mkdir(parents=True, exist_ok=True)
-    fmus = {"native": build_native(BUILD / "TAV.fmu"),
-            "floor": build_native(BUILD / "floor" / "TAV.fmu", defines=["TAV_FLOOR"]),
-            "pythonfmu": build_tav(BUILD / "pythonfmu" / "TAV.fmu")}
+    fmus = {
+        "native": build_native(BUILD / "TAV.fmu"),
+        "floor": build_native(BUILD / "floor" / "TAV.fmu", defines=["TAV_FLOOR"]),
+        "pythonfmu": build_tav(BUILD / "pythonfmu" / "TAV.fmu"),
+    }
     dirs = {}
     for name, fmu in fmus.items():
         d = BUILD / f"{name}_dir"
@@ -66,8 +89,10 @@ def build():
             z.extractall(d)
         dirs[name] = d
     master = BUILD / "native_step_cost"
-    subprocess.run(["cc", "-std=c99", "-O2", "-o", str(master), str(HERE / "native_step_cost.c"),
-                    "-ldl"], check=True)
+    subprocess.run(
+        ["cc", "-std=c99", "-O2", "-o", str(master), str(HERE / "native_step_cost.c"), "-ldl"],
+        check=True,
+    )
     return fmus, dirs, master
 
 
@@ -89,8 +114,16 @@ def python_env():
 
 
 def c_master(master, fmu_dir, start, dt, reads, short, long, repeats, env=None):
-    args = [str(master), str(fmu_dir), guid(fmu_dir), repr(dt), str(short), str(long),
-            str(repeats), ",".join(str(VR[r]) for r in reads)]
+    args = [
+        str(master),
+        str(fmu_dir),
+        guid(fmu_dir),
+        repr(dt),
+        str(short),
+        str(long),
+        str(repeats),
+        ",".join(str(VR[r]) for r in reads),
+    ]
     args += [f"{'i' if k in INTEGERS else 'r'}:{VR[k]}={v!r}" for k, v in start.items()]
     cmd = ["taskset", "-c", "0"] + args if os.path.exists("/usr/bin/taskset") else args
     out = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
@@ -105,7 +138,7 @@ def fmpy_run(fmu, start, dt, n):
     return time.perf_counter() - t0
 
 
-LIBCOSIM = r'''
+LIBCOSIM = r"""
 import json, sys, time
 from fmpy import read_model_description
 from libcosimpy.CosimExecution import CosimExecution
@@ -122,13 +155,27 @@ for k, val in start.items():
 t0 = time.perf_counter()
 ok = ex.simulate_until(n * step)
 print("RESULT " + json.dumps({"ok": bool(ok), "seconds": time.perf_counter() - t0}), flush=True)
-'''
+"""
 
 
 def libcosim_run(fmu, start, dt, n):
-    out = subprocess.run(["taskset", "-c", "0", sys.executable, "-c", LIBCOSIM, str(fmu), str(n),
-                          json.dumps(start), str(round(dt * 1e9))], capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [
+            "taskset",
+            "-c",
+            "0",
+            sys.executable,
+            "-c",
+            LIBCOSIM,
+            str(fmu),
+            str(n),
+            json.dumps(start),
+            str(round(dt * 1e9)),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     r = json.loads(next(x for x in out.stdout.splitlines() if x.startswith("RESULT "))[7:])
     assert r["ok"], r
     return r["seconds"]
@@ -146,10 +193,12 @@ def paired(run, fmus, start, dt, short, long, repeats):
             for name, fmu in fmus.items():
                 t[name, n] = run(fmu, start, dt, n)
                 best[name, n] = min(best.get((name, n), t[name, n]), t[name, n])
-        ratios.append((t["native", long] - t["native", short]) /
-                      (t["floor", long] - t["floor", short]))
-    per_step = {name: (best[name, long] - best[name, short]) / (long - short) * 1e6
-                for name in fmus}
+        ratios.append(
+            (t["native", long] - t["native", short]) / (t["floor", long] - t["floor", short])
+        )
+    per_step = {
+        name: (best[name, long] - best[name, short]) / (long - short) * 1e6 for name in fmus
+    }
     return per_step, sorted(ratios)[len(ratios) // 2]
 
 
@@ -157,18 +206,21 @@ def against(master, dirs, a, rounds=3):
     """The C-master rows of --against beside this build's: per case, rounds of (against, this),
     each the best of a.repeats; the best of the rounds."""
     print()
-    print(f"1b. plain C master, one output read per step: --against {a.against} and this build "
-          f"(us per step, best of {rounds} alternating rounds)")
+    print(
+        f"1b. plain C master, one output read per step: --against {a.against} and this build "
+        f"(us per step, best of {rounds} alternating rounds)"
+    )
     print(f"{'case':<36}{'against':>9}{'this':>8}{'added ns':>10}")
     for name, (start, dt) in CASES.items():
         best = {}
         for _ in range(rounds):
             for key in ("against", "native"):
-                us = c_master(master, dirs[key], start, dt, ["upsilon"], a.short, a.long,
-                              a.repeats)
+                us = c_master(master, dirs[key], start, dt, ["upsilon"], a.short, a.long, a.repeats)
                 best[key] = min(best.get(key, us), us)
-        print(f"{name:<36}{best['against']:9.3f}{best['native']:8.3f}"
-              f"{(best['native'] - best['against']) * 1e3:10.1f}")
+        print(
+            f"{name:<36}{best['against']:9.3f}{best['native']:8.3f}"
+            f"{(best['native'] - best['against']) * 1e3:10.1f}"
+        )
 
 
 def main():
@@ -206,22 +258,30 @@ def main():
     every = c_master(master, dirs["pythonfmu"], start, dt, OUTPUTS, a.short, n_long, 3, env)
     nat = c_master(master, dirs["native"], start, dt, ["upsilon"], a.short, a.long, a.repeats)
     print("2. the pythonfmu TAV.fmu in the same C master, Mars entry (us per step)")
-    print(f"   one output {one:.2f}, all {len(OUTPUTS)} Real outputs {every:.2f}; native one "
-          f"output {nat:.3f} ({one / nat:.0f}x less)")
+    print(
+        f"   one output {one:.2f}, all {len(OUTPUTS)} Real outputs {every:.2f}; native one "
+        f"output {nat:.3f} ({one / nat:.0f}x less)"
+    )
     if a.skip_importers:
         return
     print()
-    print("3. through importers (us per step, best of the repeats; ratio native / do-nothing C "
-          "FMU, the median of the repeats' ratios; target <= 1.1)")
-    print(f"{'case':<36}{'fmpy floor':>11}{'native':>8}{'ratio':>7}{'libcosim floor':>16}"
-          f"{'native':>8}{'ratio':>7}")
+    print(
+        "3. through importers (us per step, best of the repeats; ratio native / do-nothing C "
+        "FMU, the median of the repeats' ratios; target <= 1.1)"
+    )
+    print(
+        f"{'case':<36}{'fmpy floor':>11}{'native':>8}{'ratio':>7}{'libcosim floor':>16}"
+        f"{'native':>8}{'ratio':>7}"
+    )
     os.sched_setaffinity(0, {0})  # fmpy runs in this process: pinned as the others are
     pair = {"floor": fmus["floor"], "native": fmus["native"]}
     for name, (start, dt) in CASES.items():
         f, rf = paired(fmpy_run, pair, start, dt, 1000, 21000, a.repeats)
         c, rc = paired(libcosim_run, pair, start, dt, 2000, 22000, a.repeats)
-        print(f"{name:<36}{f['floor']:11.2f}{f['native']:8.2f}{rf:7.3f}"
-              f"{c['floor']:16.2f}{c['native']:8.2f}{rc:7.3f}")
+        print(
+            f"{name:<36}{f['floor']:11.2f}{f['native']:8.2f}{rf:7.3f}"
+            f"{c['floor']:16.2f}{c['native']:8.2f}{rc:7.3f}"
+        )
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ checks that both summaries are identical but for the per-point wall time.
 
     python benchmarks/native_sweep.py [--repeats 1] [--serial] [--points 1000]
 """
+
 import argparse
 import csv
 import io
@@ -35,10 +36,16 @@ MISSION = ROOT / "examples" / "earth_boost_glide.toml"
 def grid(points):
     """--grid flags of a 10 x 10 x 10 grid (cut to the first `points` in product order)."""
     n = round(points ** (1 / 3))
-    assert n ** 3 == points, "--points must be a cube (1000 = 10^3)"
+    assert n**3 == points, "--points must be a cube (1000 = 10^3)"
     lin = lambda a, b: ",".join(f"{a + (b - a) * i / (n - 1):.6g}" for i in range(n))  # noqa
-    return ["--grid", f"V_0={lin(1500.0, 3500.0)}", "--grid", f"Lambda={lin(2.0, 6.5)}",
-            "--grid", f"ballistic_coefficient={lin(200.0, 2000.0)}"]
+    return [
+        "--grid",
+        f"V_0={lin(1500.0, 3500.0)}",
+        "--grid",
+        f"Lambda={lin(2.0, 6.5)}",
+        "--grid",
+        f"ballistic_coefficient={lin(200.0, 2000.0)}",
+    ]
 
 
 def summary(path):
@@ -46,13 +53,26 @@ def summary(path):
     lines = [x for x in Path(path).read_text().splitlines() if not x.startswith("#")]
     rows = list(csv.reader(io.StringIO("\n".join(lines))))
     drop = rows[0].index("seconds")
-    return [r[:drop] + r[drop + 1:] for r in rows], rows[0].index("rows")
+    return [r[:drop] + r[drop + 1 :] for r in rows], rows[0].index("rows")
 
 
 def sweep(fmu, flags, out):
     t0 = time.perf_counter()
-    proc = subprocess.run([str(TAV), "sweep", str(MISSION), "--fmu", str(fmu), *flags, "-o",
-                           str(out), "--no-progress"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            str(TAV),
+            "sweep",
+            str(MISSION),
+            "--fmu",
+            str(fmu),
+            *flags,
+            "-o",
+            str(out),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+    )
     seconds = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"tav sweep failed:\n{proc.stdout}\n{proc.stderr}")
@@ -70,13 +90,17 @@ def main(argv=None):
     from tavtools.build_native import build_native
 
     BUILD.mkdir(parents=True, exist_ok=True)
-    fmus = {"native": build_native(BUILD / "native" / "TAV.fmu"),
-            "pythonfmu": build_tav(BUILD / "TAV.fmu")}
+    fmus = {
+        "native": build_native(BUILD / "native" / "TAV.fmu"),
+        "pythonfmu": build_tav(BUILD / "TAV.fmu"),
+    }
     modes = {"2 Dask workers": []}
     if args.serial:
         modes["serial"] = ["--serial"]
-    print(f"{args.points}-point tav sweep of {MISSION.relative_to(ROOT)} (V_0 x Lambda x "
-          f"ballistic_coefficient); {machine()}")
+    print(
+        f"{args.points}-point tav sweep of {MISSION.relative_to(ROOT)} (V_0 x Lambda x "
+        f"ballistic_coefficient); {machine()}"
+    )
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     best = {}
     tables = {}
@@ -94,13 +118,14 @@ def main(argv=None):
     print(f"communication steps in the sweep: {steps} ({steps / args.points:.0f} a point)")
     print(f"{'mode':16s} {'FMU':10s} {'wall s':>8s} {'ms/point':>9s} {'us/step':>8s}")
     for (name, mode), t in best.items():
-        print(f"{mode:16s} {name:10s} {t:8.1f} {t / args.points * 1e3:9.1f} "
-              f"{t / steps * 1e6:8.2f}")
+        print(f"{mode:16s} {name:10s} {t:8.1f} {t / args.points * 1e3:9.1f} {t / steps * 1e6:8.2f}")
     for mode in modes:
         n, p = best["native", mode], best["pythonfmu", mode]
-        print(f"{mode}: the pythonfmu FMU takes {p / n:.2f}x the native one's time, "
-              f"+{(p - n) / args.points * 1e3:.1f} ms a point, +{(p - n) / steps * 1e6:.2f} us a "
-              f"step")
+        print(
+            f"{mode}: the pythonfmu FMU takes {p / n:.2f}x the native one's time, "
+            f"+{(p - n) / args.points * 1e3:.1f} ms a point, +{(p - n) / steps * 1e6:.2f} us a "
+            f"step"
+        )
     print(f"summaries identical but for the wall time per point: {same}")
     if not same:
         raise SystemExit(1)

@@ -8,6 +8,7 @@ varied (up to 4000 communication steps each). Serial and parallel runs alternate
 speed-ups (also with the cluster's start), and checks that every point is bit-identical to its
 serial run. Builds its own FMU (build/bench/TAV_sweep.fmu).
 """
+
 import argparse
 import platform
 import sys
@@ -40,19 +41,25 @@ def main(argv=None):
     base, _ = load_mission(ROOT / "examples" / "earth_boost_glide.toml", md)
     n_lambda = 5
     n_v = max(args.points // n_lambda, 1)
-    spec = {"V_0": [float(v) for v in np.linspace(1500.0, 3250.0, n_v)],
-            "Lambda": [float(x) for x in np.linspace(2.0, 6.0, n_lambda)]}
+    spec = {
+        "V_0": [float(v) for v in np.linspace(1500.0, 3250.0, n_v)],
+        "Lambda": [float(x) for x in np.linspace(2.0, 6.0, n_lambda)],
+    }
     points = sw.grid_points(spec)[: args.points]
     kwargs = [fmpy_arguments(m, md) for m in sw.missions_for(base, points, md)]
     steps = sum(int(k["stop_time"] / k["output_interval"]) for k in kwargs)
-    print(f"{len(points)} points (V_0 x Lambda, Earth boost-glide, dynamics 2), up to {steps} "
-          f"communication steps; {platform.processor() or platform.machine()}, "
-          f"{__import__('os').cpu_count()} cores")
+    print(
+        f"{len(points)} points (V_0 x Lambda, Earth boost-glide, dynamics 2), up to {steps} "
+        f"communication steps; {platform.processor() or platform.machine()}, "
+        f"{__import__('os').cpu_count()} cores"
+    )
 
     import os
 
-    print(f"load average before: {os.getloadavg()[0]:.2f} (other processes on the machine "
-          f"slow both runs and shrink the speed-up)")
+    print(
+        f"load average before: {os.getloadavg()[0]:.2f} (other processes on the machine "
+        f"slow both runs and shrink the speed-up)"
+    )
     t0 = time.perf_counter()
     cluster = sw.local_cluster(args.workers)
     client = Client(cluster)
@@ -70,17 +77,23 @@ def main(argv=None):
             first = t_par[0] if first is None else first
             pids |= {o["pid"] for o in par}
             same &= all(sw.identical(a["result"], b["result"]) for a, b in zip(serial, par))
-            print(f"  run {r + 1}: serial {t_serial[-1]:6.2f} s, {args.workers} workers "
-                  f"{t_par[-1]:6.2f} s, speed-up {t_serial[-1] / t_par[-1]:.2f}x")
+            print(
+                f"  run {r + 1}: serial {t_serial[-1]:6.2f} s, {args.workers} workers "
+                f"{t_par[-1]:6.2f} s, speed-up {t_serial[-1] / t_par[-1]:.2f}x"
+            )
     finally:
         client.close()
         cluster.close()
     ts, tp = min(t_serial), min(t_par)
-    print(f"serial (best of {args.repeat}):          {ts:6.2f} s  ({ts / len(points) * 1e3:.0f} ms "
-          f"a point)")
+    print(
+        f"serial (best of {args.repeat}):          {ts:6.2f} s  ({ts / len(points) * 1e3:.0f} ms "
+        f"a point)"
+    )
     print(f"{args.workers} workers (best of {args.repeat}):       {tp:6.2f} s")
-    print(f"{args.workers}-worker cluster start:          {t_start:6.2f} s; first sweep "
-          f"{first:.2f} s (workers extract the FMU)")
+    print(
+        f"{args.workers}-worker cluster start:          {t_start:6.2f} s; first sweep "
+        f"{first:.2f} s (workers extract the FMU)"
+    )
     print(f"speed-up (best times):             {ts / tp:.2f}x")
     print(f"speed-up with cluster start, first sweep: {t_serial[0] / (t_start + first):.2f}x")
     print(f"worker processes used: {len(pids)}; every point bit-identical to serial: {same}")

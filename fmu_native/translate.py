@@ -24,17 +24,32 @@ The one semantic gap is division by zero, which raises in Python and gives inf o
 the C composition guards the only place the Python runtime relies on it (V.11 at u = 1, see
 tav_flight.c).
 """
+
 import ast
 import inspect
 import re
 import textwrap
 
-LIBM = {"sin": "sin", "cos": "cos", "exp": "exp", "log": "log", "sqrt": "sqrt", "tan": "tan",
-        "atan": "atan", "tanh": "tanh", "abs": "fabs", "fabs": "fabs"}
+LIBM = {
+    "sin": "sin",
+    "cos": "cos",
+    "exp": "exp",
+    "log": "log",
+    "sqrt": "sqrt",
+    "tan": "tan",
+    "atan": "atan",
+    "tanh": "tanh",
+    "abs": "fabs",
+    "fabs": "fabs",
+}
 BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/"}
 # tavmodel.checks functions with their C twins (tav_checks.h) and how their arguments map
-CHECKS = {"positive": "tav_check_positive", "finite": "tav_check_finite",
-          "non_negative": "tav_check_non_negative", "in_range": "tav_check_in_range"}
+CHECKS = {
+    "positive": "tav_check_positive",
+    "finite": "tav_check_finite",
+    "non_negative": "tav_check_non_negative",
+    "in_range": "tav_check_in_range",
+}
 
 
 class TranslationError(ValueError):
@@ -105,30 +120,53 @@ class Translator:
         sig = ", ".join(f"double {p}" for p in params) or "void"
         if checks:
             body = "".join(f"    if (!{c}) return 0;\n" for c in checks)
-            self.out.append(head + f"static inline int {c_name}_checks(char* err, size_t size, "
-                            f"{sig})\n{{\n" + _void_unused(params, body) + body
-                            + "    return 1;\n}\n")
+            self.out.append(
+                head + f"static inline int {c_name}_checks(char* err, size_t size, "
+                f"{sig})\n{{\n" + _void_unused(params, body) + body + "    return 1;\n}\n"
+            )
         if isinstance(ret, dict):
             result = {}
             for key, expr in ret.items():
                 name = f"{c_name}_{key}"
-                body = "".join(f"    const double {n} = {e};\n    (void){n};\n"
-                               for n, e in assigns) + f"    return {expr};\n"
-                self.out.append(head + f"static inline double {name}({sig})\n{{\n"
-                                + _void_unused(params, body) + body + "}\n")
+                body = (
+                    "".join(f"    const double {n} = {e};\n    (void){n};\n" for n, e in assigns)
+                    + f"    return {expr};\n"
+                )
+                self.out.append(
+                    head
+                    + f"static inline double {name}({sig})\n{{\n"
+                    + _void_unused(params, body)
+                    + body
+                    + "}\n"
+                )
                 result[key] = (name, params)
             registered = result
         else:
-            body = "".join(f"    const double {n} = {e};\n" for n, e in assigns) \
+            body = (
+                "".join(f"    const double {n} = {e};\n" for n, e in assigns)
                 + f"    return {ret};\n"
-            self.out.append(head + f"static inline double {c_name}({sig})\n{{\n"
-                            + _void_unused(params, body) + body + "}\n")
+            )
+            self.out.append(
+                head
+                + f"static inline double {c_name}({sig})\n{{\n"
+                + _void_unused(params, body)
+                + body
+                + "}\n"
+            )
             if divisors:  # where Python raises ZeroDivisionError, C would divide by zero
-                body = "".join(f"    const double {n} = {e};\n    (void){n};\n"
-                               for n, e in assigns) \
-                    + "    return " + " || ".join(f"{d} == 0.0" for d in divisors) + ";\n"
-                self.out.append(head + f"static inline int {c_name}_divides_by_zero({sig})\n{{\n"
-                                + _void_unused(params, body) + body + "}\n")
+                body = (
+                    "".join(f"    const double {n} = {e};\n    (void){n};\n" for n, e in assigns)
+                    + "    return "
+                    + " || ".join(f"{d} == 0.0" for d in divisors)
+                    + ";\n"
+                )
+                self.out.append(
+                    head
+                    + f"static inline int {c_name}_divides_by_zero({sig})\n{{\n"
+                    + _void_unused(params, body)
+                    + body
+                    + "}\n"
+                )
             registered = params
         self.functions[func] = (c_name, params)
         if cls is not None:
@@ -140,11 +178,15 @@ class Translator:
     def module(self, module, prefix, names=None):
         """Every function defined in a module (in source order), named prefix + its name.
         Returns {python name: (C name, params)}."""
-        funcs = [f for _, f in inspect.getmembers(module, inspect.isfunction)
-                 if f.__module__ == module.__name__ and (names is None or f.__name__ in names)]
+        funcs = [
+            f
+            for _, f in inspect.getmembers(module, inspect.isfunction)
+            if f.__module__ == module.__name__ and (names is None or f.__name__ in names)
+        ]
         funcs.sort(key=lambda f: f.__code__.co_firstlineno)
-        return {f.__name__: (prefix + f.__name__, self.function(f, prefix + f.__name__))
-                for f in funcs}
+        return {
+            f.__name__: (prefix + f.__name__, self.function(f, prefix + f.__name__)) for f in funcs
+        }
 
     def text(self):
         return "\n".join(self.out)
@@ -189,12 +231,16 @@ class Translator:
         if entry is None:
             raise TranslationError(f"{where}: self.{'.'.join(path)} is not translated (yet)")
         c_name, fields, args = entry
-        return c_name, [prefix + f[len("self"):] for f in fields], args
+        return c_name, [prefix + f[len("self") :] for f in fields], args
 
     def _body(self, fn, where, cls, params, fn_module):
         body = fn.body
-        if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
-                and isinstance(body[0].value.value, str):
+        if (
+            body
+            and isinstance(body[0], ast.Expr)
+            and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)
+        ):
             body = body[1:]
         names = {p: p for p in params}
         expr = _Expr(where, names, self, cls, fn_module)
@@ -207,8 +253,11 @@ class Translator:
                 if assigns:  # the _checks function sees the arguments only
                     raise TranslationError(f"{where}: a check after an assignment")
                 checks.append(self._check(check, expr, where))
-            elif isinstance(stmt, ast.Assign) and len(stmt.targets) == 1 \
-                    and isinstance(stmt.targets[0], ast.Name):
+            elif (
+                isinstance(stmt, ast.Assign)
+                and len(stmt.targets) == 1
+                and isinstance(stmt.targets[0], ast.Name)
+            ):
                 local = stmt.targets[0].id
                 if local in names:
                     raise TranslationError(f"{where}: {local!r} assigned twice")
@@ -224,8 +273,7 @@ class Translator:
             elif isinstance(stmt, ast.Return) and stmt.value is not None:
                 ret = expr(stmt.value)
             else:
-                raise TranslationError(f"{where}: cannot translate statement "
-                                       f"{ast.dump(stmt)[:80]}")
+                raise TranslationError(f"{where}: cannot translate statement {ast.dump(stmt)[:80]}")
         if ret is None:
             raise TranslationError(f"{where}: no return")
         return checks, assigns, ret, expr.divisors
@@ -237,8 +285,12 @@ class Translator:
         args = call.args
         if not (args and isinstance(args[0], ast.Constant) and isinstance(args[0].value, str)):
             raise TranslationError(f"{where}: a check's first argument must be the name")
-        rest = [expr(a) if not (isinstance(a, ast.Constant) and isinstance(a.value, str))
-                else c_string(a.value) for a in args[1:]]
+        rest = [
+            expr(a)
+            if not (isinstance(a, ast.Constant) and isinstance(a.value, str))
+            else c_string(a.value)
+            for a in args[1:]
+        ]
         if kind in ("positive", "non_negative") and len(rest) == 1:
             rest.append('""')
         return f"{CHECKS[kind]}(err, size, {c_string(args[0].value)}, {', '.join(rest)})"
@@ -255,10 +307,13 @@ def _mentions(text, name):
 
 def _check_call(stmt):
     """The call of a ``checks.NAME(...)`` statement, or None."""
-    if (isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Call)
-            and isinstance(stmt.value.func, ast.Attribute)
-            and isinstance(stmt.value.func.value, ast.Name)
-            and stmt.value.func.value.id == "checks"):
+    if (
+        isinstance(stmt, ast.Expr)
+        and isinstance(stmt.value, ast.Call)
+        and isinstance(stmt.value.func, ast.Attribute)
+        and isinstance(stmt.value.func.value, ast.Name)
+        and stmt.value.func.value.id == "checks"
+    ):
         return stmt.value
     return None
 
@@ -324,8 +379,10 @@ class _Expr:
         if path and path[0] == "self":
             c_name, fields, cargs = self.tr._callee(self.cls, path[1:], self.where)
             if len(args) != len(cargs):
-                raise TranslationError(f"{self.where}: self.{'.'.join(path[1:])} takes "
-                                       f"{len(cargs)} arguments (defaults are not translated)")
+                raise TranslationError(
+                    f"{self.where}: self.{'.'.join(path[1:])} takes "
+                    f"{len(cargs)} arguments (defaults are not translated)"
+                )
             return f"{c_name}({', '.join([self.names[f] for f in fields] + args)})"
         if path and len(path) == 2 and path[0] == "math":
             name = path[1]

@@ -2,6 +2,7 @@
 instance) and named apart from TAV's (two FMUs from scripts of one name crash one process:
 they share one interpreter, https://github.com/NTNU-IHB/PythonFMU/issues/36 and
 https://github.com/NTNU-IHB/PythonFMU/issues/228)."""
+
 import propulsion_slave
 from propulsion_slave import Propulsion  # noqa: F401  (the wrapper looks the class up here)
 

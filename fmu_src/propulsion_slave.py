@@ -28,6 +28,7 @@ that are refused rather than fatal when they do not decode); the engine is a com
 FMU); it imports tavfmi and tavmodel.parameters, both bundled into Propulsion.fmu under names
 unique to the project (TAV.fmu bundles the same copies).
 """
+
 import math
 
 from tavfmi import fmi2
@@ -40,48 +41,132 @@ NEVER = 1e300  # default of the optional cut-off thresholds: never reached
 ETA_MAX = parameters.eta.high  # the largest eta (TAV.fmu's input range)
 
 CUTOFF_NONE, CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 0, 1, 2, 3
-CUTOFFS = {CUTOFF_NONE: "burning", CUTOFF_BURNOUT: "burnout",
-           CUTOFF_UPSILON: "upsilon_cutoff reached", CUTOFF_TIME: "t_cutoff reached"}
+CUTOFFS = {
+    CUTOFF_NONE: "burning",
+    CUTOFF_BURNOUT: "burnout",
+    CUTOFF_UPSILON: "upsilon_cutoff reached",
+    CUTOFF_TIME: "t_cutoff reached",
+}
 
 #: the interface contract: names are used by SSP packages and users' parameter files
 VARIABLES = [
     # -- inputs --------------------------------------------------------------------------------
-    Var("mass_ratio", "Real", "input", "continuous", 1.0, ND,
+    Var(
+        "mass_ratio",
+        "Real",
+        "input",
+        "continuous",
+        1.0,
+        ND,
         "vehicle mass over its initial mass m/m0 (connect TAV.mass_ratio); 0 means 'no value "
-        "yet' and is ignored with a warning", 0.0, 1.0),
-    Var("upsilon", "Real", "input", "continuous", 0.0, ND,
-        "vehicle upsilon-number V/V_H (connect TAV.upsilon), for the upsilon cut-off", 0.0, None),
+        "yet' and is ignored with a warning",
+        0.0,
+        1.0,
+    ),
+    Var(
+        "upsilon",
+        "Real",
+        "input",
+        "continuous",
+        0.0,
+        ND,
+        "vehicle upsilon-number V/V_H (connect TAV.upsilon), for the upsilon cut-off",
+        0.0,
+        None,
+    ),
     # -- parameters ----------------------------------------------------------------------------
-    Var("eta_0", "Real", "parameter", "fixed", 1.0, ND,
+    Var(
+        "eta_0",
+        "Real",
+        "parameter",
+        "fixed",
+        1.0,
+        ND,
         "thrust-to-weight ratio F/(m0 g) at the initial mass; the thrust F is constant until "
-        "cut-off, so eta = eta_0/mass_ratio (eta_0/burnout_mass_ratio <= 100)", 0.0, ETA_MAX),
-    Var("burnout_mass_ratio", "Real", "parameter", "fixed", 0.1, ND,
+        "cut-off, so eta = eta_0/mass_ratio (eta_0/burnout_mass_ratio <= 100)",
+        0.0,
+        ETA_MAX,
+    ),
+    Var(
+        "burnout_mass_ratio",
+        "Real",
+        "parameter",
+        "fixed",
+        0.1,
+        ND,
         "mass ratio m/m0 when the propellant is exhausted: cut-off once mass_ratio <= it; "
-        "0 < burnout_mass_ratio < 1", 0.0, 1.0),
-    Var("upsilon_cutoff", "Real", "parameter", "fixed", NEVER, ND,
+        "0 < burnout_mass_ratio < 1",
+        0.0,
+        1.0,
+    ),
+    Var(
+        "upsilon_cutoff",
+        "Real",
+        "parameter",
+        "fixed",
+        NEVER,
+        ND,
         "target upsilon-number: cut-off once the input upsilon >= it (default 1e300: never)",
-        0.0, None),
-    Var("t_cutoff", "Real", "parameter", "fixed", NEVER, None,
+        0.0,
+        None,
+    ),
+    Var(
+        "t_cutoff",
+        "Real",
+        "parameter",
+        "fixed",
+        NEVER,
+        None,
         "time of the cut-off, in the master's time unit (tau with TAV planet = 0, s in planet "
         "mode): cut-off at the first communication point t >= t_cutoff (default 1e300: never)",
-        None, None),
+        None,
+        None,
+    ),
     # -- outputs -------------------------------------------------------------------------------
-    Var("eta", "Real", "output", "continuous", None, ND,
+    Var(
+        "eta",
+        "Real",
+        "output",
+        "continuous",
+        None,
+        ND,
         "thrust-to-weight ratio F/(m g) = eta_0/mass_ratio while burning, 0 from the cut-off "
-        "on; changes only at communication points (connect TAV.eta)", 0.0, ETA_MAX),
-    Var("cutoff", "Integer", "output", "discrete", None, None,
-        "why the engine is off: 0 burning, 1 burnout, 2 upsilon_cutoff reached, 3 t_cutoff "
-        "reached", None, None),
-    Var("cutoff_time", "Real", "output", "discrete", None, None,
+        "on; changes only at communication points (connect TAV.eta)",
+        0.0,
+        ETA_MAX,
+    ),
+    Var(
+        "cutoff",
+        "Integer",
+        "output",
+        "discrete",
+        None,
+        None,
+        "why the engine is off: 0 burning, 1 burnout, 2 upsilon_cutoff reached, 3 t_cutoff reached",
+        None,
+        None,
+    ),
+    Var(
+        "cutoff_time",
+        "Real",
+        "output",
+        "discrete",
+        None,
+        None,
         "communication point at which the engine cut off, in the master's time unit; -1 while "
-        "burning", None, None),
+        "burning",
+        None,
+        None,
+    ),
 ]
 
 UNITS = {ND: {}}
 DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.0625}
 TIME_TOLERANCE = 1e-6  # in units of the communication step: see the module docstring
-DESCRIPTION = ("Constant-thrust propulsion for TAV.fmu: eta = eta_0/mass_ratio, cut off at "
-               "burnout, at a target upsilon-number or at a time")
+DESCRIPTION = (
+    "Constant-thrust propulsion for TAV.fmu: eta = eta_0/mass_ratio, cut off at "
+    "burnout, at a target upsilon-number or at a time"
+)
 
 _PARAMETERS = names(VARIABLES, "parameter")
 _INPUTS = names(VARIABLES, "input")
@@ -135,8 +220,13 @@ class Engine:
     """
 
     #: what an FMU state holds besides the parameters and inputs, with the type each must have
-    _STATE = {"time": float, "last_step": float, "latched": int, "latched_time": float,
-              "initialized": bool}
+    _STATE = {
+        "time": float,
+        "last_step": float,
+        "latched": int,
+        "latched_time": float,
+        "initialized": bool,
+    }
 
     def __init__(self, log_error, log_warning, log_info):
         self.log_error, self.log_warning, self.log_info = log_error, log_warning, log_info
@@ -198,10 +288,12 @@ class Engine:
     def _set_input(self, name, value):
         if name == "mass_ratio":
             if value == 0.0:
-                self.log_warning(f"mass_ratio = 0.0 read as 'no value yet' (a master that starts "
-                                 f"connections at 0, or the vehicle's outputs read before its "
-                                 f"initialisation) and ignored: keeping mass_ratio = "
-                                 f"{self.mass_ratio!r}")
+                self.log_warning(
+                    f"mass_ratio = 0.0 read as 'no value yet' (a master that starts "
+                    f"connections at 0, or the vehicle's outputs read before its "
+                    f"initialisation) and ignored: keeping mass_ratio = "
+                    f"{self.mass_ratio!r}"
+                )
                 return
             reason = _check("mass_ratio", value, 0.0, 1.0, low_open=True)
         else:
@@ -212,18 +304,28 @@ class Engine:
         setattr(self, name, float(value))
 
     def _check_parameters(self):
-        checks = [_check("eta_0", self.eta_0, 0.0, ETA_MAX),
-                  _check("burnout_mass_ratio", self.burnout_mass_ratio, 0.0, 1.0, low_open=True,
-                         high_open=True),
-                  _check("upsilon_cutoff", self.upsilon_cutoff, 0.0, math.inf, low_open=True),
-                  _check("t_cutoff", self.t_cutoff)]
+        checks = [
+            _check("eta_0", self.eta_0, 0.0, ETA_MAX),
+            _check(
+                "burnout_mass_ratio",
+                self.burnout_mass_ratio,
+                0.0,
+                1.0,
+                low_open=True,
+                high_open=True,
+            ),
+            _check("upsilon_cutoff", self.upsilon_cutoff, 0.0, math.inf, low_open=True),
+            _check("t_cutoff", self.t_cutoff),
+        ]
         problems = [c for c in checks if c is not None]
         if not problems and self.eta_0 / self.burnout_mass_ratio > ETA_MAX:
             # eta = eta_0/mass_ratio stays below eta_0/burnout_mass_ratio: keep it in range
-            problems.append(f"eta_0 = {self.eta_0!r} with burnout_mass_ratio = "
-                            f"{self.burnout_mass_ratio!r} gives eta up to eta_0/"
-                            f"burnout_mass_ratio = {self.eta_0 / self.burnout_mass_ratio!r}, "
-                            f"outside the valid range [0.0, {ETA_MAX!r}] of eta")
+            problems.append(
+                f"eta_0 = {self.eta_0!r} with burnout_mass_ratio = "
+                f"{self.burnout_mass_ratio!r} gives eta up to eta_0/"
+                f"burnout_mass_ratio = {self.eta_0 / self.burnout_mass_ratio!r}, "
+                f"outside the valid range [0.0, {ETA_MAX!r}] of eta"
+            )
         return problems
 
     # -- the FMI calls ---------------------------------------------------------------------------
@@ -263,16 +365,19 @@ class Engine:
             self.log_error(self.failure or "doStep before initialisation")
             return False
         if not (step_size > 0.0 and math.isfinite(step_size)):
-            self.log_error(f"communication step size = {step_size!r} is outside the valid range "
-                           f"(0, inf)")
+            self.log_error(
+                f"communication step size = {step_size!r} is outside the valid range (0, inf)"
+            )
             return True
         self.time = current_time
         if self.latched == CUTOFF_NONE:
             reason = self._condition()
             if reason != CUTOFF_NONE:  # commit the decision taken at this communication point
                 self.latched, self.latched_time = reason, current_time
-                self.log_info(f"engine cut-off ({CUTOFFS[reason]}) at t = {current_time!r}: "
-                              f"mass_ratio = {self.mass_ratio!r}, upsilon = {self.upsilon!r}")
+                self.log_info(
+                    f"engine cut-off ({CUTOFFS[reason]}) at t = {current_time!r}: "
+                    f"mass_ratio = {self.mass_ratio!r}, upsilon = {self.upsilon!r}"
+                )
         self.time = current_time + step_size
         self.last_step = step_size
         return True
@@ -318,8 +423,9 @@ class Propulsion(fmi2.Slave):
     DEFAULT_EXPERIMENT = DEFAULT_EXPERIMENT
 
     def make_model(self):
-        return Engine(self.log_error, self.log_warning,
-                      lambda message: self.log_event(message, "logAll"))
+        return Engine(
+            self.log_error, self.log_warning, lambda message: self.log_event(message, "logAll")
+        )
 
     def to_xml(self, model_options=None):
         root = super().to_xml(model_options)

@@ -1,5 +1,6 @@
 """pythonfmu entry script of TAV.fmu: kept tiny, since the wrapper re-reads and runs it for
 every instance. The slave lives in tav_slave."""
+
 import tav_slave
 from tav_slave import TAV  # noqa: F401  (the wrapper looks the class up in this module)
 

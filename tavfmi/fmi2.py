@@ -26,6 +26,7 @@ set), ``setup_experiment(start_time)``, ``initialize()``, ``step(t, h) -> bool``
 master to terminate), ``state()`` and ``restore(state)``; optionally ``preview_outputs()``,
 called before a get in initialisation mode.
 """
+
 from functools import partial
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -58,21 +59,30 @@ class Slave(Fmi2Slave):
         exp = self.DEFAULT_EXPERIMENT
         if exp is not None:
             self.default_experiment = DefaultExperiment(
-                start_time=exp["startTime"], stop_time=exp["stopTime"], step_size=exp["stepSize"])
+                start_time=exp["startTime"], stop_time=exp["stopTime"], step_size=exp["stepSize"]
+            )
         self.model = model = self.make_model()
         for v in self.VARIABLES:
             self.register_variable(self._make_variable(v, model))
         self._getters = {vr: var.getter for vr, var in self.vars.items()}
-        self._inputs = {vr: var.name for vr, var in self.vars.items()
-                        if var.causality == Fmi2Causality.input}
-        by_type = {cls: frozenset(vr for vr, var in self.vars.items() if isinstance(var, cls))
-                   for cls in (Real, Integer)}
+        self._inputs = {
+            vr: var.name for vr, var in self.vars.items() if var.causality == Fmi2Causality.input
+        }
+        by_type = {
+            cls: frozenset(vr for vr, var in self.vars.items() if isinstance(var, cls))
+            for cls in (Real, Integer)
+        }
         self._gettable = by_type
         # what each FMI state lets one set, as one set per type: a set call checks one lookup
         self._settable_in = {
-            state: {cls: frozenset(vr for vr in vrs if states.settable(
-                self.vars[vr].causality.name, state)) for cls, vrs in by_type.items()}
-            for state in states.NAMES[2]}
+            state: {
+                cls: frozenset(
+                    vr for vr in vrs if states.settable(self.vars[vr].causality.name, state)
+                )
+                for cls, vrs in by_type.items()
+            }
+            for state in states.NAMES[2]
+        }
         self._preview = False
         self._to(states.INSTANTIATED)
 
@@ -81,9 +91,12 @@ class Slave(Fmi2Slave):
         raise NotImplementedError
 
     def _make_variable(self, v, model):
-        kw = dict(causality=getattr(Fmi2Causality, v.causality),
-                  variability=getattr(Fmi2Variability, v.variability),
-                  description=v.description, getter=partial(getattr, model, v.name))
+        kw = dict(
+            causality=getattr(Fmi2Causality, v.causality),
+            variability=getattr(Fmi2Variability, v.variability),
+            description=v.description,
+            getter=partial(getattr, model, v.name),
+        )
         if v.causality in CALCULATED:
             kw["initial"] = Fmi2Initial.calculated
         elif v.causality == "input":
@@ -99,8 +112,7 @@ class Slave(Fmi2Slave):
         this layer)."""
         self._state = state
         self._settable = self._settable_in[state]
-        self._preview = states.allowed("preview", state) and hasattr(self.model,
-                                                                     "preview_outputs")
+        self._preview = states.allowed("preview", state) and hasattr(self.model, "preview_outputs")
         if states.allowed("do_step", state):
             self.do_step = self.model.step
         else:
@@ -194,8 +206,10 @@ class Slave(Fmi2Slave):
                 article = "an" if var.causality == Fmi2Causality.output else "a"
                 why = f"{var.name} cannot be set: it is {article} {var.causality.name}"
             else:
-                why = (f"{var.name} cannot be set after initialisation (a fixed parameter: set "
-                       f"it before fmi2ExitInitializationMode)")
+                why = (
+                    f"{var.name} cannot be set after initialisation (a fixed parameter: set "
+                    f"it before fmi2ExitInitializationMode)"
+                )
             break
         else:
             why = f"value references {list(vrs)}"
@@ -219,5 +233,6 @@ class Slave(Fmi2Slave):
         return snapshot.decode(data)
 
     def _set_fmu_state(self, state):
-        snapshot.restore_or_refuse(self.model.state, self.model.restore, state,
-                                   "fmi2SetFMUstate", self.log_error)
+        snapshot.restore_or_refuse(
+            self.model.state, self.model.restore, state, "fmi2SetFMUstate", self.log_error
+        )

@@ -1,4 +1,5 @@
 """The FMUs' metadata (modelDescription attributes), shared by every FMU of the project."""
+
 from tavmodel import __version__ as VERSION
 
 AUTHOR = "tavmodel developers"

@@ -4,6 +4,7 @@ pythonfmu 0.7 writes no units, no min/max and no InitialUnknowns (without which 
 fails an FMU whose outputs are calculated); pythonfmu3 0.3.4 writes no min/max. The functions
 here edit the ElementTree the builders produce. Standard library only.
 """
+
 from xml.etree.ElementTree import Element, SubElement
 
 from .table import number_text

@@ -6,6 +6,7 @@ So a state is a plain dict of JSON values, the decoding of bytes never raises (b
 not a state become a marker) and a restore that fails puts the previous state back and says
 why. Standard library only.
 """
+
 import json
 
 #: the key of the marker that decode() returns for bytes that are not a state

@@ -21,10 +21,16 @@ STEP_MODE = 1 << 2  # after ExitInitializationMode: stepping (a stop included)
 
 #: the states' names in the standards, by FMI version
 NAMES = {
-    2: {INSTANTIATED: "Instantiated", INITIALIZATION_MODE: "InitializationMode",
-        STEP_MODE: "StepComplete"},
-    3: {INSTANTIATED: "Instantiated", INITIALIZATION_MODE: "InitializationMode",
-        STEP_MODE: "StepMode"},
+    2: {
+        INSTANTIATED: "Instantiated",
+        INITIALIZATION_MODE: "InitializationMode",
+        STEP_MODE: "StepComplete",
+    },
+    3: {
+        INSTANTIATED: "Instantiated",
+        INITIALIZATION_MODE: "InitializationMode",
+        STEP_MODE: "StepMode",
+    },
 }
 
 ANY = INSTANTIATED | INITIALIZATION_MODE | STEP_MODE
@@ -65,5 +71,6 @@ def refusal(fmi_call, call, state, fmi_version):
     """The log message of a call refused in ``state``, as the native FMU words it."""
     names = NAMES[fmi_version]
     where = ", ".join(name for bit, name in names.items() if ALLOWED[call] & bit)
-    return (f"{fmi_call} is not allowed in the FMU state {names[state]} (allowed in: "
-            f"{where or 'none'})")
+    return (
+        f"{fmi_call} is not allowed in the FMU state {names[state]} (allowed in: {where or 'none'})"
+    )

@@ -4,6 +4,7 @@ A table (TAV's fmu_src/interface.py, Propulsion's in fmu_src/propulsion_slave.py
 variables in value-reference order; the bindings register them, the XML and the documentation
 are generated from it. Standard library only.
 """
+
 from collections import namedtuple
 
 #: One variable. type: Real | Integer; causality: input | output | parameter |

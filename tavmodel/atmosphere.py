@@ -283,8 +283,11 @@ def _hermite(zs, i, z, y, dy):
         + (-2.0 * t3 + 3.0 * t2) * y1
         + (t3 - t2) * m1
     )
-    slope = ((6.0 * t2 - 6.0 * t) * (y0 - y1) + (3.0 * t2 - 4.0 * t + 1.0) * m0
-             + (3.0 * t2 - 2.0 * t) * m1) / h
+    slope = (
+        (6.0 * t2 - 6.0 * t) * (y0 - y1)
+        + (3.0 * t2 - 4.0 * t + 1.0) * m0
+        + (3.0 * t2 - 2.0 * t) * m1
+    ) / h
     return value, slope
 
 
@@ -470,6 +473,7 @@ class US1976:
 
 # ---- published reference atmospheres of Venus, Mars and Titan ---------------------------------
 
+
 class TabulatedAtmosphere:
     """A planet's standard atmosphere from a published table of T, p and rho by altitude.
 
@@ -480,9 +484,10 @@ class TabulatedAtmosphere:
     single R_s cannot: the table's own mean molar mass (it falls in a thermosphere: Z = 2.2 at
     150 km on Venus) and any non-ideal gas in it (Z = 0.95 at Titan's surface). Above the
     table: isothermal at the top temperature, p = p_top exp(-(h - h_top)/H_top) with the top's
-    local scale height, any altitude. Below it (integrator trial steps, terrain below the datum such as Hellas at
-    -8 km on Mars): isothermal at the bottom values with the bottom's scale height, down to
-    h_min = h_bottom - H_bottom. speed_of_sound is sqrt(gamma p/rho) with the planet's gamma.
+    local scale height, any altitude. Below it (integrator trial steps, terrain below the datum
+    such as Hellas at -8 km on Mars): isothermal at the bottom values with the bottom's scale
+    height, down to h_min = h_bottom - H_bottom. speed_of_sound is sqrt(gamma p/rho) with the
+    planet's gamma.
 
     Arguments: name (for messages), a generated table module (Z_M, T_K, P_PA, RHO, D_LNP_DZ,
     SOURCE), the planet's specific gas constant R_s and gamma.
@@ -549,8 +554,10 @@ class TabulatedAtmosphere:
             raise TypeError(f"h = {h!r} is not a number")
         h = float(h)
         if not (self.h_min <= h < math.inf):  # also refuses nan
-            raise ValueError(f"h = {h!r} m is outside the {self.name} standard atmosphere's "
-                             f"range [{self.h_min:.6g}, inf) m")
+            raise ValueError(
+                f"h = {h!r} m is outside the {self.name} standard atmosphere's "
+                f"range [{self.h_min:.6g}, inf) m"
+            )
         return h
 
     def _locate(self, h):
@@ -593,14 +600,16 @@ class TabulatedAtmosphere:
     def density(self, h: float) -> float:
         """Mass density p / (Z R_s T) [kg/m3] at h [m]; the published value at every node."""
         h = self._check_h(h)
-        return (math.exp(self._ln_pressure(h))
-                / (self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)))
+        return math.exp(self._ln_pressure(h)) / (
+            self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)
+        )
 
     def speed_of_sound(self, h: float) -> float:
         """Speed of sound sqrt(gamma p/rho) [m/s] at h [m], with the planet's constant gamma."""
         h = self._check_h(h)
-        return math.sqrt(self.gamma * self._linear(self._Z, h) * self.R_s
-                         * self._linear(self._T, h))
+        return math.sqrt(
+            self.gamma * self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)
+        )
 
     def scale_height(self, h: float) -> float:
         """Local pressure scale height -1/(d ln p/dh) [m] at h [m]."""
@@ -618,9 +627,11 @@ class TabulatedAtmosphere:
             raise TypeError(f"p = {p!r} is not a number")
         p = float(p)
         if not (0.0 < p <= self.p_max):
-            raise ValueError(f"p = {p!r} Pa is outside the {self.name} standard atmosphere's "
-                             f"range (0, {self.p_max:.6g}] Pa (h from inf down to "
-                             f"{self.h_min:.6g} m)")
+            raise ValueError(
+                f"p = {p!r} Pa is outside the {self.name} standard atmosphere's "
+                f"range (0, {self.p_max:.6g}] Pa (h from inf down to "
+                f"{self.h_min:.6g} m)"
+            )
         lnp = math.log(p)
         if lnp >= self._lnp[0]:
             return max(self.h_bottom - (lnp - self._lnp[0]) * self.H_bottom, self.h_min)

@@ -6,6 +6,7 @@ it works on plain floats (the FMU runtime: no numpy) and on numpy arrays, where 
 decide and only a refused array is searched for its first offender, so checking costs little
 beside the closed forms it guards.
 """
+
 import math
 from typing import Any, Container, Tuple
 
@@ -34,8 +35,15 @@ def _refuse(name, x, low, high, low_open, high_open, unit):
     raise ValueError(f"{name} = {_fmt(x)} is not a finite number; the valid range is {valid}")
 
 
-def interval(name: str, value: Any, low: float = -INF, high: float = INF,
-             low_open: bool = False, high_open: bool = False, unit: str = "") -> Any:
+def interval(
+    name: str,
+    value: Any,
+    low: float = -INF,
+    high: float = INF,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> Any:
     """Refuse a value outside [low, high] (open ends as asked) or not finite.
 
     Parameters
@@ -68,9 +76,15 @@ def interval(name: str, value: Any, low: float = -INF, high: float = INF,
     return value
 
 
-def bounds(name: str, value: Any, low: float = -INF, high: float = INF,
-           low_open: bool = False, high_open: bool = False,
-           unit: str = "") -> Tuple[float, float]:
+def bounds(
+    name: str,
+    value: Any,
+    low: float = -INF,
+    high: float = INF,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> Tuple[float, float]:
     """:func:`interval` that returns the value's (min, max), which callers may reuse.
 
     Parameters and Raises as :func:`interval`.
@@ -90,11 +104,18 @@ def bounds(name: str, value: Any, low: float = -INF, high: float = INF,
     if a.size == 0:
         return INF, -INF
     lo, hi = float(a.min()), float(a.max())  # a NaN makes both NaN, failing the test below
-    if math.isfinite(lo) and math.isfinite(hi) and _inside(lo, low, high, low_open, high_open) \
-            and _inside(hi, low, high, low_open, high_open):
+    if (
+        math.isfinite(lo)
+        and math.isfinite(hi)
+        and _inside(lo, low, high, low_open, high_open)
+        and _inside(hi, low, high, low_open, high_open)
+    ):
         return lo, hi
-    ok = np.isfinite(a) & ((a > low) if low_open else (a >= low)) & \
-        ((a < high) if high_open else (a <= high))
+    ok = (
+        np.isfinite(a)
+        & ((a > low) if low_open else (a >= low))
+        & ((a < high) if high_open else (a <= high))
+    )
     _refuse(name, a[~ok].flat[0], low, high, low_open, high_open, unit)
 
 
@@ -113,8 +134,15 @@ def non_negative(name: str, value: Any, unit: str = "") -> Any:
     return interval(name, value, 0.0, INF, high_open=True, unit=unit)
 
 
-def in_range(name: str, value: Any, low: float, high: float, low_open: bool = False,
-             high_open: bool = False, unit: str = "") -> Any:
+def in_range(
+    name: str,
+    value: Any,
+    low: float,
+    high: float,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> Any:
     """Refuse a value outside [low, high] (open ends as asked); :func:`interval` with both
     ends required."""
     return interval(name, value, low, high, low_open, high_open, unit)

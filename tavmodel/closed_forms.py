@@ -13,13 +13,14 @@ Every function takes floats or arrays (broadcast together) and returns float64 a
 scalar input); limits that are never reached come back as inf, never NaN. The public
 functions spell v0 and v_o as the library does everywhere, upsilon_0 and upsilon_o.
 """
+
 from typing import Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import checks
-from .equations import mu_V7, theta_V14, upsilon_V8, speed_V9  # noqa: F401  (re-exported)
+from .equations import mu_V7, speed_V9, theta_V14, upsilon_V8  # noqa: F401  (re-exported)
 
 
 def _prepare(v0, Lambda, eta, v_o, tau=None, v=None):
@@ -34,8 +35,10 @@ def _prepare(v0, Lambda, eta, v_o, tau=None, v=None):
         v0a, voa = np.broadcast_arrays(np.asarray(v0, dtype=float), np.asarray(v_o, dtype=float))
         bad = v0a >= voa
         if bad.any():
-            raise ValueError(f"upsilon_0 = {v0a[bad].flat[0]!r} is outside the valid range "
-                             f"(0, upsilon_o = {voa[bad].flat[0]:g}): equilibrium needs v < v_o")
+            raise ValueError(
+                f"upsilon_0 = {v0a[bad].flat[0]!r} is outside the valid range "
+                f"(0, upsilon_o = {voa[bad].flat[0]:g}): equilibrium needs v < v_o"
+            )
     args = [np.asarray(a, dtype=float) for a in (v0, Lambda, eta, v_o)]
     if tau is not None:
         checks.non_negative("tau", tau)
@@ -91,6 +94,7 @@ def _dispatch(kernels, v0_bounds, v0, Lambda, eta, v_o, *extra, default=np.inf):
 
 # -- kernels: one per regime and quantity; each formula of VI/VII is written once, here -------
 
+
 def _v_boost(v0, L, v_o, k, s, tau):
     """VI.2 with C = atan(v0/(v_o k)): v = v_o k tan(C + k tau/(Lambda v_o)), held at v_o
     from orbit (tan = 1/k) on."""
@@ -119,7 +123,7 @@ def _v_coth(v0, L, v_o, k, s, tau):
 
 def _v_neutral(v0, L, v_o, k, s, tau):
     """Lambda eta = 1: v = 1/(1/v0 - tau/(Lambda v_o^2)), held at v_o from orbit on."""
-    r = np.asarray(1.0 / v0 - tau / (L * v_o ** 2))
+    r = np.asarray(1.0 / v0 - tau / (L * v_o**2))
     np.maximum(r, 1.0 / v_o, out=r)
     return 1.0 / r
 
@@ -133,7 +137,7 @@ def _d_boost(v0, L, v_o, k, s, tau):
     C = np.arctan(v0 / (v_o * k))
     a = np.asarray(C + (k / (L * v_o)) * tau)
     np.minimum(a, np.arctan(1.0 / k), out=a)
-    return L * v_o ** 2 * np.log(np.cos(C) / np.cos(a))
+    return L * v_o**2 * np.log(np.cos(C) / np.cos(a))
 
 
 def _d_tanh(v0, L, v_o, k, s, tau):
@@ -141,20 +145,20 @@ def _d_tanh(v0, L, v_o, k, s, tau):
     C = np.arctanh(v0 / (v_o * k))
     a = np.asarray(C - (k / (L * v_o)) * tau)
     np.maximum(a, 0.0, out=a)
-    return L * v_o ** 2 * np.log(np.cosh(C) / np.cosh(a))
+    return L * v_o**2 * np.log(np.cosh(C) / np.cosh(a))
 
 
 def _d_coth(v0, L, v_o, k, s, tau):
     C = np.arctanh(v_o * k / v0)
     a = np.asarray(C - (k / (L * v_o)) * tau)
     np.maximum(a, np.arctanh(k), out=a)
-    return L * v_o ** 2 * np.log(np.sinh(C) / np.sinh(a))
+    return L * v_o**2 * np.log(np.sinh(C) / np.sinh(a))
 
 
 def _d_neutral(v0, L, v_o, k, s, tau):
-    r = np.asarray(1.0 / v0 - tau / (L * v_o ** 2))
+    r = np.asarray(1.0 / v0 - tau / (L * v_o**2))
     np.maximum(r, 1.0 / v_o, out=r)
-    return -L * v_o ** 2 * np.log(v0 * r)
+    return -L * v_o**2 * np.log(v0 * r)
 
 
 def _d_steady(v0, L, v_o, k, s, tau):
@@ -175,7 +179,7 @@ def _orbit_coth(v0, L, v_o, k, s):
 
 
 def _orbit_neutral(v0, L, v_o, k, s):
-    return L * v_o ** 2 * (1.0 / v0 - 1.0 / v_o)
+    return L * v_o**2 * (1.0 / v0 - 1.0 / v_o)
 
 
 def _rest_tanh(v0, L, v_o, k, s):
@@ -195,7 +199,7 @@ def _distance_v(v, v0, L, v_o, s):
     else:
         den = num / den
     np.log(den, out=den)
-    den *= 0.5 * L * v_o ** 2
+    den *= 0.5 * L * v_o**2
     return den
 
 
@@ -209,8 +213,10 @@ def _distance_to_orbit(v0, L, v_o, k, s):
 
 # -- public closed forms --------------------------------------------------------------------
 
-def upsilon(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-            upsilon_o: ArrayLike) -> np.ndarray:
+
+def upsilon(
+    tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """v(tau) [VI.2; VII.2 with C kept]; held at v_o after orbit and at 0 after rest.
 
     Parameters
@@ -237,12 +243,20 @@ def upsilon(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayL
         An argument out of its range, naming it, its first offending value and the range.
     """
     (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
-    return _dispatch({BOOST: _v_boost, NEUTRAL: _v_neutral, TANH: _v_tanh, STEADY: _v_steady,
-                      COTH: _v_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
+    return _dispatch(
+        {BOOST: _v_boost, NEUTRAL: _v_neutral, TANH: _v_tanh, STEADY: _v_steady, COTH: _v_coth},
+        b,
+        upsilon_0,
+        Lambda,
+        eta,
+        upsilon_o,
+        tau,
+    )
 
 
-def distance(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-             upsilon_o: ArrayLike) -> np.ndarray:
+def distance(
+    tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """Delta(tau) [VI.5, VII.5 with C kept]; held at its value at orbit or rest beyond them.
 
     Parameters
@@ -269,12 +283,20 @@ def distance(tau: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: Array
         An argument out of its range, naming it, its first offending value and the range.
     """
     (upsilon_0, Lambda, eta, upsilon_o, tau), b = _prepare(upsilon_0, Lambda, eta, upsilon_o, tau)
-    return _dispatch({BOOST: _d_boost, NEUTRAL: _d_neutral, TANH: _d_tanh, STEADY: _d_steady,
-                      COTH: _d_coth}, b, upsilon_0, Lambda, eta, upsilon_o, tau)
+    return _dispatch(
+        {BOOST: _d_boost, NEUTRAL: _d_neutral, TANH: _d_tanh, STEADY: _d_steady, COTH: _d_coth},
+        b,
+        upsilon_0,
+        Lambda,
+        eta,
+        upsilon_o,
+        tau,
+    )
 
 
-def distance_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
-                          eta: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
+def distance_from_upsilon(
+    v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """Delta at speed v [VI.7, VII.7] (v on the way from v0 to the flight's limit).
 
     Parameters
@@ -305,8 +327,9 @@ def distance_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
         return _distance_v(v, upsilon_0, Lambda, upsilon_o, Lambda * eta - 1.0)[()]
 
 
-def tau_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-                     upsilon_o: ArrayLike) -> np.ndarray:
+def tau_from_upsilon(
+    v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """tau at which the speed is v (VI.2, VII.2 solved for tau: the inverse of :func:`upsilon`).
 
     Parameters
@@ -338,20 +361,36 @@ def tau_from_upsilon(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta:
     def at(f):  # the time to v is the time to the limit, less the time from v to it
         def kernel(v0_, L, vo, k, s, v_):
             return f(v0_, L, vo, k, s) - f(v_, L, vo, k, s)
+
         return kernel
 
     with np.errstate(all="ignore"):
-        t = np.asarray(_dispatch({BOOST: at(_orbit_boost), NEUTRAL: at(_orbit_neutral),
-                                  COTH: at(_orbit_coth), TANH: at(_rest_tanh)},
-                                 b, upsilon_0, Lambda, eta, upsilon_o, v), dtype=float)
+        t = np.asarray(
+            _dispatch(
+                {
+                    BOOST: at(_orbit_boost),
+                    NEUTRAL: at(_orbit_neutral),
+                    COTH: at(_orbit_coth),
+                    TANH: at(_rest_tanh),
+                },
+                b,
+                upsilon_0,
+                Lambda,
+                eta,
+                upsilon_o,
+                v,
+            ),
+            dtype=float,
+        )
         steady = np.broadcast_to((Lambda * eta - 1.0 < 0) & (v == upsilon_0), t.shape)
         t = np.where(steady, 0.0, t)
     # a speed on the wrong side of upsilon_0, or beyond the flight's limit, is never reached
     return np.where(np.isfinite(t) & (t >= 0), t, np.inf)[()]
 
 
-def time_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-                  upsilon_o: ArrayLike) -> np.ndarray:
+def time_to_orbit(
+    upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """tau at which v reaches v_o (VI.2 up to v = v_o, before its tan pole).
 
     Parameters
@@ -376,12 +415,19 @@ def time_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
         An argument out of its range, naming it, its first offending value and the range.
     """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
-    return _dispatch({BOOST: _orbit_boost, NEUTRAL: _orbit_neutral, COTH: _orbit_coth},
-                     b, upsilon_0, Lambda, eta, upsilon_o)
+    return _dispatch(
+        {BOOST: _orbit_boost, NEUTRAL: _orbit_neutral, COTH: _orbit_coth},
+        b,
+        upsilon_0,
+        Lambda,
+        eta,
+        upsilon_o,
+    )
 
 
-def distance_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-                      upsilon_o: ArrayLike) -> np.ndarray:
+def distance_to_orbit(
+    upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """Delta at orbit, (Lambda v_o^2/2) ln[Lambda eta / (s + v0^2/v_o^2)] (VI.7 at v = v_o).
 
     Parameters
@@ -406,12 +452,19 @@ def distance_to_orbit(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
         An argument out of its range, naming it, its first offending value and the range.
     """
     (upsilon_0, Lambda, eta, upsilon_o), b = _prepare(upsilon_0, Lambda, eta, upsilon_o)
-    return _dispatch({BOOST: _distance_to_orbit, NEUTRAL: _distance_to_orbit,
-                      COTH: _distance_to_orbit}, b, upsilon_0, Lambda, eta, upsilon_o)
+    return _dispatch(
+        {BOOST: _distance_to_orbit, NEUTRAL: _distance_to_orbit, COTH: _distance_to_orbit},
+        b,
+        upsilon_0,
+        Lambda,
+        eta,
+        upsilon_o,
+    )
 
 
-def time_to_rest(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-                 upsilon_o: ArrayLike) -> np.ndarray:
+def time_to_rest(
+    upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """tau at which v reaches 0: tau_f = Lambda v_o atanh(v0/(v_o k)) / k (VII.2 with C kept,
     at v = 0).
 
@@ -441,8 +494,9 @@ def time_to_rest(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     return _dispatch({TANH: _rest_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def glide_range(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
-                upsilon_o: ArrayLike) -> np.ndarray:
+def glide_range(
+    upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> np.ndarray:
     """Delta to rest, (Lambda v_o^2/2) ln[s / (s + v0^2/v_o^2)]; for eta = 0 Eggers' formula
     -(Lambda v_o^2/2) ln(1 - v0^2/v_o^2) [VII.7] (Eggers, Allen & Neice, NACA Report 1382).
 
@@ -471,8 +525,9 @@ def glide_range(upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike,
     return _dispatch({TANH: _range_tanh}, b, upsilon_0, Lambda, eta, upsilon_o)
 
 
-def mass_ratio(tau: ArrayLike, eta: ArrayLike, i_sp: ArrayLike,
-               g_ratio: ArrayLike = 1.0) -> np.ndarray:
+def mass_ratio(
+    tau: ArrayLike, eta: ArrayLike, i_sp: ArrayLike, g_ratio: ArrayLike = 1.0
+) -> np.ndarray:
     """m/m0 = exp(-(g/g0) eta tau / i_sp) at constant eta [IV.8 integrated].
 
     Parameters
@@ -502,11 +557,12 @@ def mass_ratio(tau: ArrayLike, eta: ArrayLike, i_sp: ArrayLike,
 
 # --- exact quadrature of V.6 with V.11 fed back (i_sp term dropped) -------------------------
 
+
 def _quadrature_antiderivatives(v, s, Lambda, upsilon_o):
     """tau(v) and Delta(v) antiderivatives of
         dv/dtau = (s + v^2/v_o^2) v^2 / (Lambda (1 + v^2)),
     by partial fractions: (1+v^2)/(v^2 (s + a v^2)) = 1/(s v^2) + (1 - a/s)/(s + a v^2)."""
-    a = 1.0 / upsilon_o ** 2
+    a = 1.0 / upsilon_o**2
     k = np.sqrt(np.abs(s))
     ra = np.sqrt(a)
     with np.errstate(all="ignore"):
@@ -514,17 +570,17 @@ def _quadrature_antiderivatives(v, s, Lambda, upsilon_o):
         I_boost = np.arctan(ra * v / k) / (ra * k)
         z = ra * v / k
         I_weak = -np.where(z < 1, np.arctanh(np.minimum(z, 1.0)), np.arctanh(1.0 / z)) / (ra * k)
-        I = np.where(s > 0, I_boost, I_weak)
-        tau = Lambda * (-1.0 / (s * v) + (1.0 - a / s) * I)
+        I_both = np.where(s > 0, I_boost, I_weak)
+        tau = Lambda * (-1.0 / (s * v) + (1.0 - a / s) * I_both)
         Delta = Lambda * (np.log(v) / s + (1.0 - a / s) / (2.0 * a) * np.log(np.abs(s + a * v * v)))
-        tau0 = Lambda * upsilon_o ** 2 * (-1.0 / (3.0 * v ** 3) - 1.0 / v)
-        Delta0 = Lambda * upsilon_o ** 2 * (np.log(v) - 0.5 / v ** 2)
+        tau0 = Lambda * upsilon_o**2 * (-1.0 / (3.0 * v**3) - 1.0 / v)
+        Delta0 = Lambda * upsilon_o**2 * (np.log(v) - 0.5 / v**2)
     return np.where(s == 0, tau0, tau), np.where(s == 0, Delta0, Delta)
 
 
-def equilibrium_quadrature(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
-                           eta: ArrayLike,
-                           upsilon_o: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
+def equilibrium_quadrature(
+    v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike, eta: ArrayLike, upsilon_o: ArrayLike
+) -> Tuple[np.ndarray, np.ndarray]:
     """(tau, Delta) at speed v of equilibrium flight with theta from V.11 (i_sp term dropped,
     V.14) fed back into V.6, which makes dv/dtau = (eta - (1-u)/Lambda) v^2/(1+v^2) exactly
     integrable (partial fractions). v and v0 must lie on the same side of the steady speed
@@ -561,9 +617,15 @@ def equilibrium_quadrature(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike
     return (t1 - t0)[()], (d1 - d0)[()]
 
 
-def equilibrium_quadrature_isp(v: ArrayLike, upsilon_0: ArrayLike, Lambda: ArrayLike,
-                               eta: ArrayLike, upsilon_o: ArrayLike, i_sp: ArrayLike,
-                               g_ratio: ArrayLike = 1.0) -> Tuple[np.ndarray, np.ndarray]:
+def equilibrium_quadrature_isp(
+    v: ArrayLike,
+    upsilon_0: ArrayLike,
+    Lambda: ArrayLike,
+    eta: ArrayLike,
+    upsilon_o: ArrayLike,
+    i_sp: ArrayLike,
+    g_ratio: ArrayLike = 1.0,
+) -> Tuple[np.ndarray, np.ndarray]:
     """(tau, Delta) at speed v with the full V.11 (i_sp term kept) fed back into V.6, by
     adaptive quadrature of dtau = dv / (dv/dtau) (scipy.integrate.quad, epsrel 1e-13).
 
@@ -616,6 +678,7 @@ def equilibrium_quadrature_isp(v: ArrayLike, upsilon_0: ArrayLike, Lambda: Array
 
 # --- Chapman and Vinh variables [Discussion] -------------------------------------------------
 
+
 def chapman_Z(mu: ArrayLike, v: ArrayLike) -> np.ndarray:
     """Chapman's Z in Vinh's form, Z = mu v / sqrt(2) [-] of the mu-ratio and upsilon-number
     (Chapman, NASA TR R-11; Vinh, Busemann & Culp, ch. 11)."""
@@ -640,11 +703,11 @@ def vinh_glide_angle(v: ArrayLike, Lambda: ArrayLike, upsilon_o: ArrayLike) -> n
     """Vinh's variable-gravity glide angle theta = -(1/Lambda) [1 + v^2 + u^2/(2(1-u))]^-1
     [rad] (Vinh, Busemann & Culp, ch. 11), u = :func:`vinh_u`."""
     u = vinh_u(v, upsilon_o)
-    return -1.0 / (Lambda * (1.0 + np.asarray(v) ** 2 + u ** 2 / (2.0 * (1.0 - u))))
+    return -1.0 / (Lambda * (1.0 + np.asarray(v) ** 2 + u**2 / (2.0 * (1.0 - u))))
 
 
 def glide_angle_difference(v: ArrayLike, upsilon_o: ArrayLike) -> np.ndarray:
     """Relative difference (theta_paper - theta_Vinh)/theta_Vinh of the glide angles (V.14 with
     eta = 0 against Vinh); independent of Lambda: u^2 / (2 (1-u) (1 + v^2))."""
     u = vinh_u(v, upsilon_o)
-    return u ** 2 / (2.0 * (1.0 - u) * (1.0 + np.asarray(v) ** 2))
+    return u**2 / (2.0 * (1.0 - u) * (1.0 + np.asarray(v) ** 2))

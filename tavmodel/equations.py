@@ -7,11 +7,13 @@ g_ratio g/g0, all non-dimensional [-] but theta; the rates are per unit tau = t/
 The algebraic relations use operators only, so they serve floats and numpy arrays (`Real`); the
 point-mass equations use math.sin/cos because they run on the FMU's hot path (floats).
 """
+
 from math import cos, sin
 
 from .scales import Real
 
 # --- point-mass flight over a flat planet with centrifugal relief [IV.4, IV.5, IV.9] -------
+
 
 def dv_dtau_IV4(v: float, theta: float, mu: float, eta: float) -> float:
     """Tangential equation: dv/dtau = eta - mu v^2 - sin(theta) [IV.4]."""
@@ -44,6 +46,7 @@ def dDelta_dtau(v: float, theta: float) -> float:
 
 # --- equilibrium ("aero-surfing") flight [V] ------------------------------------------------
 
+
 def mu_V7(v: Real, Lambda: Real, upsilon_o: Real) -> Real:
     """Equilibrium mu-ratio: mu = (1/v^2 - 1/upsilon_o^2) / Lambda [V.7]."""
     return (1.0 / (v * v) - 1.0 / (upsilon_o * upsilon_o)) / Lambda
@@ -60,7 +63,7 @@ def speed_V9(g: Real, Lambda: Real, rho: Real, ballistic_coefficient: Real, R: R
 
     V in m/s from g [m/s2], Lambda = L/D [-], the air density rho [kg/m3], the ballistic
     coefficient m/(C_D S) [kg/m2] and the radius R [m]."""
-    return g ** 0.5 * (Lambda * rho / (2.0 * ballistic_coefficient) + 1.0 / R) ** -0.5
+    return g**0.5 * (Lambda * rho / (2.0 * ballistic_coefficient) + 1.0 / R) ** -0.5
 
 
 def dv_dtau_V6(v: Real, theta: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
@@ -87,6 +90,7 @@ def theta_V14(v: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
 
 
 # --- equilibrium with theta neglected beside 1/Lambda [VI.1, VII.1] -------------------------
+
 
 def dv_dtau_VI1(v: Real, eta: Real, Lambda: Real, upsilon_o: Real) -> Real:
     """Lambda dv/dtau = v^2/upsilon_o^2 + Lambda eta - 1 [VI.1; VII.1 with eta = 0]."""

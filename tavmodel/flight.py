@@ -17,6 +17,7 @@ Dynamics (the FMU's `dynamics` parameter, codes in :mod:`tavmodel.codes`):
 Equilibrium flight assumes small theta, so dDelta/dtau = v in 1 and 2 (as VI.5, VII.5 do).
 The valid ranges and defaults of the arguments are those of :mod:`tavmodel.parameters`.
 """
+
 import math
 import weakref
 from typing import Any, Dict, Optional
@@ -97,13 +98,23 @@ class Flight:
         (:mod:`tavmodel.parameters`).
     """
 
-    def __init__(self, dynamics: int, upsilon_0: float, upsilon_o: float, i_sp: float,
-                 g_ratio: float = P.g_ratio.default, eta: float = P.eta.default,
-                 Lambda: float = P.Lambda.default, theta_0: float = P.theta_0.default,
-                 mu_0: float = P.mu_0.default, rtol: float = P.rtol.default,
-                 upsilon_rest: float = P.upsilon_rest.default,
-                 mu_ground: Optional[float] = None, zeta_0: Optional[float] = None,
-                 sphere: Optional["spherical.Sphere"] = None) -> None:
+    def __init__(
+        self,
+        dynamics: int,
+        upsilon_0: float,
+        upsilon_o: float,
+        i_sp: float,
+        g_ratio: float = P.g_ratio.default,
+        eta: float = P.eta.default,
+        Lambda: float = P.Lambda.default,
+        theta_0: float = P.theta_0.default,
+        mu_0: float = P.mu_0.default,
+        rtol: float = P.rtol.default,
+        upsilon_rest: float = P.upsilon_rest.default,
+        mu_ground: Optional[float] = None,
+        zeta_0: Optional[float] = None,
+        sphere: Optional["spherical.Sphere"] = None,
+    ) -> None:
         checks.one_of("dynamics", dynamics, LEVELS)
         checks.positive("upsilon_o", upsilon_o)
         P.upsilon_o.check(upsilon_o)
@@ -114,16 +125,17 @@ class Flight:
             if sphere is None and mu_ground is not None:
                 sphere = spherical.Sphere.isothermal(mu_ground)
             elif mu_ground is not None:
-                raise ValueError(f"mu_ground = {mu_ground!r} is set by the sphere at dynamics 4 "
-                                 f"(its atmosphere at zeta = 0); the valid value is None")
+                raise ValueError(
+                    f"mu_ground = {mu_ground!r} is set by the sphere at dynamics 4 "
+                    f"(its atmosphere at zeta = 0); the valid value is None"
+                )
             spherical.check_start(sphere, upsilon_o, upsilon_0, theta_0, zeta_0)
             self.sphere = sphere
             mu_ground = sphere.mu_ground
         else:
             checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
         # -- end of dynamics 4 --
-        checks.in_range("upsilon_rest", upsilon_rest, P.upsilon_rest.low, upsilon_0,
-                        high_open=True)
+        checks.in_range("upsilon_rest", upsilon_rest, P.upsilon_rest.low, upsilon_0, high_open=True)
         # finite ranges that keep every term of IV.8, IV.9 and V.11 finite (a subnormal i_sp or a
         # huge g_ratio made the mass flow and theta overflow: inf, NaN, ZeroDivisionError)
         P.i_sp.check(i_sp)
@@ -158,8 +170,7 @@ class Flight:
         atol = rtol * 1e-3
         rhs, self._set_rhs_inputs = self._rhs()
         reads = {POINT_MASS: 3, SPHERICAL: 5}.get(dynamics, 1)
-        self.solver = Solver(rhs, 0.0, y0, rtol=rtol, atol=atol, events=self._events(),
-                             reads=reads)
+        self.solver = Solver(rhs, 0.0, y0, rtol=rtol, atol=atol, events=self._events(), reads=reads)
         if self.solver.event is not None:
             self._stop(self.solver.event, self.solver.event_y)
         self._set_outputs()
@@ -173,8 +184,7 @@ class Flight:
         at every communication point)."""
         v_o, i_sp, g = self.upsilon_o, self.i_sp, self.g_ratio
         if self.dynamics == SPHERICAL:  # -- dynamics 4: tavmodel.spherical --
-            f, set_inputs = spherical.flight_rhs(self.sphere.mu_at, v_o, self.sphere.omega,
-                                                 i_sp, g)
+            f, set_inputs = spherical.flight_rhs(self.sphere.mu_at, v_o, self.sphere.omega, i_sp, g)
             set_inputs(self.eta, self.Lambda)
             return f, set_inputs
         eta = Lam = dlnm = None
@@ -184,8 +194,12 @@ class Flight:
         # per step (a tenth of a point-mass right-hand side's cost)
         exp = math.exp
         VI1, V6, V11 = eq.dv_dtau_VI1, eq.dv_dtau_V6, eq.theta_V11
-        IV4, IV5, IV9, dDelta = (eq.dv_dtau_IV4, eq.dtheta_dtau_IV5, eq.dlnmu_dtau_IV9,
-                                 eq.dDelta_dtau)
+        IV4, IV5, IV9, dDelta = (
+            eq.dv_dtau_IV4,
+            eq.dtheta_dtau_IV5,
+            eq.dlnmu_dtau_IV9,
+            eq.dDelta_dtau,
+        )
 
         def set_inputs(eta_new, Lambda_new):
             nonlocal eta, Lam, dlnm
@@ -195,10 +209,12 @@ class Flight:
         # the stages pass only the components each reads (Solver's reads): v for dynamics 1
         # and 2, (v, theta, ln mu) for 3; Delta and ln m are quadratures of them
         if self.dynamics == EQUILIBRIUM_SIMPLE:
+
             def f(y):
                 v = y[0]
                 return [VI1(v, eta, Lam, v_o), v, dlnm]
         elif self.dynamics == EQUILIBRIUM:
+
             def f(y):
                 v = y[0]
                 try:
@@ -207,16 +223,23 @@ class Flight:
                     return inf3
                 return [V6(v, theta, eta, Lam, v_o), v, dlnm]
         else:
+
             def f(y):
                 v, theta, lnmu = y[0], y[1], y[2]
                 if lnmu > 700.0 or v == 0.0:  # a trial stage far outside: reject the step
                     return inf5
                 mu = exp(lnmu)
                 try:
-                    return [IV4(v, theta, mu, eta), IV5(v, theta, mu, Lam, v_o),
-                            IV9(v, theta, eta, i_sp, g), dDelta(v, theta), dlnm]
+                    return [
+                        IV4(v, theta, mu, eta),
+                        IV5(v, theta, mu, Lam, v_o),
+                        IV9(v, theta, eta, i_sp, g),
+                        dDelta(v, theta),
+                        dlnm,
+                    ]
                 except ValueError:  # sin/cos of an infinite theta in a trial stage: reject
                     return inf5
+
         set_inputs(self.eta, self.Lambda)
         return f, set_inputs
 
@@ -224,8 +247,10 @@ class Flight:
         v_o, v_rest = self.upsilon_o, self.upsilon_rest
         if self.dynamics == SPHERICAL:  # -- dynamics 4: orbit at the circular speed at r --
             return spherical.flight_events(v_o, v_rest, self.sphere.omega)
-        events = [Event("orbit", lambda y: y[0] - v_o, +1),
-                  Event("rest", lambda y: y[0] - v_rest, -1)]
+        events = [
+            Event("orbit", lambda y: y[0] - v_o, +1),
+            Event("rest", lambda y: y[0] - v_rest, -1),
+        ]
         if self.mu_ground is not None:
             mu_g = self.mu_ground
             if self.dynamics == POINT_MASS:
@@ -241,8 +266,10 @@ class Flight:
                 # the exponent capped because the solver may step beyond LN_MASS_RATIO_MIN, where
                 # exp(-ln m) overflows (the ground speed is then 0 to the double's precision)
                 def ground(y):
-                    return eq.upsilon_V8(mu_g * math.exp(min(-y[2], 700.0)), flight.Lambda,
-                                         v_o) - y[0]
+                    return (
+                        eq.upsilon_V8(mu_g * math.exp(min(-y[2], 700.0)), flight.Lambda, v_o) - y[0]
+                    )
+
             events.append(Event("ground", ground, +1))
         return events
 
@@ -321,10 +348,12 @@ class Flight:
         return self.reason
 
     def _burnt_out(self, y):
-        return (f"the mass ratio m/m0 = exp({y[-1]!r}) there is below exp({LN_MASS_RATIO_MIN!r}) "
-                f"~ 1e-304, the least a flight with a ground goes on with (the ground's mu-ratio "
-                f"and the pressure leave the double range): the engine has burnt nearly all the "
-                f"vehicle")
+        return (
+            f"the mass ratio m/m0 = exp({y[-1]!r}) there is below exp({LN_MASS_RATIO_MIN!r}) "
+            f"~ 1e-304, the least a flight with a ground goes on with (the ground's mu-ratio "
+            f"and the pressure leave the double range): the engine has burnt nearly all the "
+            f"vehicle"
+        )
 
     def _stop(self, event, y):
         y = list(y)
@@ -332,8 +361,9 @@ class Flight:
         if event.name == "orbit":
             y[0] = self.upsilon_o
             if self.dynamics == SPHERICAL:  # -- dynamics 4: the circular speed there --
-                y[0] = spherical.upsilon_circular(spherical.r_ratio(y[2], self.upsilon_o),
-                                                  self.upsilon_o, self.sphere.omega)
+                y[0] = spherical.upsilon_circular(
+                    spherical.r_ratio(y[2], self.upsilon_o), self.upsilon_o, self.sphere.omega
+                )
         elif event.name == "rest":
             y[0] = self.upsilon_rest
         elif event.name == "ground" and self.dynamics == SPHERICAL:  # -- dynamics 4: h = 0 --
@@ -389,9 +419,15 @@ class Flight:
     def get_state(self) -> Dict[str, Any]:
         """Everything a replay needs (inputs, time, state, stop, solver), as JSON-friendly
         values: :meth:`set_state` on a flight of the same arguments continues bit-identically."""
-        return {"eta": self.eta, "Lambda": self.Lambda, "tau": self.tau, "y": list(self.y),
-                "reason": self.reason, "theta_warned": self.theta_warned,
-                "solver": self.solver.get_state()}
+        return {
+            "eta": self.eta,
+            "Lambda": self.Lambda,
+            "tau": self.tau,
+            "y": list(self.y),
+            "reason": self.reason,
+            "theta_warned": self.theta_warned,
+            "solver": self.solver.get_state(),
+        }
 
     def set_state(self, s: Dict[str, Any]) -> None:
         """Take a state of :meth:`get_state` (of a flight made with the same arguments)."""

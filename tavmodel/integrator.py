@@ -15,6 +15,7 @@ change. After a restart the solver does not run ahead: the next advance ends its
 its target, because a master that changed an input is likely to change it again at the next
 communication point, which would throw the rest of a longer step away.
 """
+
 import math
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
@@ -114,18 +115,28 @@ class Solver:
         A non-finite derivative at the start point.
     """
 
-    def __init__(self, fun: RHS, t0: float, y0: Sequence[float], rtol: float = 1e-10,
-                 atol: float = 1e-12, events: Iterable[Event] = (), max_step: float = math.inf,
-                 max_steps_per_advance: int = MAX_STEPS_PER_ADVANCE,
-                 reads: Optional[int] = None) -> None:
+    def __init__(
+        self,
+        fun: RHS,
+        t0: float,
+        y0: Sequence[float],
+        rtol: float = 1e-10,
+        atol: float = 1e-12,
+        events: Iterable[Event] = (),
+        max_step: float = math.inf,
+        max_steps_per_advance: int = MAX_STEPS_PER_ADVANCE,
+        reads: Optional[int] = None,
+    ) -> None:
         n = len(y0)
         m = n if reads is None else reads
         try:
             self._kernel, self._dense = KERNELS[n, m]
         except KeyError:
-            raise ValueError(f"state size = {n} with the right-hand side reading y[:{m}] has no "
-                             f"generated DOP853 kernel; the valid (size, reads) pairs are "
-                             f"{sorted(KERNELS)}") from None
+            raise ValueError(
+                f"state size = {n} with the right-hand side reading y[:{m}] has no "
+                f"generated DOP853 kernel; the valid (size, reads) pairs are "
+                f"{sorted(KERNELS)}"
+            ) from None
         self.fun = fun
         self.max_steps_per_advance = max_steps_per_advance
         self.rtol = rtol
@@ -170,13 +181,23 @@ class Solver:
         """Everything needed to continue bit-identically, as JSON-friendly values (floats,
         lists, None; the event as its index in `events`)."""
         return {
-            "t_old": self.t_old, "t": self.t, "y_old": self.y_old, "y": self.y,
-            "f_old": self.f_old, "f": self.f, "K": None if self.K is None else list(self.K),
+            "t_old": self.t_old,
+            "t": self.t,
+            "y_old": self.y_old,
+            "y": self.y,
+            "f_old": self.f_old,
+            "f": self.f,
+            "K": None if self.K is None else list(self.K),
             "F": None if self.F is None else [list(r) for r in self.F],
-            "h_step": self.h_step, "h_abs": self.h_abs, "land": self.land, "g_old": self.g_old,
+            "h_step": self.h_step,
+            "h_abs": self.h_abs,
+            "land": self.land,
+            "g_old": self.g_old,
             "event": None if self.event is None else self.events.index(self.event),
-            "event_time": self.event_time, "event_y": self.event_y,
-            "n_steps": self.n_steps, "n_rejected": self.n_rejected,
+            "event_time": self.event_time,
+            "event_y": self.event_y,
+            "n_steps": self.n_steps,
+            "n_rejected": self.n_rejected,
         }
 
     def set_state(self, s: Dict[str, Any]) -> None:
@@ -237,7 +258,8 @@ class Solver:
                 self.__dict__.update(saved)
                 raise IntegrationError(
                     f"more than {self.max_steps_per_advance} integrator steps on the way to "
-                    f"{t_target!r} (a stiff or endless flight); use shorter steps")
+                    f"{t_target!r} (a stiff or endless flight); use shorter steps"
+                )
             try:
                 self._step(land)
             except IntegrationError:
@@ -260,15 +282,19 @@ class Solver:
             return self.y_old
         if self.F is None:
             if self.K is None:  # restarted at self.t and not stepped since: nothing covers t
-                raise IntegrationError(f"no integrator step covers t = {t!r}: the solver "
-                                       f"restarted at t = {self.t!r}")
-            self.F = self._dense(self.fun, self.y_old, self.y, self.f_old, self.f, self.K,
-                                 self.h_step)
+                raise IntegrationError(
+                    f"no integrator step covers t = {t!r}: the solver restarted at t = {self.t!r}"
+                )
+            self.F = self._dense(
+                self.fun, self.y_old, self.y, self.f_old, self.f, self.K, self.h_step
+            )
         x = (t - self.t_old) / self.h_step
         r = 1.0 - x
         # scipy's Dop853DenseOutput evaluation, unrolled: y_old + x(F0 + r(F1 + x(F2 + ...)))
-        return [y0 + x * (f0 + r * (f1 + x * (f2 + r * (f3 + x * (f4 + r * (f5 + x * f6))))))
-                for f0, f1, f2, f3, f4, f5, f6, y0 in self.F]
+        return [
+            y0 + x * (f0 + r * (f1 + x * (f2 + r * (f3 + x * (f4 + r * (f5 + x * f6))))))
+            for f0, f1, f2, f3, f4, f5, f6, y0 in self.F
+        ]
 
     def _start_derivative(self):
         f = self.fun(self.y)
@@ -318,18 +344,18 @@ class Solver:
                     break
                 err = math.inf
             self.n_rejected += 1
-            h *= max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT) if math.isfinite(err) else MIN_FACTOR
+            h *= max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT) if math.isfinite(err) else MIN_FACTOR
             rejected = True
             landed = False
         if landed:
             # the step was cut short: its error bounds the guess (uncapped) but does not set it
             if err > 0.0:
-                self.h_abs = min(self.h_abs, h * SAFETY * err ** ERROR_EXPONENT)
+                self.h_abs = min(self.h_abs, h * SAFETY * err**ERROR_EXPONENT)
         else:
             if err == 0.0:
                 factor = MAX_FACTOR
             else:
-                factor = min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+                factor = min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
             if rejected:
                 factor = min(1.0, factor)
             self.h_abs = h * factor

@@ -15,6 +15,7 @@ planet does not rotate unless given one.
 standard_atmosphere() is the planet's published reference atmosphere (docs/fidelity.md): US
 1976 for Earth, VIRA (Venus-GRAM) for Venus, Mars-GRAM and Titan-GRAM mean profiles.
 """
+
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -83,8 +84,15 @@ class Planet:
         P.gamma.check(self.gamma, f"{self.name}.gamma")
         # |Omega| below the rate at which the equator would be in orbit, sqrt(g/R)
         limit = math.sqrt(self.g / self.R)
-        checks.in_range(f"{self.name}.rotation_rate", self.rotation_rate, -limit, limit,
-                        low_open=True, high_open=True, unit=" rad/s")
+        checks.in_range(
+            f"{self.name}.rotation_rate",
+            self.rotation_rate,
+            -limit,
+            limit,
+            low_open=True,
+            high_open=True,
+            unit=" rad/s",
+        )
         checks.one_of(f"{self.name}.standard", self.standard, ("", "us1976", *TABLES))
 
     @property
@@ -139,9 +147,11 @@ class Planet:
             The planet has none (a user-defined planet, unless given a ``standard`` key).
         """
         if not self.standard:
-            raise ValueError(f"planet {self.name!r} has no standard atmosphere; the valid "
-                             f"planets are {', '.join(p.name for p in BY_INDEX.values())} (or a "
-                             f"Planet with standard in {('us1976', *TABLES)})")
+            raise ValueError(
+                f"planet {self.name!r} has no standard atmosphere; the valid "
+                f"planets are {', '.join(p.name for p in BY_INDEX.values())} (or a "
+                f"Planet with standard in {('us1976', *TABLES)})"
+            )
         return _standard_atmosphere(self.standard, self.name, self.R_s, self.gamma)
 
 
@@ -170,18 +180,56 @@ def sidereal_rate(period_hours: float) -> float:
 
 
 #: The presets: NASA planetary fact sheets (module docstring); Titan rotates synchronously.
-EARTH = Planet("Earth", g=9.807, R=6371.0e3, p0=101325.0, T=288.15, R_s=287.05, gamma=1.40,
-               rotation_rate=sidereal_rate(23.9345), standard="us1976")
-MARS = Planet("Mars", g=3.728, R=3389.5e3, p0=636.0, T=210.0, R_s=191.8, gamma=1.31,
-              rotation_rate=sidereal_rate(24.6229), standard="mars")
-VENUS = Planet("Venus", g=8.870, R=6051.8e3, p0=92.0e5, T=737.0, R_s=191.4, gamma=1.21,
-               rotation_rate=sidereal_rate(-5832.6), standard="venus")
-TITAN = Planet("Titan", g=1.354, R=2574.7e3, p0=146.7e3, T=93.65, R_s=304.1, gamma=1.40,
-               rotation_rate=sidereal_rate(15.945 * 24.0), standard="titan")
+EARTH = Planet(
+    "Earth",
+    g=9.807,
+    R=6371.0e3,
+    p0=101325.0,
+    T=288.15,
+    R_s=287.05,
+    gamma=1.40,
+    rotation_rate=sidereal_rate(23.9345),
+    standard="us1976",
+)
+MARS = Planet(
+    "Mars",
+    g=3.728,
+    R=3389.5e3,
+    p0=636.0,
+    T=210.0,
+    R_s=191.8,
+    gamma=1.31,
+    rotation_rate=sidereal_rate(24.6229),
+    standard="mars",
+)
+VENUS = Planet(
+    "Venus",
+    g=8.870,
+    R=6051.8e3,
+    p0=92.0e5,
+    T=737.0,
+    R_s=191.4,
+    gamma=1.21,
+    rotation_rate=sidereal_rate(-5832.6),
+    standard="venus",
+)
+TITAN = Planet(
+    "Titan",
+    g=1.354,
+    R=2574.7e3,
+    p0=146.7e3,
+    T=93.65,
+    R_s=304.1,
+    gamma=1.40,
+    rotation_rate=sidereal_rate(15.945 * 24.0),
+    standard="titan",
+)
 
 #: The FMU's `planet` parameter: 0 is non-dimensional mode, 1-4 these bodies (tavmodel.codes).
-BY_INDEX = {code: {p.name: p for p in (EARTH, MARS, VENUS, TITAN)}[name]
-            for code, name in codes.PLANETS.items()}
+BY_INDEX = {
+    code: {p.name: p for p in (EARTH, MARS, VENUS, TITAN)}[name]
+    for code, name in codes.PLANETS.items()
+}
 BY_NAME = {p.name.lower(): p for p in BY_INDEX.values()}
 
 

@@ -4,6 +4,7 @@ non-dimensional states.
 Written with arithmetic operators only, so each works on plain floats (the FMU runtime) and on
 numpy arrays (studies) alike: one place per equation.
 """
+
 from typing import Any, Dict, Optional, Union
 
 from . import checks
@@ -277,8 +278,13 @@ class Scales:
         ballistic_coefficient or m0 not positive, naming it, its value and the valid range.
     """
 
-    def __init__(self, planet: Any, ballistic_coefficient: float, m0: float = 1.0,
-                 atmosphere: Optional[Any] = None) -> None:
+    def __init__(
+        self,
+        planet: Any,
+        ballistic_coefficient: float,
+        m0: float = 1.0,
+        atmosphere: Optional[Any] = None,
+    ) -> None:
         checks.positive("ballistic_coefficient", ballistic_coefficient, " kg/m2")
         checks.positive("m0", m0, " kg")
         self.planet = planet
@@ -290,8 +296,9 @@ class Scales:
         self.t_H = planet.t_H
         self.upsilon_o = planet.upsilon_o
 
-    def to_nondimensional(self, V: float, h: float, t: float = 0.0, D: float = 0.0,
-                          m: Optional[float] = None) -> Dict[str, float]:
+    def to_nondimensional(
+        self, V: float, h: float, t: float = 0.0, D: float = 0.0, m: Optional[float] = None
+    ) -> Dict[str, float]:
         """The non-dimensional state of a dimensional one [III.4, III.9, III.11].
 
         Parameters
@@ -327,8 +334,14 @@ class Scales:
         the current mass m = mass_ratio m0."""
         return mu * self.planet.g * self.ballistic_coefficient * mass_ratio
 
-    def to_dimensional(self, upsilon: float, mu: float, tau: float = 0.0, Delta: float = 0.0,
-                       mass_ratio: float = 1.0) -> Dict[str, float]:
+    def to_dimensional(
+        self,
+        upsilon: float,
+        mu: float,
+        tau: float = 0.0,
+        Delta: float = 0.0,
+        mass_ratio: float = 1.0,
+    ) -> Dict[str, float]:
         """The dimensional state of a non-dimensional one, the inverse of to_nondimensional.
 
         Parameters

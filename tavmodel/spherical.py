@@ -29,6 +29,7 @@ Flight(dynamics=4) (tavmodel.flight) runs on what this module builds: the planet
 with its input setter, the events (orbit at the circular speed, rest, ground at zeta = 0) and
 the start checks. Standard library only: these run on the FMU's hot path.
 """
+
 import math
 from bisect import bisect_right
 from math import cos, exp, inf, sin, sqrt
@@ -60,8 +61,17 @@ def r_ratio(zeta: float, upsilon_o: float) -> float:
     return 1.0 + zeta / (2.0 * upsilon_o * upsilon_o)
 
 
-def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
-                     Lambda: float, upsilon_o: float, omega: float, dlnm: float) -> List[float]:
+def point_mass_rates(
+    v: float,
+    theta: float,
+    zeta: float,
+    mu: float,
+    eta: float,
+    Lambda: float,
+    upsilon_o: float,
+    omega: float,
+    dlnm: float,
+) -> List[float]:
     """The level-4 rates [dv, dtheta, dzeta, dDelta, dln m]/dtau at y = (v, theta, zeta, Delta,
     ln m) with mu the mu-ratio there and dlnm the mass flow (IV.8):
         tangential    dv/dtau = eta - mu v^2 - (g/g0 - omega^2 v_o^2 r/R) sin(theta)
@@ -100,11 +110,13 @@ def point_mass_rates(v: float, theta: float, zeta: float, mu: float, eta: float,
     s = sin(theta)
     c = cos(theta)
     drag = mu * v * v
-    return [eta - drag - (gravity - transport) * s,
-            (Lambda * drag - (gravity - v * v / (vo2 * r_R) - transport) * c) / v + 2.0 * omega,
-            2.0 * v * s,
-            v * c / r_R,
-            dlnm]
+    return [
+        eta - drag - (gravity - transport) * s,
+        (Lambda * drag - (gravity - v * v / (vo2 * r_R) - transport) * c) / v + 2.0 * omega,
+        2.0 * v * s,
+        v * c / r_R,
+        dlnm,
+    ]
 
 
 def mu_isothermal(zeta: float, lnm: float, mu_ground: float) -> float:
@@ -154,8 +166,10 @@ def upsilon_circular(r_R: float, upsilon_o: float, omega: float) -> float:
 
 # ---- the flight's right-hand side, events and start -------------------------------------------
 
-def flight_rhs(mu_at: MuAt, upsilon_o: float, omega: float, i_sp: float, g_ratio: float
-               ) -> Tuple[Callable[[List[float]], List[float]], Callable[[float, float], None]]:
+
+def flight_rhs(
+    mu_at: MuAt, upsilon_o: float, omega: float, i_sp: float, g_ratio: float
+) -> Tuple[Callable[[List[float]], List[float]], Callable[[float, float], None]]:
     """(f, set_inputs): the level-4 right-hand side f(y), y = (v, theta, zeta, Delta, ln m), and
     the setter of the inputs (eta, Lambda) it holds in its closure's cells, so that an input
     change costs no new function (Flight.set_inputs). mu_at(zeta, lnm) gives mu (a Sphere's
@@ -197,11 +211,19 @@ def flight_rhs(mu_at: MuAt, upsilon_o: float, omega: float, i_sp: float, g_ratio
             return rates(v, y[1], zeta, mu, eta, Lam, upsilon_o, omega, dlnm)
         except ValueError:  # sin/cos of an infinite theta in a trial stage: reject
             return inf5
+
     return f, set_inputs
 
 
-def point_mass_rhs(eta: float, Lambda: float, upsilon_o: float, omega: float, i_sp: float,
-                   g_ratio: float, mu_at: MuAt) -> Callable[[List[float]], List[float]]:
+def point_mass_rhs(
+    eta: float,
+    Lambda: float,
+    upsilon_o: float,
+    omega: float,
+    i_sp: float,
+    g_ratio: float,
+    mu_at: MuAt,
+) -> Callable[[List[float]], List[float]]:
     """The level-4 right-hand side f(y) for inputs held constant (flight_rhs's f). mu_at(zeta,
     lnm) gives mu: mu_isothermal, or a standard atmosphere's density times mu_scale times
     exp(-lnm). Arguments as :func:`flight_rhs` and :func:`point_mass_rates` (all [-])."""
@@ -227,13 +249,16 @@ def flight_events(upsilon_o: float, upsilon_rest: float, omega: float) -> List[E
         r_R = 1.0 + y[2] / (2.0 * vo2)
         return y[0] - (upsilon_o / sqrt(r_R) - w * r_R) if r_R > 0.0 else -inf
 
-    return [Event("orbit", orbit, +1),
-            Event("rest", lambda y: y[0] - upsilon_rest, -1),
-            Event("ground", lambda y: -y[2], +1)]
+    return [
+        Event("orbit", orbit, +1),
+        Event("rest", lambda y: y[0] - upsilon_rest, -1),
+        Event("ground", lambda y: -y[2], +1),
+    ]
 
 
-def check_start(sphere: "Sphere", upsilon_o: float, upsilon_0: float, theta_0: float,
-                zeta_0: Optional[float]) -> None:
+def check_start(
+    sphere: "Sphere", upsilon_o: float, upsilon_0: float, theta_0: float, zeta_0: Optional[float]
+) -> None:
     """Refuse a level-4 start outside the valid ranges (ValueError naming the argument, its
     value and the range): zeta_0 in [0, 2 v_o^2] (h_0 up to one radius), theta_0 in
     [-pi/2, pi/2], |omega| below 1/v_o (the rate at which the equator would orbit), upsilon_0 in
@@ -245,22 +270,28 @@ def check_start(sphere: "Sphere", upsilon_o: float, upsilon_0: float, theta_0: f
         sphere not a Sphere, zeta_0 None, or an argument out of its range.
     """
     if not isinstance(sphere, Sphere):
-        raise ValueError(f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
-                         f"values at dynamics 4 are a Sphere, or None with mu_ground given (the "
-                         f"isothermal non-rotating planet)")
+        raise ValueError(
+            f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
+            f"values at dynamics 4 are a Sphere, or None with mu_ground given (the "
+            f"isothermal non-rotating planet)"
+        )
     zeta_max = ZETA_0_MAX_OVER_2VO2 * 2.0 * upsilon_o * upsilon_o
     if zeta_0 is None:
-        raise ValueError(f"zeta_0 = None: dynamics 4 starts from the altitude zeta_0 = h_0/H, "
-                         f"valid range [0, {zeta_max:g}]")
+        raise ValueError(
+            f"zeta_0 = None: dynamics 4 starts from the altitude zeta_0 = h_0/H, "
+            f"valid range [0, {zeta_max:g}]"
+        )
     checks.in_range("zeta_0", zeta_0, 0.0, zeta_max)
     checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
-    checks.in_range("omega", sphere.omega, -1.0 / upsilon_o, 1.0 / upsilon_o, low_open=True,
-                    high_open=True)
+    checks.in_range(
+        "omega", sphere.omega, -1.0 / upsilon_o, 1.0 / upsilon_o, low_open=True, high_open=True
+    )
     v_c = upsilon_circular(r_ratio(zeta_0, upsilon_o), upsilon_o, sphere.omega)
     checks.in_range("upsilon_0", upsilon_0, 0.0, v_c, low_open=True, high_open=True)
 
 
 # ---- the planet as level 4 sees it --------------------------------------------------------------
+
 
 class Sphere:
     """The planet of a level-4 flight, in the non-dimensional scales of its isothermal
@@ -294,8 +325,14 @@ class Sphere:
 
     __slots__ = ("omega", "mu_at", "mu_ground", "atmosphere", "H", "description")
 
-    def __init__(self, mu_at: MuAt, omega: float = 0.0, atmosphere: Optional[Any] = None,
-                 H: Optional[float] = None, description: str = "") -> None:
+    def __init__(
+        self,
+        mu_at: MuAt,
+        omega: float = 0.0,
+        atmosphere: Optional[Any] = None,
+        H: Optional[float] = None,
+        description: str = "",
+    ) -> None:
         checks.finite("omega", omega)
         self.mu_at = mu_at
         self.omega = float(omega)
@@ -309,18 +346,27 @@ class Sphere:
         return f"Sphere({self.description}, omega={self.omega!r})"
 
     @classmethod
-    def isothermal(cls, mu_ground: float, omega: float = 0.0, atmosphere: Optional[Any] = None,
-                   H: Optional[float] = None) -> "Sphere":
+    def isothermal(
+        cls,
+        mu_ground: float,
+        omega: float = 0.0,
+        atmosphere: Optional[Any] = None,
+        H: Optional[float] = None,
+    ) -> "Sphere":
         """The isothermal atmosphere of the scales: mu = mu_ground exp(-zeta) m0/m [II.2, III.9].
 
         mu_ground [-] > 0 is mu at the ground for the initial mass; the rest as the class."""
         checks.positive("mu_ground", mu_ground)
-        return cls(_isothermal_mu(mu_ground, 1.0), omega, atmosphere, H,
-                   f"isothermal, mu_ground={mu_ground!r}")
+        return cls(
+            _isothermal_mu(mu_ground, 1.0),
+            omega,
+            atmosphere,
+            H,
+            f"isothermal, mu_ground={mu_ground!r}",
+        )
 
     @classmethod
-    def standard(cls, atmosphere: Any, H: float, mu_scale: float,
-                 omega: float = 0.0) -> "Sphere":
+    def standard(cls, atmosphere: Any, H: float, mu_scale: float, omega: float = 0.0) -> "Sphere":
         """A dimensional atmosphere (atmosphere.US1976, a TabulatedAtmosphere, or any object with
         density(h)) over the scale height H (m): mu = rho(zeta H) mu_scale m0/m.
 
@@ -331,8 +377,9 @@ class Sphere:
         return cls(mu_at, omega, atmosphere, H, f"{atmosphere!r} over H={H!r} m")
 
     @classmethod
-    def of_planet(cls, planet: Any, ballistic_coefficient: float, rotation: int = 0,
-                  atmosphere: int = 0) -> "Sphere":
+    def of_planet(
+        cls, planet: Any, ballistic_coefficient: float, rotation: int = 0, atmosphere: int = 0
+    ) -> "Sphere":
         """Planet mode: rotation 0 (non-rotating), 1 (the flight due east along the equator),
         2 (due west), at the planet's sidereal rate; atmosphere 0 (the planet's isothermal
         one, as the other levels) or 1 (its standard atmosphere). ballistic_coefficient is
@@ -348,8 +395,10 @@ class Sphere:
         P.atmosphere.check(atmosphere)
         checks.positive("ballistic_coefficient", ballistic_coefficient, " kg/m2")
         if atmosphere == 1 and not planet.standard:
-            raise ValueError(f"atmosphere = 1 is not valid for planet {planet.name!r}, which has "
-                             f"no standard atmosphere; the valid values there are [0]")
+            raise ValueError(
+                f"atmosphere = 1 is not valid for planet {planet.name!r}, which has "
+                f"no standard atmosphere; the valid values there are [0]"
+            )
         omega = omega_number(planet.rotation_rate, planet.t_H, ROTATIONS[rotation])
         if atmosphere == 0:
             mu_ground = planet.p0 / (planet.g * ballistic_coefficient)  # III.9 at the ground
@@ -383,6 +432,7 @@ ATMOSPHERES = P.atmosphere.choices
 # powers of its fraction t and found by a uniform cell index from the altitude spacing (every
 # node lies on a multiple of the smallest spacing) instead of a bisection, in zeta directly.
 
+
 def _mu_function(a, H, k):
     if isinstance(a, atm.IsothermalAtmosphere):
         return _isothermal_mu(a.p0 / (a.R_s * a.T) * k, H / a.H)
@@ -398,13 +448,16 @@ def _isothermal_mu(mu_ground, per):
     with its overflow caught."""
     ln_mu_ground = math.log(mu_ground)
     if per == 1.0:
+
         def mu_at(zeta, lnm):
             e = ln_mu_ground - zeta - lnm
             return exp(e) if e <= _LN_MU_MAX else inf
     else:
+
         def mu_at(zeta, lnm):
             e = ln_mu_ground - zeta * per - lnm
             return exp(e) if e <= _LN_MU_MAX else inf
+
     return mu_at
 
 
@@ -416,6 +469,7 @@ def _generic_mu(a, H, k):
             return a.density(zeta * H) * k * exp(-lnm)
         except ValueError:  # outside the atmosphere's range: reject the stage
             return inf
+
     return mu_at
 
 
@@ -470,6 +524,7 @@ def _tabulated_mu(a, H, k):
         e0, per, ZT = bottom if c < 0 else top
         e = e0 - zeta * per - lnm
         return exp(e) / ZT if e <= _LN_MU_MAX else inf
+
     return mu_at
 
 
@@ -516,4 +571,5 @@ def _us1976_mu(H, k):
         else:
             e = top[0] + top[1] * zeta - lnm
         return exp(e) if e <= _LN_MU_MAX else inf
+
     return mu_at

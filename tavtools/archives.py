@@ -18,6 +18,7 @@ Extraction is ours (`extract`): each entry is written below the target folder as
 at most its declared size, with its CRC checked. Importers (fmpy, libcosim) get only a checked
 copy: an extracted folder, or an archive re-packed from the checked entries (`repack`).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -40,8 +41,15 @@ PathLike = Union[str, Path]
 
 MIB = 1 << 20
 _DRIVE = re.compile(r"^[A-Za-z]:")
-_RESERVED = {"CON", "PRN", "AUX", "NUL", *(f"{d}{i}" for d in ("COM", "LPT") for i in range(10)),
-             "CONIN$", "CONOUT$"}
+_RESERVED = {
+    "CON",
+    "PRN",
+    "AUX",
+    "NUL",
+    *(f"{d}{i}" for d in ("COM", "LPT") for i in range(10)),
+    "CONIN$",
+    "CONOUT$",
+}
 _CHUNK = 1 << 16
 
 
@@ -151,8 +159,10 @@ def _directory(f):
         return None
     _, _, _, _, count, cd_size, cd_offset, _ = _EOCD.unpack_from(tail, at)
     end = size - n + at
-    if at >= _LOCATOR64.size and tail[at - _LOCATOR64.size:at - _LOCATOR64.size + 4] == \
-            b"PK\x06\x07":
+    if (
+        at >= _LOCATOR64.size
+        and tail[at - _LOCATOR64.size : at - _LOCATOR64.size + 4] == b"PK\x06\x07"
+    ):
         end64 = end - _LOCATOR64.size - _EOCD64.size
         if end64 >= 0:
             f.seek(end64)
@@ -176,9 +186,11 @@ def _scan(f, start, cd_size, label, limits):
         count += 1
         if count > limits["entries"]:
             bound = _limits_show(limits["entries"])
-            raise ArchiveError(f"{label}: number of entries = more than {bound} (in its "
-                               f"central directory) exceeds the limit entries = {bound} (raise "
-                               f"it with --limit entries=N)")
+            raise ArchiveError(
+                f"{label}: number of entries = more than {bound} (in its "
+                f"central directory) exceeds the limit entries = {bound} (raise "
+                f"it with --limit entries=N)"
+            )
         usize, name_len, extra_len, comment_len = _CENTRAL.unpack(head)[8:12]
         if usize == 0xFFFFFFFF:
             f.seek(pos + _CENTRAL.size + name_len)
@@ -209,8 +221,9 @@ class _Zip(zipfile.ZipFile):
             self._owned.close()
 
 
-def open_zip(source: Any, label: Optional[str] = None,
-             limits: Optional[Limits] = None) -> zipfile.ZipFile:
+def open_zip(
+    source: Any, label: Optional[str] = None, limits: Optional[Limits] = None
+) -> zipfile.ZipFile:
     """zipfile.ZipFile of source (a path or a binary file), after its entry count and total
     unpacked size were read from the end of central directory record and the central
     directory's headers and found within the bounds (before zipfile builds an entry's
@@ -257,9 +270,12 @@ def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> li
             norm = "/".join(parts)
             key = _key(norm)
             if key in seen:
-                why = (f"appears twice (as {seen[key]!r}, the same file where case or the "
-                       f"Unicode form does not count)" if seen[key] != info.filename
-                       else "appears twice")
+                why = (
+                    f"appears twice (as {seen[key]!r}, the same file where case or the "
+                    f"Unicode form does not count)"
+                    if seen[key] != info.filename
+                    else "appears twice"
+                )
             else:
                 for k in range(1, len(parts)):
                     if _key("/".join(parts[:k])) in files:
@@ -268,10 +284,15 @@ def check(z: zipfile.ZipFile, label: str, limits: Optional[Limits] = None) -> li
         if why is None and not info.is_dir():
             if key in dirs:
                 why = "is a file and a folder"
-            elif info.file_size > MIB and info.compress_size > 0 and \
-                    info.file_size / info.compress_size > limits["ratio"]:
-                why = (f"is compressed {info.file_size / info.compress_size:.0f}:1, beyond "
-                       f"the limit ratio = {limits['ratio']:g} (raise it with --limit ratio=N)")
+            elif (
+                info.file_size > MIB
+                and info.compress_size > 0
+                and info.file_size / info.compress_size > limits["ratio"]
+            ):
+                why = (
+                    f"is compressed {info.file_size / info.compress_size:.0f}:1, beyond "
+                    f"the limit ratio = {limits['ratio']:g} (raise it with --limit ratio=N)"
+                )
         if why is not None:
             raise ArchiveError(f"{label}: entry {info.filename!r} {why}; refused")
         seen[key] = info.filename
@@ -292,15 +313,18 @@ def _read_entry(z, info, label, sink):
                     break
                 left -= len(chunk)
                 if left < 0:
-                    raise ArchiveError(f"{label}: entry {info.filename!r} holds more than its "
-                                       f"declared {info.file_size} bytes; refused")
+                    raise ArchiveError(
+                        f"{label}: entry {info.filename!r} holds more than its "
+                        f"declared {info.file_size} bytes; refused"
+                    )
                 sink(chunk)
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError) as e:
         raise ArchiveError(f"{label}: entry {info.filename!r} is corrupt ({e}); refused") from None
 
 
-def extract(path: PathLike, dest: PathLike, label: Optional[str] = None,
-            limits: Optional[Limits] = None) -> Path:
+def extract(
+    path: PathLike, dest: PathLike, label: Optional[str] = None, limits: Optional[Limits] = None
+) -> Path:
     """Check the archive, then write its entries below dest (created; must not exist)."""
     label = label or str(path)
     dest = Path(dest)
@@ -331,9 +355,13 @@ def read_entry(z: zipfile.ZipFile, info: zipfile.ZipInfo, label: str) -> bytes:
     return b"".join(parts)
 
 
-def repack(path: PathLike, dest: PathLike, label: Optional[str] = None,
-           limits: Optional[Limits] = None,
-           inner: Optional[Callable[[str, bytes], bytes]] = None) -> PathLike:
+def repack(
+    path: PathLike,
+    dest: PathLike,
+    label: Optional[str] = None,
+    limits: Optional[Limits] = None,
+    inner: Optional[Callable[[str, bytes], bytes]] = None,
+) -> PathLike:
     """Write a checked copy of the archive at path to dest: the checked entries only, stored
     under their normalised names. inner(name, data) may replace an entry's bytes (an SSP's
     FMUs get re-packed the same way)."""
@@ -350,8 +378,9 @@ def repack(path: PathLike, dest: PathLike, label: Optional[str] = None,
 
 
 @contextlib.contextmanager
-def checked_folder(path: PathLike, label: Optional[str] = None,
-                   limits: Optional[Limits] = None) -> Iterator[Path]:
+def checked_folder(
+    path: PathLike, label: Optional[str] = None, limits: Optional[Limits] = None
+) -> Iterator[Path]:
     """A temporary folder holding the checked extraction of the archive at path, removed after
     (also on an error or an interruption)."""
     tmp = Path(tempfile.mkdtemp(prefix="tav_"))

@@ -1,5 +1,6 @@
 """Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel and tavfmi as project
 files."""
+
 import html
 import shutil
 import sys
@@ -18,8 +19,12 @@ TAVMODEL = Path(tavmodel.__file__).resolve().parent
 TAVFMI = Path(tavfmi.__file__).resolve().parent
 DEFAULT_FMU = paths.TAV_FMU
 #: FmuBuilder.build_FMU capability flags of the pythonfmu (FMI 2.0) FMUs
-PYTHONFMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-                         needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+PYTHONFMU_OPTIONS = dict(
+    canGetAndSetFMUstate=True,
+    canSerializeFMUstate=True,
+    needsExecutionTool=True,
+    canHandleVariableCommunicationStepSize=True,
+)
 
 
 def _interface():
@@ -39,9 +44,22 @@ def variable_rows(variables):
         rng = ""
         if v.min is not None or v.max is not None:
             rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
-        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            v.name, v.causality, v.type, "" if v.start is None else v.start, v.unit or "",
-            rng, v.description)) + "</tr>")
+        rows.append(
+            "<tr>"
+            + "".join(
+                f"<td>{html.escape(str(x))}</td>"
+                for x in (
+                    v.name,
+                    v.causality,
+                    v.type,
+                    "" if v.start is None else v.start,
+                    v.unit or "",
+                    rng,
+                    v.description,
+                )
+            )
+            + "</tr>"
+        )
     return "\n".join(rows)
 
 
@@ -69,17 +87,28 @@ def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
     from .shim import install_shim
 
     return run_fmu_builder(
-        FmuBuilder, entry_script, dest,
-        project_files=[TAVMODEL, TAVFMI, FMU_SRC / "tav_slave.py", FMU_SRC / "tav_logic.py",
-                       FMU_SRC / "interface.py", *map(Path, extra_files)],
+        FmuBuilder,
+        entry_script,
+        dest,
+        project_files=[
+            TAVMODEL,
+            TAVFMI,
+            FMU_SRC / "tav_slave.py",
+            FMU_SRC / "tav_logic.py",
+            FMU_SRC / "interface.py",
+            *map(Path, extra_files),
+        ],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, model_identifier, **TAV_SHIM_OPTIONS))
-        if shim else None,
-        **PYTHONFMU_OPTIONS)
+        if shim
+        else None,
+        **PYTHONFMU_OPTIONS,
+    )
 
 
-def run_fmu_builder(builder, entry_script, dest, project_files, documentation, install=None,
-                    **options):
+def run_fmu_builder(
+    builder, entry_script, dest, project_files, documentation, install=None, **options
+):
     """Build an FMU with ``builder`` (pythonfmu's or pythonfmu3's FmuBuilder) from
     ``entry_script`` and ``project_files``, with the text ``documentation`` as
     documentation/index.html and the builder's ``options``; on Linux ``install(fmu_path)`` (if
@@ -92,8 +121,13 @@ def run_fmu_builder(builder, entry_script, dest, project_files, documentation, i
         doc.mkdir()
         (doc / "index.html").write_text(documentation)
         out = tmp / "out"
-        fmu = builder.build_FMU(Path(entry_script), dest=out, project_files=project_files,
-                                documentation_folder=doc, **options)
+        fmu = builder.build_FMU(
+            Path(entry_script),
+            dest=out,
+            project_files=project_files,
+            documentation_folder=doc,
+            **options,
+        )
         if install is not None and sys.platform.startswith("linux"):
             install(Path(fmu))
         from .tables import atomic

@@ -1,8 +1,8 @@
 """Build build/fmi3/TAV.fmu: the same model as build/TAV.fmu as an FMI 3.0 Co-Simulation FMU, from
 the same slave logic (fmu_src/tav_logic.py) and variable table (fmu_src/interface.py), with
 pythonfmu3 (binding: fmu_src/tav3_slave.py, entry script: fmu_src/tav3_fmu.py)."""
+
 import re
-from pathlib import Path
 
 from . import paths
 from .build import FMU_SRC, TAV_SHIM_OPTIONS, TAVFMI, TAVMODEL, documentation_html, run_fmu_builder
@@ -13,17 +13,25 @@ MODEL_IDENTIFIER = "TAV"  # pythonfmu3 takes it from the entry script's class na
 # the FMI 2.0 sentences of documentation.html and what the FMI 3.0 FMU does instead
 _DOC_FMI3 = [
     ("An FMI 2.0 Co-Simulation FMU", "An FMI 3.0 Co-Simulation FMU"),
-    ("fmi2DoStep returns\nfmi2Discard with fmi2Terminated = true. The last successful time is the "
-     "event time, equal to\n<code>event_time</code>.",
-     "fmi3DoStep returns\nfmi3OK with terminateSimulation = true and lastSuccessfulTime = the event "
-     "time, equal to <code>event_time</code> (earlyReturn = true when the importer allowed early "
-     "return)."),
+    (
+        "fmi2DoStep returns\nfmi2Discard with fmi2Terminated = true. The last successful time "
+        "is the event time, equal to\n<code>event_time</code>.",
+        "fmi3DoStep returns\nfmi3OK with terminateSimulation = true and lastSuccessfulTime = the "
+        "event time, equal to <code>event_time</code> (earlyReturn = true when the importer "
+        "allowed early return).",
+    ),
     ("The FMU has a Linux x86-64 binary only.", "The FMU has an x86_64-linux binary only."),
-    ("fmi2ExitInitializationMode returns fmi2Error", "fmi3ExitInitializationMode returns fmi3Error"),
+    (
+        "fmi2ExitInitializationMode returns fmi2Error",
+        "fmi3ExitInitializationMode returns fmi3Error",
+    ),
     ("fmi2SetReal returns\nfmi2Error", "fmi3SetFloat64 returns\nfmi3Error"),
     ("fmi2GetFMUstate", "fmi3GetFMUState"),
     ("The Python runtime (pythonfmu)", "The Python runtime (pythonfmu3)"),
-    ("<code>binaries/linux64/libpython.txt</code>", "<code>binaries/x86_64-linux/libpython.txt</code>"),
+    (
+        "<code>binaries/linux64/libpython.txt</code>",
+        "<code>binaries/x86_64-linux/libpython.txt</code>",
+    ),
 ]
 
 
@@ -35,8 +43,9 @@ def documentation_html3():
     # the type column: FMI 3.0 names (every Integer of the table is a coded one, an
     # Enumeration in tav3_slave.py; tests/test_fmi3.py checks the column against the XML)
     for old, new in (("Real", "Float64"), ("Integer", "Enumeration")):
-        text = re.sub(rf"(<tr><td>[^<]*</td><td>[^<]*</td><td>){old}(</td>)", rf"\g<1>{new}\2",
-                      text)
+        text = re.sub(
+            rf"(<tr><td>[^<]*</td><td>[^<]*</td><td>){old}(</td>)", rf"\g<1>{new}\2", text
+        )
     return text.replace("<title>TAV.fmu</title>", "<title>TAV.fmu (FMI 3.0)</title>")
 
 
@@ -47,11 +56,22 @@ def build_tav3(dest=DEFAULT_FMU3, shim=True):
     from .shim3 import install_shim3
 
     return run_fmu_builder(
-        FmuBuilder, FMU_SRC / "tav3_fmu.py", dest,
-        project_files=[TAVMODEL, TAVFMI, FMU_SRC / "tav3_slave.py", FMU_SRC / "tav_logic.py",
-                       FMU_SRC / "interface.py"],
+        FmuBuilder,
+        FMU_SRC / "tav3_fmu.py",
+        dest,
+        project_files=[
+            TAVMODEL,
+            TAVFMI,
+            FMU_SRC / "tav3_slave.py",
+            FMU_SRC / "tav_logic.py",
+            FMU_SRC / "interface.py",
+        ],
         documentation=documentation_html3(),
         install=(lambda fmu: install_shim3(fmu, MODEL_IDENTIFIER, **TAV_SHIM_OPTIONS))
-        if shim else None,
-        canGetAndSetFMUState=True, canSerializeFMUState=True,
-        needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+        if shim
+        else None,
+        canGetAndSetFMUState=True,
+        canSerializeFMUState=True,
+        needsExecutionTool=True,
+        canHandleVariableCommunicationStepSize=True,
+    )

@@ -4,6 +4,7 @@ The C sources are generated from the model's Python (fmu_native/generate.py) int
 sources/ folder and compiled with the C compiler of tavtools.compiler ($CC, else cc, gcc or
 clang); the binary needs only libc and libm. See docs/native.md.
 """
+
 import platform
 import shutil
 import sys
@@ -20,21 +21,36 @@ DEFAULT_NATIVE3 = paths.NATIVE_FMU3
 # -std=c99: ISO C, no GNU extensions; no contraction into fused multiply-adds (the doubles must
 # be the Python runtime's); -fvisibility=hidden: only the FMI functions are exported, so two
 # FMUs in one process never share a symbol
-CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fvisibility=hidden",
-          "-Wall", "-Wextra"]
+CFLAGS = [
+    "-std=c99",
+    "-O2",
+    "-fPIC",
+    "-shared",
+    "-ffp-contract=off",
+    "-fvisibility=hidden",
+    "-Wall",
+    "-Wextra",
+]
 # tests/test_reliability.py's sanitized variant (as tests/test_native_sanitize.py's C fuzz): a
 # report ends the process
-SANITIZE = ["-O1", "-g", "-fno-omit-frame-pointer",
-            "-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all"]
+SANITIZE = [
+    "-O1",
+    "-g",
+    "-fno-omit-frame-pointer",
+    "-fsanitize=address,undefined,float-cast-overflow",
+    "-fno-sanitize-recover=all",
+]
 
 
 def platform_folder(fmi_version):
     """binaries/<folder> of the machine building the FMU (FMI 2.0 or 3.0 names)."""
     machine = platform.machine().lower()
-    arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64",
-            "aarch64": "aarch64"}.get(machine, machine)
-    system = {"linux": "linux", "darwin": "darwin", "win32": "windows"}.get(sys.platform,
-                                                                           sys.platform)
+    arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(
+        machine, machine
+    )
+    system = {"linux": "linux", "darwin": "darwin", "win32": "windows"}.get(
+        sys.platform, sys.platform
+    )
     if fmi_version == 3:
         return f"{arch}-{system}"
     bits = "64" if arch in ("x86_64", "aarch64") else "32"
@@ -77,8 +93,13 @@ def build_native(dest=None, fmi3=False, defines=(), sanitize=False):
         token, files = generate.write_sources(sources, fmi)
         binaries = root / "binaries" / platform_folder(fmi)
         binaries.mkdir(parents=True)
-        compile_library(sources, files, binaries / (generate.MODEL_IDENTIFIER + library_suffix()),
-                        defines=defines, sanitize=sanitize)
+        compile_library(
+            sources,
+            files,
+            binaries / (generate.MODEL_IDENTIFIER + library_suffix()),
+            defines=defines,
+            sanitize=sanitize,
+        )
         (root / "modelDescription.xml").write_text(generate.model_description(fmi, token, files))
         (root / "documentation").mkdir()
         (root / "documentation" / "index.html").write_text(generate.documentation(fmi))

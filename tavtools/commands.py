@@ -6,6 +6,7 @@ tav_map, tav_vh, tav_ssp_build, tav_ssp_run. Each checks its inputs, bounds and 
 any work (tavtools.limits, tavtools.tables.plan). The heavy modules are imported inside them,
 so that `tav --help` is quick and `tav ssp run` never imports tavmodel (tavtools.ssp).
 """
+
 from __future__ import annotations
 
 import math
@@ -50,8 +51,9 @@ def _fmu(args: Namespace) -> Path:
         if fmu == DEFAULT_FMU:
             _built(fmu, _build_tav, stream=sys.stderr)
         else:
-            raise FileNotFoundError(f"--fmu {str(fmu)!r} not found (build it with `tav build -o "
-                                    f"{fmu}`)")
+            raise FileNotFoundError(
+                f"--fmu {str(fmu)!r} not found (build it with `tav build -o {fmu}`)"
+            )
     return fmu
 
 
@@ -60,8 +62,9 @@ def _title(text: Optional[str], lim: _limits.Limits, what: str) -> None:
         lim.check("title", len(text), f"characters of the {what}")
 
 
-def _mission(args: Namespace, md: Any, allow_sweep: bool = False,
-             lim: Optional[_limits.Limits] = None) -> tuple:
+def _mission(
+    args: Namespace, md: Any, allow_sweep: bool = False, lim: Optional[_limits.Limits] = None
+) -> tuple:
     """(Mission, sweep table) from the file and the flags, validated against the FMU."""
     from .mission import Mission, MissionError, finish, load_mission
     from .model_description import variables
@@ -72,16 +75,22 @@ def _mission(args: Namespace, md: Any, allow_sweep: bool = False,
     else:
         mission, sweep = Mission(source="the command line"), None
     if len(args.start_values) % 2:
-        raise MissionError(f"--start-values needs name value pairs; "
-                           f"{args.start_values[-1]!r} has no value")
+        raise MissionError(
+            f"--start-values needs name value pairs; {args.start_values[-1]!r} has no value"
+        )
     pairs = list(zip(args.start_values[::2], args.start_values[1::2]))
-    for name, value in pairs:
+    for name, _value in pairs:
         if variables(md).get(name) is not None and variables(md)[name].causality == "input":
             raise MissionError(f"--start-values {name}: {name} is an input; use --{name}")
     mission.source = args.mission or "the command line"
-    for flag, name in (("planet", "planet"), ("dynamics", "dynamics"),
-                       ("stop_time", "stop_time"), ("output_interval", "output_interval"),
-                       ("eta", "eta"), ("Lambda", "Lambda")):
+    for flag, name in (
+        ("planet", "planet"),
+        ("dynamics", "dynamics"),
+        ("stop_time", "stop_time"),
+        ("output_interval", "output_interval"),
+        ("eta", "eta"),
+        ("Lambda", "Lambda"),
+    ):
         value = getattr(args, flag)
         if value is not None:
             _set(mission, name, value, md, f"--{flag.replace('_', '-')}")
@@ -115,8 +124,7 @@ def _notes(command: str, mission: Any, fmu: Path) -> list:
     return notes
 
 
-def _fly(fmu: Path, mission: Any, md: Any, lim: _limits.Limits,
-         progress: Optional[bool]) -> tuple:
+def _fly(fmu: Path, mission: Any, md: Any, lim: _limits.Limits, progress: Optional[bool]) -> tuple:
     """(result, log, the PartialRun or None): a run that an interruption cut short gives its
     rows so far."""
     from .simulate import PartialRun, run
@@ -129,6 +137,7 @@ def _fly(fmu: Path, mission: Any, md: Any, lim: _limits.Limits,
 
 
 # --- build, run --------------------------------------------------------------------------------
+
 
 def tav_build(args: Namespace) -> None:
     """tav build: the FMI 2.0 FMU, or with --fmi3 the FMI 3.0 one."""
@@ -161,24 +170,32 @@ def tav_run(args: Namespace) -> None:
     result, lines, stopped = _fly(fmu, mission, md, lim, progress=False)
     if stopped is not None:
         t_end = float(result["time"][-1])
-        write_csv(result, csv_path, units=table_units(md, mission.planet),
-                  status=f"partial: interrupted ({stopped}) at t = {t_end!r} s",
-                  notes=_notes("run", mission, fmu)[:1])
+        write_csv(
+            result,
+            csv_path,
+            units=table_units(md, mission.planet),
+            status=f"partial: interrupted ({stopped}) at t = {t_end!r} s",
+            notes=_notes("run", mission, fmu)[:1],
+        )
         print(f"wrote {csv_path} ({len(result)} rows, partial)")
         raise stopped
-    write_csv(result, csv_path, units=table_units(md, mission.planet),
-              notes=_notes("run", mission, fmu))
+    write_csv(
+        result, csv_path, units=table_units(md, mission.planet), notes=_notes("run", mission, fmu)
+    )
     save(mission_figure(result, mission), png_path)
     for line in lines:
         if any(word in line for word in ("orbit", "rest", "ground", "refused", "failed")):
             print(f"FMU: {line}")
     last = result[-1]
-    print(f"t = {last['time']:.1f} s  V = {last['V']:.1f} m/s  h = {last['h'] / 1000:.2f} km  "
-          f"D = {last['D'] / 1000:.1f} km  m/m0 = {last['mass_ratio']:.3f}")
+    print(
+        f"t = {last['time']:.1f} s  V = {last['V']:.1f} m/s  h = {last['h'] / 1000:.2f} km  "
+        f"D = {last['D'] / 1000:.1f} km  m/m0 = {last['mass_ratio']:.3f}"
+    )
     print(f"wrote {csv_path} and {png_path}")
 
 
 # --- simulate ----------------------------------------------------------------------------------
+
 
 def tav_simulate(args: Namespace) -> None:
     """tav simulate: one mission (file and/or flags) through the FMU; a CSV, a figure."""
@@ -192,12 +209,17 @@ def tav_simulate(args: Namespace) -> None:
     md = read_model_description(fmu, lim)
     mission, _ = _mission(args, md, lim=lim)
     out = Path(args.output_file) if args.output_file else _default_output(args, ".csv")
-    out, png = plan([("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
-                    [args.mission, fmu])
+    out, png = plan(
+        [("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
+        [args.mission, fmu],
+    )
     late = mission.unreached_steps()
     if late:
-        print(f"note: {len(late)} schedule step(s) at t >= stop_time = {mission.stop_time:g} "
-              f"never act", file=sys.stderr)
+        print(
+            f"note: {len(late)} schedule step(s) at t >= stop_time = {mission.stop_time:g} "
+            f"never act",
+            file=sys.stderr,
+        )
     result, log, stopped = _fly(fmu, mission, md, lim, progress=args.progress)
     for line in log:
         if any(word in line for word in ("refused", "doubtful", "failed")):
@@ -205,23 +227,34 @@ def tav_simulate(args: Namespace) -> None:
     status = "complete"
     if stopped is not None:
         t_end = float(result["time"][-1])
-        status = (f"partial: interrupted ({stopped}) after {len(result)} of up to "
-                  f"{mission.rows()} rows, at t = {t_end!r} {mission.time_unit}")
+        status = (
+            f"partial: interrupted ({stopped}) after {len(result)} of up to "
+            f"{mission.rows()} rows, at t = {t_end!r} {mission.time_unit}"
+        )
     else:
         print(stop_summary(result, mission))
     with interrupt.shielded():
-        write_csv(result, out, units=table_units(md, mission.planet), status=status,
-                  notes=_notes("simulate", mission, fmu))
+        write_csv(
+            result,
+            out,
+            units=table_units(md, mission.planet),
+            status=status,
+            notes=_notes("simulate", mission, fmu),
+        )
         print(f"wrote {out} ({len(result)} rows{', partial' if stopped else ''})")
     if stopped is not None:
         raise stopped
     if png:
-        fig = trajectory_figure([(mission.title or Path(out).stem, result)], x=args.x,
-                                title=mission.title or f"tav simulate: {mission.source}")
+        fig = trajectory_figure(
+            [(mission.title or Path(out).stem, result)],
+            x=args.x,
+            title=mission.title or f"tav simulate: {mission.source}",
+        )
         print(f"wrote {save(fig, png)}")
 
 
 # --- plot --------------------------------------------------------------------------------------
+
 
 def tav_plot(args: Namespace) -> None:
     """tav plot: trajectories from CSV tables, or the upsilon-mu corridor."""
@@ -244,12 +277,14 @@ def tav_plot(args: Namespace) -> None:
     if args.kind == "trajectory":
         fig = trajectory_figure(tables, x=args.x, title=args.title)
     else:
-        fig = corridor_figure(planets=args.planets, Lambda=args.Lambda, trajectories=tables,
-                              title=args.title)
+        fig = corridor_figure(
+            planets=args.planets, Lambda=args.Lambda, trajectories=tables, title=args.title
+        )
     print(f"wrote {save(fig, out)}")
 
 
 # --- sweep -------------------------------------------------------------------------------------
+
 
 def tav_sweep(args: Namespace) -> None:
     """tav sweep: many missions on Dask (or --serial); a summary table, the trajectories, the
@@ -275,15 +310,21 @@ def tav_sweep(args: Namespace) -> None:
             raise _limits.LimitError(
                 f"--workers {args.workers} is outside [1, {int(lim['workers'])}] (the limit "
                 f"workers = {int(lim['workers'])}, this machine's cores; raise it with --limit "
-                f"workers=N)")
+                f"workers=N)"
+            )
     points = sw.grid_points(spec, mode)
     missions = sw.missions_for(base, points, md, lim)
     if args.trajectories:
         lim.check("rows", sum(m.rows() for m in missions), "rows of --trajectories (all points)")
     out = Path(args.output_file) if args.output_file else _default_output(args, "_sweep.csv")
-    out, traj_path, png = plan([("-o", out, TABLE, "a CSV table"),
-                                ("--trajectories", args.trajectories, TABLE, "a CSV table"),
-                                ("--plot", args.plot, FIGURE, "a figure")], [args.mission, fmu])
+    out, traj_path, png = plan(
+        [
+            ("-o", out, TABLE, "a CSV table"),
+            ("--trajectories", args.trajectories, TABLE, "a CSV table"),
+            ("--plot", args.plot, FIGURE, "a figure"),
+        ],
+        [args.mission, fmu],
+    )
     kwargs = [fmpy_arguments(m, md, lim) for m in missions]
     stream = CsvStream(traj_path) if traj_path else None
     plotted = []
@@ -301,14 +342,22 @@ def tav_sweep(args: Namespace) -> None:
     stopped = None
     try:
         if args.serial:
-            outcomes = sw.run_serial(fmu, kwargs, progress=args.progress, on_result=on_result,
-                                     limits=lim)
+            outcomes = sw.run_serial(
+                fmu, kwargs, progress=args.progress, on_result=on_result, limits=lim
+            )
             how = "serially"
         else:
             workers = min(args.workers, n)
-            outcomes = sw.run_dask(fmu, kwargs, scheduler=args.scheduler, n_workers=workers,
-                                   progress=args.progress, timeout=args.scheduler_timeout,
-                                   on_result=on_result, limits=lim)
+            outcomes = sw.run_dask(
+                fmu,
+                kwargs,
+                scheduler=args.scheduler,
+                n_workers=workers,
+                progress=args.progress,
+                timeout=args.scheduler_timeout,
+                on_result=on_result,
+                limits=lim,
+            )
             how = f"on {args.scheduler}" if args.scheduler else f"on {workers} local workers"
     except sw.SweepInterrupted as e:
         outcomes, stopped, how = e.outcomes, e, "before the interruption"
@@ -318,13 +367,21 @@ def tav_sweep(args: Namespace) -> None:
         raise
     wall = time.perf_counter() - start
     done = sum(o["error"] != sw.INTERRUPTED for o in outcomes)
-    status = "complete" if stopped is None else (f"partial: interrupted ({stopped}) after "
-                                                 f"{done} of {n} points")
+    status = (
+        "complete"
+        if stopped is None
+        else (f"partial: interrupted ({stopped}) after {done} of {n} points")
+    )
     notes = [f"tav sweep: {base.source} through {fmu}, {n} points ({mode})"]
     summary = sw.summary_table(points, missions, outcomes)
     with interrupt.shielded():  # the tables of the points done are written whole
-        write_csv(summary, out, units=sw.summary_units(summary, md, base.planet, spec),
-                  notes=notes, status=status)
+        write_csv(
+            summary,
+            out,
+            units=sw.summary_units(summary, md, base.planet, spec),
+            notes=notes,
+            status=status,
+        )
         print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
         if stream is not None:
             if stream.names is None:
@@ -338,25 +395,35 @@ def tav_sweep(args: Namespace) -> None:
     if png:
         bodies = []
         for m in missions:
-            body = (PLANET_NAME[m.planet] if m.planet else
-                    float(m.parameters.get("upsilon_o", variables(md)["upsilon_o"].start)))
+            body = (
+                PLANET_NAME[m.planet]
+                if m.planet
+                else float(m.parameters.get("upsilon_o", variables(md)["upsilon_o"].start))
+            )
             if body not in bodies:
                 bodies.append(body)
-        title = args.title or (f"{base.title} in the upsilon-mu corridor" if base.title else
-                               f"tav sweep: {base.source}")
+        title = args.title or (
+            f"{base.title} in the upsilon-mu corridor"
+            if base.title
+            else f"tav sweep: {base.source}"
+        )
         if len(plotted) < done:
             title = f"{short_title(title, 60)} (first {len(plotted)} of {done} points)"
-        fig = corridor_figure(planets=bodies, Lambda=args.Lambda_lines, trajectories=plotted,
-                              title=title)
+        fig = corridor_figure(
+            planets=bodies, Lambda=args.Lambda_lines, trajectories=plotted, title=title
+        )
         print(f"wrote {save(fig, png)}")
     failed = [(i, o["error"]) for i, o in enumerate(outcomes) if o["error"] is not None]
     if failed:
         i, err = failed[0]
-        raise RuntimeError(f"{len(failed)} of {len(points)} points failed (first: point {i}, "
-                           f"{sw.point_label(points[i])}: {err}); see {out}")
+        raise RuntimeError(
+            f"{len(failed)} of {len(points)} points failed (first: point {i}, "
+            f"{sw.point_label(points[i])}: {err}); see {out}"
+        )
 
 
 # --- info --------------------------------------------------------------------------------------
+
 
 def tav_info(args: Namespace) -> None:
     """tav info: the FMU's model info, default experiment and variables (like fmpy info)."""
@@ -376,6 +443,7 @@ def tav_info(args: Namespace) -> None:
 
 # --- map ---------------------------------------------------------------------------------------
 
+
 def tav_map(args: Namespace) -> None:
     """tav map: the closed-form map over (planet, Lambda, eta, upsilon_0); a table, contours."""
     from . import maps
@@ -391,31 +459,54 @@ def tav_map(args: Namespace) -> None:
         bodies = ["Earth"]
     flags = (("--Lambda", args.Lambda), ("--eta", args.eta), ("--upsilon-0", args.upsilon_0))
     counts = [maps.value_count(flag, text) for flag, text in flags]
-    lim.check("cells", len(bodies) * math.prod(counts),
-              f"grid cells ({len(bodies)} x {' x '.join(map(str, counts))})")
+    lim.check(
+        "cells",
+        len(bodies) * math.prod(counts),
+        f"grid cells ({len(bodies)} x {' x '.join(map(str, counts))})",
+    )
     axes = [maps.parse_values(flag, text) for flag, text in flags]
     out = Path(args.output_file or Path("results") / "map.csv")
-    out, png = plan([("-o", out, TABLE_OR_PARQUET, "a table (CSV, or Parquet with pyarrow)"),
-                     ("--plot", args.plot, FIGURE, "a figure")], [])
-    m = maps.compute(*axes, bodies, theta_limit=args.theta_limit,
-                     upsilon_limit=args.upsilon_limit, i_sp=args.i_sp)
+    out, png = plan(
+        [
+            ("-o", out, TABLE_OR_PARQUET, "a table (CSV, or Parquet with pyarrow)"),
+            ("--plot", args.plot, FIGURE, "a figure"),
+        ],
+        [],
+    )
+    m = maps.compute(
+        *axes,
+        bodies,
+        theta_limit=args.theta_limit,
+        upsilon_limit=args.upsilon_limit,
+        i_sp=args.i_sp,
+    )
     ok = int(m.data["equilibrium_ok"].sum())
-    print(f"{m.size} grid points ({' x '.join(str(n) for n in m.shape)}: planet x Lambda x eta x "
-          f"upsilon_0) in {m.seconds * 1e3:.1f} ms ({m.rate:.3g} points/s); equilibrium "
-          f"assumptions hold at {ok} of {int(m.data['applicable'].sum())} applicable points")
+    print(
+        f"{m.size} grid points ({' x '.join(str(n) for n in m.shape)}: planet x Lambda x eta x "
+        f"upsilon_0) in {m.seconds * 1e3:.1f} ms ({m.rate:.3g} points/s); equilibrium "
+        f"assumptions hold at {ok} of {int(m.data['applicable'].sum())} applicable points"
+    )
     fig = None
     if png:  # drawn before the table is written: a bad --quantity fails before any output
         fig = contour_figure(m, args.quantity, x=args.x, y=args.y, title=args.title)
-    notes = [f"tav map: closed forms over {' x '.join(map(str, m.shape))} cells "
-             f"(planet x Lambda x eta x upsilon_0)"]
-    written = write(m.table(), out, units=maps.UNITS, notes=notes,
-                    progress=lambda rows: bar(rows, "row", True, desc="writing", delay=2.0))
+    notes = [
+        f"tav map: closed forms over {' x '.join(map(str, m.shape))} cells "
+        f"(planet x Lambda x eta x upsilon_0)"
+    ]
+    written = write(
+        m.table(),
+        out,
+        units=maps.UNITS,
+        notes=notes,
+        progress=lambda rows: bar(rows, "row", True, desc="writing", delay=2.0),
+    )
     print(f"wrote {written}")
     if fig is not None:
         print(f"wrote {save(fig, png)}")
 
 
 # --- vh ----------------------------------------------------------------------------------------
+
 
 def tav_vh(args: Namespace) -> None:
     """tav vh: assumption III.12 along an Earth trajectory of the FMU (US 1976)."""
@@ -430,22 +521,35 @@ def tav_vh(args: Namespace) -> None:
     fmu = _fmu(args)
     md = read_model_description(fmu, lim)
     if args.mission is None:
-        raise ValueError("give a mission file in Earth planet mode, e.g. "
-                         "examples/earth_boost_glide.toml")
+        raise ValueError(
+            "give a mission file in Earth planet mode, e.g. examples/earth_boost_glide.toml"
+        )
     mission, _ = _mission(args, md, lim=lim)
     if mission.planet != 1:
-        raise MissionError(f"planet = {PLANET_NAME[mission.planet]} in {mission.source}: "
-                           f"the V_H study needs planet = \"Earth\" (US 1976)")
+        raise MissionError(
+            f"planet = {PLANET_NAME[mission.planet]} in {mission.source}: "
+            f'the V_H study needs planet = "Earth" (US 1976)'
+        )
     out = Path(args.output_file) if args.output_file else _default_output(args, "_vh.csv")
-    out, png = plan([("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
-                    [args.mission, fmu])
+    out, png = plan(
+        [("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
+        [args.mission, fmu],
+    )
     result, _ = run(fmu, mission, md=md, progress=args.progress, limits=lim)
-    s = vh_study.study(result, [step["t"] for step in mission.schedule],
-                       threshold=args.threshold, altitude=args.altitude)
+    s = vh_study.study(
+        result,
+        [step["t"] for step in mission.schedule],
+        threshold=args.threshold,
+        altitude=args.altitude,
+    )
     print("\n".join(vh_study.summary_lines(s)))
-    write_csv({k: v for k, v in s.items() if k != "threshold"}, out, units=vh_study.UNITS,
-              notes=_notes("vh", mission, fmu) + [f"altitude: {args.altitude}, threshold "
-                                                  f"{args.threshold:g}"])
+    write_csv(
+        {k: v for k, v in s.items() if k != "threshold"},
+        out,
+        units=vh_study.UNITS,
+        notes=_notes("vh", mission, fmu)
+        + [f"altitude: {args.altitude}, threshold {args.threshold:g}"],
+    )
     print(f"wrote {out}")
     if png:
         title = args.title or (f"III.12 along {mission.title}" if mission.title else None)
@@ -453,6 +557,7 @@ def tav_vh(args: Namespace) -> None:
 
 
 # --- ssp build, ssp run ------------------------------------------------------------------------
+
 
 def _parse_set(items: Optional[list]) -> dict:
     """{component: {name: value text}} from --set COMPONENT.NAME=VALUE arguments."""
@@ -484,10 +589,14 @@ def tav_ssp_build(args: Namespace) -> None:
         from .propulsion_build import build_propulsion
 
         _built(prop, build_propulsion)
-    experiment = {k: v for k, v in (("stopTime", args.stop_time), ("stepSize", args.step_size))
-                  if v is not None}
-    path = build_ssp(out, tav, prop, parameters=_parse_set(args.set), experiment=experiment,
-                     limits=lim)
+    experiment = {
+        k: v
+        for k, v in (("stopTime", args.stop_time), ("stepSize", args.step_size))
+        if v is not None
+    }
+    path = build_ssp(
+        out, tav, prop, parameters=_parse_set(args.set), experiment=experiment, limits=lim
+    )
     print(f"wrote {path}")
 
 
@@ -499,9 +608,14 @@ def _rows_table(columns: list, rows: list) -> dict:
     out = {"time": [r[0] for r in rows]}
     for i, name in enumerate(columns, start=1):
         out[name] = [r[i] for r in rows]
-    return {k: (np.array(v, dtype=np.int64)
-                if v and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
-                else np.array(v, dtype=float)) for k, v in out.items()}
+    return {
+        k: (
+            np.array(v, dtype=np.int64)
+            if v and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
+            else np.array(v, dtype=float)
+        )
+        for k, v in out.items()
+    }
 
 
 def tav_ssp_run(args: Namespace) -> None:
@@ -518,26 +632,34 @@ def tav_ssp_run(args: Namespace) -> None:
         system = read_system(copy, ssp, lim)
         experiment(system, args.stop_time, args.step_size, lim)  # refused before any output
         out = plan_folder("--output-dir", args.output_dir)
-        csv_path, png_path = plan([("", out / f"{stem}.csv", TABLE, "a CSV table"),
-                                   ("", out / f"{stem}.png", (".png",), "a figure")], [ssp])
+        csv_path, png_path = plan(
+            [
+                ("", out / f"{stem}.csv", TABLE, "a CSV table"),
+                ("", out / f"{stem}.png", (".png",), "a figure"),
+            ],
+            [ssp],
+        )
         units = table_units(system)
         notes = [f"tav ssp run: {ssp} with {args.importer}"]
         try:
             if args.importer == "libcosim":
                 from .ssp.libcosim_runner import run_libcosim
 
-                columns, rows, note = run_libcosim(copy, args.stop_time, args.step_size, lim,
-                                                   args.progress, label=ssp)
+                columns, rows, note = run_libcosim(
+                    copy, args.stop_time, args.step_size, lim, args.progress, label=ssp
+                )
             else:
                 from .ssp.fmpy_runner import run_fmpy
 
-                columns, rows = run_fmpy(copy, args.stop_time, args.step_size, lim,
-                                         args.progress, label=ssp)
+                columns, rows = run_fmpy(
+                    copy, args.stop_time, args.step_size, lim, args.progress, label=ssp
+                )
                 note = None
         except PartialSystemRun as e:
             status = f"partial: interrupted ({e}) after {len(e.rows)} steps"
-            write_csv(_rows_table(e.columns, e.rows), csv_path, units=units, notes=notes,
-                      status=status)
+            write_csv(
+                _rows_table(e.columns, e.rows), csv_path, units=units, notes=notes, status=status
+            )
             print(f"wrote {csv_path} ({len(e.rows)} rows, partial)")
             raise
     if note:
@@ -550,8 +672,10 @@ def tav_ssp_run(args: Namespace) -> None:
 
     save(ssp_figure(columns, rows, f"{ssp.name} ({args.importer})", system), png_path)
     last = dict(zip(["time"] + columns, rows[-1]))
-    summary = "  ".join(f"{k} = {last[k]:.6g}" for k in ("time", "TAV.upsilon", "TAV.Delta",
-                                                          "TAV.mass_ratio", "Propulsion.cutoff")
-                        if k in last)
+    summary = "  ".join(
+        f"{k} = {last[k]:.6g}"
+        for k in ("time", "TAV.upsilon", "TAV.Delta", "TAV.mass_ratio", "Propulsion.cutoff")
+        if k in last
+    )
     print(summary)
     print(f"wrote {csv_path} and {png_path}")

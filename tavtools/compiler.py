@@ -5,6 +5,7 @@
 first of cc, gcc and clang on PATH. A ``$CC`` whose program is missing is an error, not a
 reason to take another compiler: the user asked for that one.
 """
+
 import os
 import shlex
 import shutil
@@ -31,8 +32,9 @@ def _missing(cmd: Sequence[str], what: str) -> RuntimeError:
         who = f"compiler {cmd[0]!r} (from $CC) not found"
     else:
         who = f"no C compiler found ($CC is unset; none of {', '.join(FALLBACKS)} is on PATH)"
-    return RuntimeError(f"cannot compile the {what}: {who} (command: {printable}); install gcc "
-                        f"or set $CC")
+    return RuntimeError(
+        f"cannot compile the {what}: {who} (command: {printable}); install gcc or set $CC"
+    )
 
 
 def command(what: str = "C sources") -> List[str]:
@@ -60,6 +62,8 @@ def run(args: Sequence[str], what: str) -> subprocess.CompletedProcess:
     except OSError as exc:
         raise RuntimeError(f"cannot run the C compiler: {printable}: {exc}") from exc
     if proc.returncode != 0:
-        raise RuntimeError(f"compiling the {what} failed (exit {proc.returncode}): {printable}\n"
-                           f"{proc.stdout}{proc.stderr}")
+        raise RuntimeError(
+            f"compiling the {what} failed (exit {proc.returncode}): {printable}\n"
+            f"{proc.stdout}{proc.stderr}"
+        )
     return proc

@@ -11,6 +11,7 @@ second Ctrl-C) are recorded and nothing more, so that the partial result is writ
 the command still ends with one line. `shielded()` marks a section that must not be cut (the
 rename of a written file): a first signal arriving there is raised at its end.
 """
+
 from __future__ import annotations
 
 import contextlib

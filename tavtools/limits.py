@@ -5,6 +5,7 @@ archive contents) and refuses what exceeds a bound with one line naming the boun
 that raises it: `--limit NAME=VALUE` (repeatable, on every command that has the bound; the
 flag is tavtools.cli's).
 """
+
 from __future__ import annotations
 
 import math
@@ -29,19 +30,26 @@ def _cpu_bound():
 
 
 #: name -> Limit. The defaults keep one run within ~1 GB of memory and minutes of work here.
-LIMITS = {lim.name: lim for lim in (
-    Limit("rows", 500_000, "rows of a simulation table (stop_time / output_interval + 1, or "
-                           "the sum over a sweep's points for --trajectories)"),
-    Limit("steps", 100_000, "communication steps of an SSP run ((stop - start) / step size)"),
-    Limit("points", 10_000, "points of a sweep"),
-    Limit("cells", 2_000_000, "grid cells of a map (planets x Lambda x eta x upsilon_0)"),
-    Limit("workers", _cpu_bound(), "local Dask worker processes (--workers)"),
-    Limit("title", 1_000, "characters of a title (mission title or --title)"),
-    Limit("input_mb", 64, "MiB of a mission file or a table read by tav plot"),
-    Limit("unpacked_mb", 512, "MiB an archive (FMU or SSP package) unpacks to, in total"),
-    Limit("entries", 10_000, "entries of an archive"),
-    Limit("ratio", 200, "uncompressed / compressed size of an archive entry above 1 MiB"),
-)}
+LIMITS = {
+    lim.name: lim
+    for lim in (
+        Limit(
+            "rows",
+            500_000,
+            "rows of a simulation table (stop_time / output_interval + 1, or "
+            "the sum over a sweep's points for --trajectories)",
+        ),
+        Limit("steps", 100_000, "communication steps of an SSP run ((stop - start) / step size)"),
+        Limit("points", 10_000, "points of a sweep"),
+        Limit("cells", 2_000_000, "grid cells of a map (planets x Lambda x eta x upsilon_0)"),
+        Limit("workers", _cpu_bound(), "local Dask worker processes (--workers)"),
+        Limit("title", 1_000, "characters of a title (mission title or --title)"),
+        Limit("input_mb", 64, "MiB of a mission file or a table read by tav plot"),
+        Limit("unpacked_mb", 512, "MiB an archive (FMU or SSP package) unpacks to, in total"),
+        Limit("entries", 10_000, "entries of an archive"),
+        Limit("ratio", 200, "uncompressed / compressed size of an archive entry above 1 MiB"),
+    )
+}
 
 
 class Limits:
@@ -59,8 +67,10 @@ class Limits:
         bound = self.values[name]
         if not size <= bound:  # also catches NaN
             shown = f"{size:.4g}" if isinstance(size, float) or abs(size) >= 1e10 else str(size)
-            raise LimitError(f"{what or LIMITS[name].what} = {shown} exceeds the limit "
-                             f"{name} = {show(bound)} (raise it with --limit {name}=N)")
+            raise LimitError(
+                f"{what or LIMITS[name].what} = {shown} exceeds the limit "
+                f"{name} = {show(bound)} (raise it with --limit {name}=N)"
+            )
         return size
 
 
@@ -75,8 +85,9 @@ def parse(items: Optional[Sequence[str]]) -> Limits:
         name, sep, value = item.partition("=")
         name = name.strip()
         if not sep or name not in LIMITS:
-            raise LimitError(f"--limit {item!r}: expected NAME=VALUE with NAME one of "
-                             f"{', '.join(LIMITS)}")
+            raise LimitError(
+                f"--limit {item!r}: expected NAME=VALUE with NAME one of {', '.join(LIMITS)}"
+            )
         try:
             x = float(value)
         except ValueError:

@@ -23,6 +23,7 @@ every table of the tav commands (D in m, t in s, theta in rad; UNITS); the conto
 (tavtools.plots.maps) shows km and deg and says so. Map.table() is written by tavtools.tables
 (CSV, or Parquet if pyarrow is installed).
 """
+
 from __future__ import annotations
 
 import time
@@ -55,11 +56,27 @@ QUANTITIES = {
     "theta_0": ("equilibrium flight-path angle at v0 [deg]", False),  # plotted in deg
 }
 #: units of the table's columns (tavtools.tables)
-UNITS = {"planet": "text", "upsilon_o": "1", "Lambda": "1", "eta": "1", "upsilon_0": "1",
-         "tau_orbit": "1", "t_orbit": "s", "Delta_orbit": "1", "D_orbit": "m", "tau_rest": "1",
-         "t_rest": "s", "Delta_glide": "1", "D_glide": "m", "peak_load_factor": "1",
-         "theta_0": "rad", "breaks_theta": "0/1", "breaks_upsilon": "0/1",
-         "equilibrium_ok": "0/1", "applicable": "0/1"}
+UNITS = {
+    "planet": "text",
+    "upsilon_o": "1",
+    "Lambda": "1",
+    "eta": "1",
+    "upsilon_0": "1",
+    "tau_orbit": "1",
+    "t_orbit": "s",
+    "Delta_orbit": "1",
+    "D_orbit": "m",
+    "tau_rest": "1",
+    "t_rest": "s",
+    "Delta_glide": "1",
+    "D_glide": "m",
+    "peak_load_factor": "1",
+    "theta_0": "rad",
+    "breaks_theta": "0/1",
+    "breaks_upsilon": "0/1",
+    "equilibrium_ok": "0/1",
+    "applicable": "0/1",
+}
 FLAGS = ("breaks_theta", "breaks_upsilon", "equilibrium_ok", "applicable")
 
 
@@ -141,29 +158,46 @@ def _axis(name, values):
     return a
 
 
-def compute(Lambda: Any, eta: Any, upsilon_0: Any, planets: Sequence[Any] = ("Earth",),
-            theta_limit: float = THETA_LIMIT, upsilon_limit: float = UPSILON_LIMIT,
-            i_sp: Optional[float] = None) -> Map:
+def compute(
+    Lambda: Any,
+    eta: Any,
+    upsilon_0: Any,
+    planets: Sequence[Any] = ("Earth",),
+    theta_limit: float = THETA_LIMIT,
+    upsilon_limit: float = UPSILON_LIMIT,
+    i_sp: Optional[float] = None,
+) -> Map:
     """The closed-form map over the grid; planets are names, Planets or bare upsilon_o numbers.
 
     i_sp (non-dimensional, optional) switches theta_0 from V.14 to V.11 with the body's g/g0."""
     bodies = [Body.of(p) for p in planets]
     if not bodies:
         raise ValueError("planets is empty: the map needs at least one planet")
-    m = Map(bodies, _axis("Lambda", Lambda), _axis("eta", eta), _axis("upsilon_0", upsilon_0),
-            theta_limit=float(theta_limit), upsilon_limit=float(upsilon_limit))
+    m = Map(
+        bodies,
+        _axis("Lambda", Lambda),
+        _axis("eta", eta),
+        _axis("upsilon_0", upsilon_0),
+        theta_limit=float(theta_limit),
+        upsilon_limit=float(upsilon_limit),
+    )
     checks.positive("theta_limit", theta_limit)
     checks.positive("upsilon_limit", upsilon_limit)
     if i_sp is not None:
         checks.positive("i_sp", i_sp)
     start = time.perf_counter()
     col = lambda a: np.asarray(a, float)[:, None, None, None]  # noqa: E731
-    vo, t_H, H, g_ratio = (col([getattr(b, k) for b in bodies])
-                           for k in ("upsilon_o", "t_H", "H", "g_ratio"))
-    L, e, v0 = (m.Lambda[None, :, None, None], m.eta[None, None, :, None],
-                m.upsilon_0[None, None, None, :])
-    vo, t_H, H, g_ratio, L, e, v0 = (np.ascontiguousarray(a) for a in
-                                     np.broadcast_arrays(vo, t_H, H, g_ratio, L, e, v0))
+    vo, t_H, H, g_ratio = (
+        col([getattr(b, k) for b in bodies]) for k in ("upsilon_o", "t_H", "H", "g_ratio")
+    )
+    L, e, v0 = (
+        m.Lambda[None, :, None, None],
+        m.eta[None, None, :, None],
+        m.upsilon_0[None, None, None, :],
+    )
+    vo, t_H, H, g_ratio, L, e, v0 = (
+        np.ascontiguousarray(a) for a in np.broadcast_arrays(vo, t_H, H, g_ratio, L, e, v0)
+    )
     ok = v0 < vo
     sel = lambda a: a[ok]  # noqa: E731
     vo_, L_, e_, v0_ = sel(vo), sel(L), sel(e), sel(v0)
@@ -173,8 +207,9 @@ def compute(Lambda: Any, eta: Any, upsilon_0: Any, planets: Sequence[Any] = ("Ea
         dto = np.where(np.isfinite(tto), cf.distance_from_upsilon(vo_, v0_, L_, e_, vo_), np.inf)
         ttr = cf.time_to_rest(v0_, L_, e_, vo_)
         rests = np.isfinite(ttr)
-        dgl = np.where(rests, cf.distance_from_upsilon(np.zeros_like(v0_), v0_, L_, e_, vo_),
-                       np.inf)
+        dgl = np.where(
+            rests, cf.distance_from_upsilon(np.zeros_like(v0_), v0_, L_, e_, vo_), np.inf
+        )
         # the load factor with V.7's mu at v0, and its limit v -> 0 at rest
         n_v0 = load_factor(cf.mu_V7(v0_, L_, vo_), v0_, L_)
         n_rest = load_factor(1.0 / L_, 1.0, L_)  # V.7: mu v^2 -> 1/Lambda as v -> 0
@@ -183,8 +218,14 @@ def compute(Lambda: Any, eta: Any, upsilon_0: Any, planets: Sequence[Any] = ("Ea
             th = cf.theta_V14(v0_, e_, L_, vo_)
         else:
             th = eq.theta_V11(v0_, e_, L_, vo_, float(i_sp), sel(g_ratio))
-    parts = {"tau_orbit": tto, "Delta_orbit": dto, "tau_rest": ttr, "Delta_glide": dgl,
-             "peak_load_factor": peak, "theta_0": th}
+    parts = {
+        "tau_orbit": tto,
+        "Delta_orbit": dto,
+        "tau_rest": ttr,
+        "Delta_glide": dgl,
+        "peak_load_factor": peak,
+        "theta_0": th,
+    }
     for name, values in parts.items():
         full = np.full(m.shape, np.nan)
         full[ok] = values
@@ -238,8 +279,9 @@ def _axis_text(name, text):
             return float(a), float(b), n
         return [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise ValueError(f"{name} = {text!r} is not 'start:stop:count', 'a,b,c' or a "
-                         f"number") from None
+        raise ValueError(
+            f"{name} = {text!r} is not 'start:stop:count', 'a,b,c' or a number"
+        ) from None
 
 
 def value_count(name: str, text: Any) -> int:

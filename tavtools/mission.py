@@ -29,6 +29,7 @@ value. Before the first step the inputs hold their FMU start values.
 The default mission of `tav run` is a mission file shipped with the package (DEFAULT_MISSION,
 tavtools/missions/earth_boost_glide.toml).
 """
+
 from __future__ import annotations
 
 import copy
@@ -86,8 +87,9 @@ def coerce_value(name: str, value: Any, var: Any, where: str = "") -> Union[int,
         try:
             value = int(text) if integer else float(text)
         except ValueError:
-            raise MissionError(f"{name} = {value!r}{at} is not "
-                               f"{'an integer' if integer else 'a number'}") from None
+            raise MissionError(
+                f"{name} = {value!r}{at} is not {'an integer' if integer else 'a number'}"
+            ) from None
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise MissionError(f"{name} = {value!r}{at} is not a number")
     if integer:
@@ -102,9 +104,11 @@ def coerce_value(name: str, value: Any, var: Any, where: str = "") -> Union[int,
         raise MissionError(f"{name} = {value!r}{at} is not a finite number")
     lo, hi = _range(var)
     if not lo <= value <= hi:
-        raise MissionError(f"{name} = {value!r}{at} is outside the FMU's range "
-                           f"[{var.min if var.min is not None else '-inf'}, "
-                           f"{var.max if var.max is not None else 'inf'}]")
+        raise MissionError(
+            f"{name} = {value!r}{at} is outside the FMU's range "
+            f"[{var.min if var.min is not None else '-inf'}, "
+            f"{var.max if var.max is not None else 'inf'}]"
+        )
     return value
 
 
@@ -118,13 +122,18 @@ def planet_index(value: Any, where: str = "") -> int:
             return PLANET_INDEX[key]
         if not key.isdigit():
             close = _suggest(value.strip().capitalize(), PLANET_NAME.values())
-            raise MissionError(f"planet = {value!r}{at} is not one of 0 (non-dimensional), "
-                               f"{names}{close}")
+            raise MissionError(
+                f"planet = {value!r}{at} is not one of 0 (non-dimensional), {names}{close}"
+            )
         value = int(key)
-    if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
-            or value not in PLANET_NAME):
-        raise MissionError(f"planet = {value!r}{at} is not one of 0 (non-dimensional), 1-4 or "
-                           f"{names}")
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or value not in PLANET_NAME
+    ):
+        raise MissionError(
+            f"planet = {value!r}{at} is not one of 0 (non-dimensional), 1-4 or {names}"
+        )
     return int(value)
 
 
@@ -160,8 +169,7 @@ class Mission:
 
     def unreached_steps(self) -> list:
         """Schedule steps at or after stop_time (they never act)."""
-        return [s for s in self.schedule if self.stop_time is not None and
-                s["t"] >= self.stop_time]
+        return [s for s in self.schedule if self.stop_time is not None and s["t"] >= self.stop_time]
 
     def hold_input(self, name: str, value: float) -> None:
         """Hold input `name` at `value` for the whole flight (drops it from the schedule)."""
@@ -189,12 +197,16 @@ def _kind(name: str, md: Any, where: str) -> str:
     vs = variables(md)
     if name not in vs:
         known = list(vs) + list(MISSION_KEYS)
-        raise MissionError(f"unknown name {name!r} in {where}: not a variable of "
-                           f"{md.modelName}{_suggest(name, known)}")
+        raise MissionError(
+            f"unknown name {name!r} in {where}: not a variable of "
+            f"{md.modelName}{_suggest(name, known)}"
+        )
     c = vs[name].causality
     if c not in ("parameter", "input"):
-        raise MissionError(f"{name!r} in {where} is {_a(c)} of {md.modelName}, not a parameter "
-                           f"or an input: it cannot be set")
+        raise MissionError(
+            f"{name!r} in {where} is {_a(c)} of {md.modelName}, not a parameter "
+            f"or an input: it cannot be set"
+        )
     return c
 
 
@@ -232,42 +244,53 @@ def read_toml(path: PathLike, limits: Optional[Limits] = None) -> dict:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
-        line = raw[:e.start].count(b"\n") + 1
-        raise MissionError(f"{path} line {line}: not a UTF-8 text file (byte "
-                           f"0x{raw[e.start]:02x} at offset {e.start}); a mission is a TOML "
-                           f"text file") from None
+        line = raw[: e.start].count(b"\n") + 1
+        raise MissionError(
+            f"{path} line {line}: not a UTF-8 text file (byte "
+            f"0x{raw[e.start]:02x} at offset {e.start}); a mission is a TOML "
+            f"text file"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise MissionError(f"{path}: not valid TOML: {e}") from None
     if not data:
-        raise MissionError(f"{path} is empty: a mission file needs at least one of [mission] "
-                           f"(planet, dynamics, stop_time, output_interval, title), "
-                           f"[parameters] or [[schedule]]")
+        raise MissionError(
+            f"{path} is empty: a mission file needs at least one of [mission] "
+            f"(planet, dynamics, stop_time, output_interval, title), "
+            f"[parameters] or [[schedule]]"
+        )
     return data
 
 
-def mission_from_dict(data: dict, md: Any, source: str = "mission",
-                      allow_sweep: bool = False) -> tuple:
+def mission_from_dict(
+    data: dict, md: Any, source: str = "mission", allow_sweep: bool = False
+) -> tuple:
     """A validated Mission from the parsed TOML tables; returns (mission, sweep table or None)."""
     for key in data:
         if key not in TOP_LEVEL or (key == "sweep" and not allow_sweep):
             if key == "sweep":
                 raise MissionError(f"{source} has a [sweep] table: run it with `tav sweep`")
-            raise MissionError(f"unknown table or key {key!r} in {source}; expected "
-                               f"[mission], [parameters], [[schedule]]"
-                               f"{', [sweep]' if allow_sweep else ''}{_suggest(key, TOP_LEVEL)}")
+            raise MissionError(
+                f"unknown table or key {key!r} in {source}; expected "
+                f"[mission], [parameters], [[schedule]]"
+                f"{', [sweep]' if allow_sweep else ''}{_suggest(key, TOP_LEVEL)}"
+            )
     m = Mission(source=str(source))
     head = data.get("mission", {})
     if not isinstance(head, dict):
         raise MissionError(f"[mission] in {source} must be a table")
     if "mission" in data and not head:  # a table left empty is a mission not said
-        raise MissionError(f"[mission] in {source} is empty: give at least one of "
-                           f"{', '.join(MISSION_KEYS)}, or leave the table out")
-    for key, value in head.items():
+        raise MissionError(
+            f"[mission] in {source} is empty: give at least one of "
+            f"{', '.join(MISSION_KEYS)}, or leave the table out"
+        )
+    for key in head:
         if key not in MISSION_KEYS:
-            raise MissionError(f"unknown key {key!r} in [mission] of {source}; expected one of "
-                               f"{', '.join(MISSION_KEYS)}{_suggest(key, MISSION_KEYS)}")
+            raise MissionError(
+                f"unknown key {key!r} in [mission] of {source}; expected one of "
+                f"{', '.join(MISSION_KEYS)}{_suggest(key, MISSION_KEYS)}"
+            )
     params = data.get("parameters", {})
     if not isinstance(params, dict):
         raise MissionError(f"[parameters] in {source} must be a table")
@@ -279,8 +302,9 @@ def mission_from_dict(data: dict, md: Any, source: str = "mission",
         if key == "planet":
             m.parameters["planet"] = planet_index(value, where)
         elif key == "dynamics":
-            m.parameters["dynamics"] = coerce_value("dynamics", value, variables(md)["dynamics"],
-                                                    where)
+            m.parameters["dynamics"] = coerce_value(
+                "dynamics", value, variables(md)["dynamics"], where
+            )
         elif key == "title":
             m.title = str(value)
         else:
@@ -288,8 +312,9 @@ def mission_from_dict(data: dict, md: Any, source: str = "mission",
     where = f"[parameters] of {source}"
     for key, value in params.items():
         if _kind(key, md, where) == "input":
-            raise MissionError(f"{key!r} in {where} is an input of {md.modelName}: give it in "
-                               f"[[schedule]] steps")
+            raise MissionError(
+                f"{key!r} in {where} is an input of {md.modelName}: give it in [[schedule]] steps"
+            )
         if key == "planet":
             m.parameters["planet"] = planet_index(value, where)
         else:
@@ -313,8 +338,9 @@ def _schedule(steps: Any, md: Any, source: str) -> list:
         if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) or t < 0:
             raise MissionError(f"t = {t!r} in {where} is not a time >= 0")
         if not t > last:
-            raise MissionError(f"t = {t!r} in {where} is not after the previous step's "
-                               f"t = {last!r}")
+            raise MissionError(
+                f"t = {t!r} in {where} is not after the previous step's t = {last!r}"
+            )
         last = float(t)
         row = {"t": float(t)}
         for key, value in step.items():
@@ -322,18 +348,19 @@ def _schedule(steps: Any, md: Any, source: str) -> list:
                 continue
             if key not in inputs:
                 kind = _kind(key, md, where)  # unknown names fail here, with a suggestion
-                raise MissionError(f"{key!r} in {where} is {_a(kind)}, not an input: give it "
-                                   f"in [parameters]")
+                raise MissionError(
+                    f"{key!r} in {where} is {_a(kind)}, not an input: give it in [parameters]"
+                )
             row[key] = coerce_value(key, value, variables(md)[key], where)
         out.append(row)
     return out
 
 
-def load_mission(path: PathLike, md: Any, allow_sweep: bool = False,
-                 limits: Optional[Limits] = None) -> tuple:
+def load_mission(
+    path: PathLike, md: Any, allow_sweep: bool = False, limits: Optional[Limits] = None
+) -> tuple:
     """(Mission, sweep table or None) from a TOML file, validated against the FMU."""
-    return mission_from_dict(read_toml(path, limits), md, source=str(path),
-                             allow_sweep=allow_sweep)
+    return mission_from_dict(read_toml(path, limits), md, source=str(path), allow_sweep=allow_sweep)
 
 
 def finish(mission: Mission, md: Any, limits: Optional[Limits] = None) -> Mission:
@@ -343,13 +370,17 @@ def finish(mission: Mission, md: Any, limits: Optional[Limits] = None) -> Missio
     if mission.stop_time is None:
         mission.stop_time = float(de.stopTime) if de is not None and de.stopTime else 1.0
     if mission.output_interval is None:
-        mission.output_interval = (float(de.stepSize) if de is not None and de.stepSize
-                                   else mission.stop_time / 500)
+        mission.output_interval = (
+            float(de.stepSize) if de is not None and de.stepSize else mission.stop_time / 500
+        )
     if mission.output_interval > mission.stop_time:
-        raise MissionError(f"output_interval = {mission.output_interval!r} in {mission.source} "
-                           f"is longer than stop_time = {mission.stop_time!r}")
-    (limits or Limits()).check("rows", mission.rows(),
-                               f"rows of {mission.source} (stop_time / output_interval + 1)")
+        raise MissionError(
+            f"output_interval = {mission.output_interval!r} in {mission.source} "
+            f"is longer than stop_time = {mission.stop_time!r}"
+        )
+    (limits or Limits()).check(
+        "rows", mission.rows(), f"rows of {mission.source} (stop_time / output_interval + 1)"
+    )
     return mission
 
 

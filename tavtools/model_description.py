@@ -1,6 +1,7 @@
 """An FMU's model description as the `tav` commands read it: fmpy's ModelDescription of a .fmu
 file (checked as an untrusted archive first, tavtools.archives) or of an extracted FMU folder,
 its variables by name and causality, the units of a simulation table, and `tav info`'s text."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -33,16 +34,18 @@ def read_model_description(fmu: PathLike, limits: Optional[Limits] = None) -> An
         with archives.open_zip(path, f"FMU {fmu}", limits) as z:
             archives.check(z, f"FMU {fmu}", limits)
             if "modelDescription.xml" not in z.namelist():
-                raise archives.ArchiveError(f"FMU {fmu}: not an FMU (no modelDescription.xml "
-                                            f"at its root)")
+                raise archives.ArchiveError(
+                    f"FMU {fmu}: not an FMU (no modelDescription.xml at its root)"
+                )
     elif not (path / "modelDescription.xml").is_file():
         raise FileNotFoundError(f"FMU folder {str(fmu)!r} has no modelDescription.xml")
     try:
         return fmpy_read(str(path))
     except Exception as e:  # lxml and fmpy's own checks: say which file
         msg = " ".join(str(e).split()) or type(e).__name__
-        raise ModelDescriptionError(f"FMU {fmu}: modelDescription.xml is not valid "
-                                    f"({msg})") from None
+        raise ModelDescriptionError(
+            f"FMU {fmu}: modelDescription.xml is not valid ({msg})"
+        ) from None
 
 
 def variables(md: Any) -> dict:
@@ -69,8 +72,9 @@ def table_units(md: Any, planet: int) -> dict:
     return out
 
 
-def info_lines(fmu: PathLike, causalities: Optional[Sequence[str]] = None,
-               limits: Optional[Limits] = None) -> list:
+def info_lines(
+    fmu: PathLike, causalities: Optional[Sequence[str]] = None, limits: Optional[Limits] = None
+) -> list:
     """`fmpy info`-like text: the model, its default experiment, the variables and limits."""
     from fmpy import supported_platforms
 
@@ -78,29 +82,49 @@ def info_lines(fmu: PathLike, causalities: Optional[Sequence[str]] = None,
     de = md.defaultExperiment
     kinds = [k for k in ("coSimulation", "modelExchange") if getattr(md, k) is not None]
     lines = ["", "Model Info", ""]
-    for k, v in (("FMI Version", md.fmiVersion),
-                 ("FMI Type", ", ".join("Co-Simulation" if k == "coSimulation"
-                                        else "Model Exchange" for k in kinds)),
-                 ("Model Name", md.modelName), ("Description", md.description),
-                 ("Platforms", ", ".join(supported_platforms(str(fmu))) if Path(fmu).is_file()
-                  else "(extracted)"),
-                 ("Variables", len(md.modelVariables)),
-                 ("Generation Tool", md.generationTool),
-                 ("Generation Date", md.generationDateAndTime)):
+    for k, v in (
+        ("FMI Version", md.fmiVersion),
+        (
+            "FMI Type",
+            ", ".join("Co-Simulation" if k == "coSimulation" else "Model Exchange" for k in kinds),
+        ),
+        ("Model Name", md.modelName),
+        ("Description", md.description),
+        (
+            "Platforms",
+            ", ".join(supported_platforms(str(fmu))) if Path(fmu).is_file() else "(extracted)",
+        ),
+        ("Variables", len(md.modelVariables)),
+        ("Generation Tool", md.generationTool),
+        ("Generation Date", md.generationDateAndTime),
+    ):
         lines.append(f"  {k:<18} {v}")
     if de is not None:
         lines += ["", "Default Experiment", ""]
-        for k, v in (("Start Time", de.startTime), ("Stop Time", de.stopTime),
-                     ("Step Size", de.stepSize), ("Tolerance", de.tolerance)):
+        for k, v in (
+            ("Start Time", de.startTime),
+            ("Stop Time", de.stopTime),
+            ("Step Size", de.stepSize),
+            ("Tolerance", de.tolerance),
+        ):
             if v is not None:
                 lines.append(f"  {k:<18} {v}")
     vs = [v for v in md.modelVariables if not causalities or v.causality in causalities]
     lines += ["", f"Variables ({', '.join(causalities) if causalities else 'all'})", ""]
     rows = [("Name", "Causality", "Type", "Start", "Unit", "Min", "Max", "Description")]
     for v in vs:
-        rows.append((v.name, v.causality, v.type, "" if v.start is None else str(v.start),
-                     v.unit or "", "" if v.min is None else str(v.min),
-                     "" if v.max is None else str(v.max), v.description or ""))
+        rows.append(
+            (
+                v.name,
+                v.causality,
+                v.type,
+                "" if v.start is None else str(v.start),
+                v.unit or "",
+                "" if v.min is None else str(v.min),
+                "" if v.max is None else str(v.max),
+                v.description or "",
+            )
+        )
     widths = [max(len(r[i]) for r in rows) for i in range(7)]
     for r in rows:
         lines.append("  " + "  ".join(f"{c:<{w}}" for c, w in zip(r[:7], widths)) + "  " + r[7])

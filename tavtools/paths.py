@@ -2,6 +2,7 @@
 folder (as `tav build` writes them). One home for each path: the builds, the SSP writer and the
 commands import them from here. Standard library only, so that the light commands (`tav ssp
 run`) can import it without tavmodel."""
+
 from pathlib import Path
 
 BUILD = Path("build")

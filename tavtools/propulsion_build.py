@@ -1,5 +1,6 @@
 """Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
 on TAV.fmu's FMI layer (tavfmi) and with the same status shim."""
+
 import sys
 from pathlib import Path
 
@@ -71,9 +72,12 @@ def build_propulsion(dest=DEFAULT_FMU, shim=True):
     from .shim import install_shim
 
     return run_fmu_builder(
-        FmuBuilder, FMU_SRC / "propulsion_fmu.py", dest,
+        FmuBuilder,
+        FMU_SRC / "propulsion_fmu.py",
+        dest,
         # tavmodel for its parameters' ranges (the eta of TAV.fmu) and the version
         project_files=[FMU_SRC / "propulsion_slave.py", TAVFMI, TAVMODEL],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, "Propulsion")) if shim else None,
-        **PYTHONFMU_OPTIONS)
+        **PYTHONFMU_OPTIONS,
+    )

@@ -14,6 +14,7 @@ docs/importers.md). pythonfmu's win64 binary is left out of the FMU: it has no
 shim (it answers fmi2Fatal where the FMU's contract says fmi2Error) and is
 untested.
 """
+
 from __future__ import annotations
 
 import os
@@ -74,13 +75,15 @@ def _shim_file(name: str) -> Path:
                 return path
     except (ImportError, ModuleNotFoundError, TypeError, AttributeError):
         pass
-    raise FileNotFoundError(
-        f"{name} not found (looked at {candidate} and in the fmu_src package)"
-    )
+    raise FileNotFoundError(f"{name} not found (looked at {candidate} and in the fmu_src package)")
 
 
-def compile_shim(dest: Path, stop_time_vr: Optional[int] = None, warnings_are_notes: bool = False,
-                 python_version: Optional[str] = None) -> Path:
+def compile_shim(
+    dest: Path,
+    stop_time_vr: Optional[int] = None,
+    warnings_are_notes: bool = False,
+    python_version: Optional[str] = None,
+) -> Path:
     """Compile the shim into the shared library ``dest`` and return ``dest``.
 
     Runs ``$CC -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION=... -DSHIM_LIBPYTHON_SONAME=...
@@ -103,25 +106,41 @@ def python_defines(python_version: Optional[str] = None) -> list:
     multiarch folder name. ``python_version`` defaults to the running interpreter's."""
     if python_version is None:
         python_version = f"{sys.version_info.major}.{sys.version_info.minor}"
-    abiflags = getattr(sys, "abiflags", "") if python_version == \
-        f"{sys.version_info.major}.{sys.version_info.minor}" else ""
-    flags = [f'-DSHIM_PYTHON_VERSION="{python_version}"',
-             f'-DSHIM_LIBPYTHON_SONAME="libpython{python_version}{abiflags}.so.1.0"']
+    abiflags = (
+        getattr(sys, "abiflags", "")
+        if python_version == f"{sys.version_info.major}.{sys.version_info.minor}"
+        else ""
+    )
+    flags = [
+        f'-DSHIM_PYTHON_VERSION="{python_version}"',
+        f'-DSHIM_LIBPYTHON_SONAME="libpython{python_version}{abiflags}.so.1.0"',
+    ]
     multiarch = sysconfig.get_config_var("MULTIARCH")
     if multiarch:
         flags.append(f'-DSHIM_MULTIARCH="{multiarch}"')
     return flags
 
 
-def _compile(src: Path, dest: Path, flags: Sequence[str], what: str,
-             python_version: Optional[str] = None) -> Path:
+def _compile(
+    src: Path, dest: Path, flags: Sequence[str], what: str, python_version: Optional[str] = None
+) -> Path:
     """``$CC -std=c99 -O2 -shared -fPIC <python_defines> *flags -o dest src -ldl`` (the compiler
     of tavtools.compiler); returns ``dest``. Raises RuntimeError naming the command (and
     ``what``) when no compiler exists or it fails."""
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    args = ["-std=c99", "-O2", "-shared", "-fPIC", *python_defines(python_version), *flags,
-            "-o", str(dest), str(src), "-ldl"]
+    args = [
+        "-std=c99",
+        "-O2",
+        "-shared",
+        "-fPIC",
+        *python_defines(python_version),
+        *flags,
+        "-o",
+        str(dest),
+        str(src),
+        "-ldl",
+    ]
     compiler.run(args, what)
     if not dest.is_file():
         raise RuntimeError(f"compiling the {what} wrote no {dest}")
@@ -152,8 +171,12 @@ def find_libpython() -> Optional[Path]:
     return None
 
 
-def install_shim(fmu_path: Path, model_identifier: str, stop_time_variable: Optional[str] = None,
-                 warnings_are_notes: bool = False) -> None:
+def install_shim(
+    fmu_path: Path,
+    model_identifier: str,
+    stop_time_variable: Optional[str] = None,
+    warnings_are_notes: bool = False,
+) -> None:
     """Put the shim in front of pythonfmu's linux64 binary inside ``fmu_path`` (in place).
 
     ``binaries/linux64/<id>.so`` (pythonfmu's binary) becomes
@@ -171,8 +194,14 @@ def install_shim(fmu_path: Path, model_identifier: str, stop_time_variable: Opti
             vr = value_reference(z.read("modelDescription.xml"), stop_time_variable)
         if vr is None:
             raise ValueError(f"{fmu_path}: no variable {stop_time_variable!r}")
-    _replace_binary(fmu_path, _PLATFORM_DIR, model_identifier, INNER_LIBRARY,
-                    lambda dest: compile_shim(dest, vr, warnings_are_notes), drop=UNSHIMMED)
+    _replace_binary(
+        fmu_path,
+        _PLATFORM_DIR,
+        model_identifier,
+        INNER_LIBRARY,
+        lambda dest: compile_shim(dest, vr, warnings_are_notes),
+        drop=UNSHIMMED,
+    )
 
 
 def value_reference(model_description: bytes, name: str) -> Optional[int]:
@@ -183,8 +212,9 @@ def value_reference(model_description: bytes, name: str) -> Optional[int]:
     return None
 
 
-def _check_fmu(fmu_path: Path, platform_dir: str, model_identifier: str,
-               inner_library: str) -> None:
+def _check_fmu(
+    fmu_path: Path, platform_dir: str, model_identifier: str, inner_library: str
+) -> None:
     """ValueError unless ``fmu_path`` has <platform_dir>/<id>.so and no shim installed yet."""
     lib_name = f"{platform_dir}/{model_identifier}.so"
     inner_name = f"{platform_dir}/{inner_library}"
@@ -196,10 +226,15 @@ def _check_fmu(fmu_path: Path, platform_dir: str, model_identifier: str,
         raise ValueError(f"{fmu_path}: the shim is already installed ({inner_name} exists)")
 
 
-def _replace_binary(fmu_path: Path, platform_dir: str, model_identifier: str, inner_library: str,
-                    compile_to: Callable[[Path], Path],
-                    rewrite: Optional[Dict[str, Callable[[bytes], bytes]]] = None,
-                    drop: Sequence[str] = ()) -> None:
+def _replace_binary(
+    fmu_path: Path,
+    platform_dir: str,
+    model_identifier: str,
+    inner_library: str,
+    compile_to: Callable[[Path], Path],
+    rewrite: Optional[Dict[str, Callable[[bytes], bytes]]] = None,
+    drop: Sequence[str] = (),
+) -> None:
     """Install a shim into ``fmu_path`` (in place, atomically): ``<platform_dir>/<id>.so``
     becomes ``<platform_dir>/<inner_library>``, the shim that ``compile_to(dest)`` compiles takes
     its place, and ``<platform_dir>/libpython.txt`` names the running interpreter's libpython
@@ -226,7 +261,9 @@ def _replace_binary(fmu_path: Path, platform_dir: str, model_identifier: str, in
                         _copy_entry(zin, zout, info, rename=inner_name)
                         _write_file(zout, lib_name, shim_so.read_bytes(), template=info)
                         if libpython is not None:
-                            _write_file(zout, txt_name, (str(libpython) + "\n").encode(), template=None)
+                            _write_file(
+                                zout, txt_name, (str(libpython) + "\n").encode(), template=None
+                            )
                     elif info.filename == txt_name or info.filename.startswith(tuple(drop)):
                         continue  # replaced above, or left out
                     else:
@@ -238,9 +275,13 @@ def _replace_binary(fmu_path: Path, platform_dir: str, model_identifier: str, in
         raise
 
 
-def _copy_entry(zin: zipfile.ZipFile, zout: zipfile.ZipFile, info: zipfile.ZipInfo,
-                rename: Optional[str] = None,
-                transform: Optional[Callable[[bytes], bytes]] = None) -> None:
+def _copy_entry(
+    zin: zipfile.ZipFile,
+    zout: zipfile.ZipFile,
+    info: zipfile.ZipInfo,
+    rename: Optional[str] = None,
+    transform: Optional[Callable[[bytes], bytes]] = None,
+) -> None:
     """Copy one entry; the stored bytes (and so the extracted file) are identical unless
     ``transform`` (a function of the bytes) is given."""
     data = zin.read(info)
@@ -254,8 +295,9 @@ def _copy_entry(zin: zipfile.ZipFile, zout: zipfile.ZipFile, info: zipfile.ZipIn
     zout.writestr(new_info, data)
 
 
-def _write_file(zout: zipfile.ZipFile, name: str, data: bytes,
-                template: Optional[zipfile.ZipInfo]) -> None:
+def _write_file(
+    zout: zipfile.ZipFile, name: str, data: bytes, template: Optional[zipfile.ZipInfo]
+) -> None:
     info = zipfile.ZipInfo(name, date_time=template.date_time if template else _now())
     info.compress_type = template.compress_type if template else zipfile.ZIP_DEFLATED
     info.external_attr = template.external_attr if template else (0o644 << 16)

@@ -9,6 +9,7 @@ pythonfmu3 leaves out of fmi3DoStep (lastSuccessfulTime at a stop, earlyReturn),
 modelDescription.xml gets ``mightReturnEarlyFromDoStep="true"``. pythonfmu3's Windows binary
 and its C++ sources (which build that binary, without the shim) are left out of the FMU.
 """
+
 from __future__ import annotations
 
 import zipfile
@@ -34,9 +35,13 @@ def shim3_source() -> Path:
     return _shim_file(_SOURCE_NAME)
 
 
-def compile_shim3(dest: Path, stop_time_vr: Optional[int] = None,
-                  start_time_vr: Optional[int] = None, warnings_are_notes: bool = False,
-                  python_version: Optional[str] = None) -> Path:
+def compile_shim3(
+    dest: Path,
+    stop_time_vr: Optional[int] = None,
+    start_time_vr: Optional[int] = None,
+    warnings_are_notes: bool = False,
+    python_version: Optional[str] = None,
+) -> Path:
     """Compile the FMI 3.0 shim into the shared library ``dest`` and return ``dest``.
 
     Runs ``$CC -std=c99 -O2 -shared -fPIC <tavtools.shim.python_defines>
@@ -55,16 +60,22 @@ def _declare_early_return(model_description: bytes) -> bytes:
     """Add mightReturnEarlyFromDoStep="true" to <CoSimulation>, keeping the file as written."""
     text = model_description.decode("utf-8")
     start = text.index("<CoSimulation")
-    if "mightReturnEarlyFromDoStep" not in text[start:text.index(">", start)]:
-        text = text[:start] + '<CoSimulation mightReturnEarlyFromDoStep="true"' + \
-            text[start + len("<CoSimulation"):]
+    if "mightReturnEarlyFromDoStep" not in text[start : text.index(">", start)]:
+        text = (
+            text[:start]
+            + '<CoSimulation mightReturnEarlyFromDoStep="true"'
+            + text[start + len("<CoSimulation") :]
+        )
     return text.encode("utf-8")
 
 
-def install_shim3(fmu_path: Path, model_identifier: str,
-                  stop_time_variable: Optional[str] = "event_time",
-                  start_time_variable: Optional[str] = "time",
-                  warnings_are_notes: bool = False) -> None:
+def install_shim3(
+    fmu_path: Path,
+    model_identifier: str,
+    stop_time_variable: Optional[str] = "event_time",
+    start_time_variable: Optional[str] = "time",
+    warnings_are_notes: bool = False,
+) -> None:
     """Put the shim in front of pythonfmu3's x86_64-linux binary inside ``fmu_path`` (in place).
 
     ``stop_time_variable`` names the Float64 output that holds the exact time at which the
@@ -86,7 +97,12 @@ def install_shim3(fmu_path: Path, model_identifier: str,
             vrs[key] = value_reference(md, name)
             if vrs[key] is None:
                 raise ValueError(f"{fmu_path}: no variable {name!r}")
-    _replace_binary(fmu_path, _PLATFORM_DIR, model_identifier, INNER_LIBRARY3,
-                    lambda dest: compile_shim3(dest, vrs.get("stop"), vrs.get("start"),
-                                               warnings_are_notes),
-                    rewrite={"modelDescription.xml": _declare_early_return}, drop=UNSHIMMED3)
+    _replace_binary(
+        fmu_path,
+        _PLATFORM_DIR,
+        model_identifier,
+        INNER_LIBRARY3,
+        lambda dest: compile_shim3(dest, vrs.get("stop"), vrs.get("start"), warnings_are_notes),
+        rewrite={"modelDescription.xml": _declare_early_return},
+        drop=UNSHIMMED3,
+    )

@@ -5,6 +5,7 @@ target, see tests/fmu_harness.py), on a .fmu file (checked as an untrusted archi
 us, tavtools.archives) or an already-extracted directory. A SIGINT/SIGTERM stops a run between
 two communication steps (tavtools.interrupt) and keeps the rows flown (PartialRun).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,7 +15,8 @@ import numpy as np
 
 from tavmodel.codes import EVENTS
 
-from . import interrupt, progress as _progress
+from . import interrupt
+from . import progress as _progress
 from .limits import Limits
 from .mission import Mission, finish
 from .model_description import input_names, output_names, read_model_description, variables
@@ -60,10 +62,14 @@ def input_signal(mission: Mission, md: Any) -> np.ndarray:
 def fmpy_arguments(mission: Mission, md: Any, limits: Optional[Limits] = None) -> dict:
     """The keyword arguments of fmpy.simulate_fmu for this mission (plain data, picklable)."""
     finish(mission, md, limits)
-    return dict(start_values=dict(mission.parameters), input=input_signal(mission, md),
-                start_time=0.0, stop_time=mission.stop_time,
-                output_interval=mission.output_interval,
-                output=output_names(md) + input_names(md))
+    return dict(
+        start_values=dict(mission.parameters),
+        input=input_signal(mission, md),
+        start_time=0.0,
+        stop_time=mission.stop_time,
+        output_interval=mission.output_interval,
+        output=output_names(md) + input_names(md),
+    )
 
 
 def _text(b: Any) -> str:
@@ -89,8 +95,12 @@ class _Log:
         return [m for _, _, m in self.lines]
 
 
-def run_fmpy(fmu: PathLike, md: Any, kwargs: dict,
-             step_finished: Optional[Callable[[float, Any], Any]] = None) -> tuple:
+def run_fmpy(
+    fmu: PathLike,
+    md: Any,
+    kwargs: dict,
+    step_finished: Optional[Callable[[float, Any], Any]] = None,
+) -> tuple:
     """One fmpy.simulate_fmu run; returns (structured result, log lines). fmu is an extracted
     FMU directory (or a .fmu file, which fmpy then extracts itself); md its model description
     (not read again). A SIGINT/SIGTERM during the run stops it after the current communication
@@ -110,8 +120,14 @@ def run_fmpy(fmu: PathLike, md: Any, kwargs: dict,
 
     try:
         with interrupt.deferred():
-            result = simulate_fmu(str(fmu), model_description=md, logger=log,
-                                  debug_logging=True, step_finished=finished, **kwargs)
+            result = simulate_fmu(
+                str(fmu),
+                model_description=md,
+                logger=log,
+                debug_logging=True,
+                step_finished=finished,
+                **kwargs,
+            )
     except FMICallException as e:
         errors = log.errors()
         raise SimulationError(f"{errors[-1]} ({e})" if errors else str(e)) from None
@@ -124,8 +140,13 @@ def run_fmpy(fmu: PathLike, md: Any, kwargs: dict,
     return result, log.messages()
 
 
-def run(fmu: PathLike, mission: Mission, md: Any = None, progress: Optional[bool] = False,
-        limits: Optional[Limits] = None) -> tuple:
+def run(
+    fmu: PathLike,
+    mission: Mission,
+    md: Any = None,
+    progress: Optional[bool] = False,
+    limits: Optional[Limits] = None,
+) -> tuple:
     """Run a mission through the FMU; returns (result, log messages). progress: show a tqdm bar
     (True), never (False) or on long runs on a terminal (None). A .fmu file is checked as an
     untrusted archive and extracted to a temporary folder that fmpy runs from."""
@@ -164,10 +185,17 @@ def stop_summary(result: np.ndarray, mission: Mission) -> str:
         head = f"{EVENT_NAMES.get(ev, ev)} at t = {last['event_time']:.6g} {unit}"
     else:
         head = f"flying at t = {last['time']:.6g} {unit} (stop_time)"
-    parts = [head, f"upsilon = {last['upsilon']:.5g}", f"mu = {last['mu']:.5g}",
-             f"Delta = {last['Delta']:.6g}"]
+    parts = [
+        head,
+        f"upsilon = {last['upsilon']:.5g}",
+        f"mu = {last['mu']:.5g}",
+        f"Delta = {last['Delta']:.6g}",
+    ]
     if mission.planet:
-        parts += [f"V = {last['V']:.1f} m/s", f"h = {last['h'] / 1e3:.2f} km",
-                  f"D = {last['D'] / 1e3:.1f} km"]
+        parts += [
+            f"V = {last['V']:.1f} m/s",
+            f"h = {last['h'] / 1e3:.2f} km",
+            f"D = {last['D'] / 1e3:.1f} km",
+        ]
     parts.append(f"m/m0 = {last['mass_ratio']:.4f}")
     return "  ".join(parts)

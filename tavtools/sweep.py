@@ -20,6 +20,7 @@ calls the very same run_point.
 Points that the FMU refuses (an initial speed above orbit, say) do not stop the sweep: their
 row says why (`status`), and the command exits non-zero after writing the table.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -36,7 +37,8 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
-from . import interrupt, progress as _progress
+from . import interrupt
+from . import progress as _progress
 from .limits import Limits
 from .mission import PLANET_NAME, Mission, finish
 from .model_description import table_units
@@ -50,6 +52,7 @@ _CACHE = {}  # sha256 -> (extracted directory, model description), per process
 
 
 # --- the grid ----------------------------------------------------------------------------------
+
 
 def count_points(spec: dict, mode: str = "product") -> int:
     """How many points grid_points(spec, mode) gives, without making them (checks the spec)."""
@@ -71,8 +74,10 @@ def _check_spec(spec, mode):
     if mode == "zip":
         lengths = {n: len(spec[n]) for n in spec}
         if len(set(lengths.values())) > 1:
-            raise ValueError("zip sweep lists differ in length: " +
-                             ", ".join(f"{n} has {k}" for n, k in lengths.items()))
+            raise ValueError(
+                "zip sweep lists differ in length: "
+                + ", ".join(f"{n} has {k}" for n, k in lengths.items())
+            )
 
 
 def grid_points(spec: dict, mode: str = "product") -> list:
@@ -112,14 +117,16 @@ def parse_grid(items: Optional[Sequence[str]]) -> dict:
 
 def point_label(point: dict) -> str:
     """name=value, ... with numbers in short form (7110.0 -> 7110)."""
+
     def fmt(v):
         return f"{v:g}" if isinstance(v, float) else str(v)
 
     return ", ".join(f"{k}={fmt(v)}" for k, v in point.items())
 
 
-def missions_for(base: Mission, points: Sequence[dict], md: Any,
-                 limits: Optional[Limits] = None) -> list:
+def missions_for(
+    base: Mission, points: Sequence[dict], md: Any, limits: Optional[Limits] = None
+) -> list:
     """One validated Mission per point (base with the point's values set); the first bad name or
     value raises before anything runs."""
     out = []
@@ -193,8 +200,13 @@ def run_point(digest: str, blob: bytes, kwargs: dict, limits: Optional[Limits] =
         error = None
     except SimulationError as e:
         result, log, error = None, [], str(e)
-    return {"result": result, "log": log, "error": error,
-            "seconds": time.perf_counter() - start, "pid": os.getpid()}
+    return {
+        "result": result,
+        "log": log,
+        "error": error,
+        "seconds": time.perf_counter() - start,
+        "pid": os.getpid(),
+    }
 
 
 def _unfinished():
@@ -244,8 +256,13 @@ class _Sink:
         return self.out
 
 
-def run_serial(fmu: PathLike, kwargs_list: Sequence[dict], progress: Optional[bool] = False,
-               on_result: OnResult = None, limits: Optional[Limits] = None) -> list:
+def run_serial(
+    fmu: PathLike,
+    kwargs_list: Sequence[dict],
+    progress: Optional[bool] = False,
+    on_result: OnResult = None,
+    limits: Optional[Limits] = None,
+) -> list:
     """Every point in this process, one after another (the reference for run_dask). A SIGINT or
     SIGTERM stops after the current point (its partial run is dropped) and raises
     SweepInterrupted with the outcomes so far."""
@@ -276,15 +293,28 @@ def local_cluster(n_workers: int = 2, local_directory: Optional[PathLike] = None
     from dask.distributed import LocalCluster
 
     with interrupt.ignored_by_children():
-        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            dashboard_address=":0", silence_logs=logging.ERROR,
-                            local_directory=local_directory)
+        return LocalCluster(
+            n_workers=n_workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+            local_directory=local_directory,
+        )
 
 
-def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
-             scheduler: Optional[str] = None, n_workers: int = 2,
-             progress: Optional[bool] = False, timeout: float = 10.0, on_result: OnResult = None,
-             limits: Optional[Limits] = None, window: Optional[int] = None) -> list:
+def run_dask(
+    fmu: PathLike,
+    kwargs_list: Sequence[dict],
+    client: Any = None,
+    scheduler: Optional[str] = None,
+    n_workers: int = 2,
+    progress: Optional[bool] = False,
+    timeout: float = 10.0,
+    on_result: OnResult = None,
+    limits: Optional[Limits] = None,
+    window: Optional[int] = None,
+) -> list:
     """Every point as one Dask task; results in point order. Uses `client` if given, else
     connects to `scheduler` (an address), else starts a local cluster of n_workers processes
     (scratch space in a temporary folder of ours) for the duration of the call. timeout:
@@ -303,8 +333,9 @@ def run_dask(fmu: PathLike, kwargs_list: Sequence[dict], client: Any = None,
                     client = own_client = Client(scheduler, timeout=f"{timeout}s")
                 except (OSError, TimeoutError) as e:
                     msg = " ".join(str(e).split())
-                    raise ConnectionError(f"--scheduler {scheduler!r}: cannot connect within "
-                                          f"{timeout:g} s ({msg})") from None
+                    raise ConnectionError(
+                        f"--scheduler {scheduler!r}: cannot connect within {timeout:g} s ({msg})"
+                    ) from None
             else:
                 scratch = tempfile.mkdtemp(prefix="tav_dask_")
                 config = dask.config.set({"temporary-directory": scratch})
@@ -336,8 +367,15 @@ def _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limi
     try:
         while sink.next < n:
             while submitted < n and submitted < sink.next + window:
-                f = client.submit(run_point, digest, blob_future, kwargs_list[submitted], limits,
-                                  pure=False, key=f"tav-point-{submitted}-{digest[:8]}-{stamp}")
+                f = client.submit(
+                    run_point,
+                    digest,
+                    blob_future,
+                    kwargs_list[submitted],
+                    limits,
+                    pure=False,
+                    key=f"tav-point-{submitted}-{digest[:8]}-{stamp}",
+                )
                 running[f] = submitted
                 submitted += 1
             done, _ = wait(list(running), return_when="FIRST_COMPLETED")
@@ -347,8 +385,13 @@ def _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limi
                     o = f.result()
                 except Exception as e:  # a worker died (KilledWorker) or the task failed
                     msg = " ".join(str(e).split())
-                    o = {"result": None, "log": [], "error": f"{type(e).__name__}: {msg}",
-                         "seconds": float("nan"), "pid": -1}
+                    o = {
+                        "result": None,
+                        "log": [],
+                        "error": f"{type(e).__name__}: {msg}",
+                        "seconds": float("nan"),
+                        "pid": -1,
+                    }
                 running.pop(f)
                 sink.put(i, o)
                 if bar is not None:
@@ -370,6 +413,7 @@ def _run_on(client, digest, blob, kwargs_list, progress, on_result, window, limi
 
 # --- tables ------------------------------------------------------------------------------------
 
+
 def _value_column(values):
     try:
         return np.array([float(v) for v in values])
@@ -377,19 +421,38 @@ def _value_column(values):
         return np.array([str(v) for v in values])
 
 
-SUMMARY_KEYS = (["status", "event", "stop", "t_end", "time_unit"] +
-                [f"{k}_end" for k in ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")]
-                + ["max_load_factor", "max_abs_theta", "rows", "seconds"])
+SUMMARY_KEYS = (
+    ["status", "event", "stop", "t_end", "time_unit"]
+    + [f"{k}_end" for k in ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")]
+    + ["max_load_factor", "max_abs_theta", "rows", "seconds"]
+)
 
 
 def summary_units(names: Sequence[str], md: Any, planet: int, spec: dict) -> dict:
     """{column: unit} of the summary table: t_end in the point's time_unit (s or 1 = tau), a
     swept FMU variable in the FMU's unit, a swept stop_time or output_interval in time_unit."""
-    units = {"point": "1", "label": "text", "status": "text", "event": "code", "stop": "text",
-             "t_end": "s or 1 (time_unit)", "time_unit": "text", "tau_end": "1",
-             "upsilon_end": "1", "mu_end": "1", "Delta_end": "1", "mass_ratio_end": "1",
-             "V_end": "m/s", "h_end": "m", "D_end": "m", "max_load_factor": "1",
-             "max_abs_theta": "rad", "rows": "1", "seconds": "s", "planet": "text"}
+    units = {
+        "point": "1",
+        "label": "text",
+        "status": "text",
+        "event": "code",
+        "stop": "text",
+        "t_end": "s or 1 (time_unit)",
+        "time_unit": "text",
+        "tau_end": "1",
+        "upsilon_end": "1",
+        "mu_end": "1",
+        "Delta_end": "1",
+        "mass_ratio_end": "1",
+        "V_end": "m/s",
+        "h_end": "m",
+        "D_end": "m",
+        "max_load_factor": "1",
+        "max_abs_theta": "rad",
+        "rows": "1",
+        "seconds": "s",
+        "planet": "text",
+    }
     out = {n: units.get(n) for n in names}
     # a swept planet is written by name (text), not as the FMU's integer code
     out.update({k: u for k, u in table_units(md, planet).items() if k in spec and k != "planet"})
@@ -416,20 +479,26 @@ def summary_row(mission: Mission, outcome: dict) -> dict:
     if r is not None and len(r):
         last = r[-1]
         ev = int(last["event"])
-        row.update(event=ev, stop=EVENT_NAMES.get(ev, str(ev)),
-                   t_end=float(last["event_time"]) if ev else float(last["time"]),
-                   time_unit=mission.time_unit,
-                   **{f"{k}_end": float(last[k]) for k in
-                      ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")},
-                   max_load_factor=float(np.max(r["load_factor"])),
-                   max_abs_theta=float(np.max(np.abs(r["theta"]))),
-                   rows=len(r))
+        row.update(
+            event=ev,
+            stop=EVENT_NAMES.get(ev, str(ev)),
+            t_end=float(last["event_time"]) if ev else float(last["time"]),
+            time_unit=mission.time_unit,
+            **{
+                f"{k}_end": float(last[k])
+                for k in ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")
+            },
+            max_load_factor=float(np.max(r["load_factor"])),
+            max_abs_theta=float(np.max(np.abs(r["theta"]))),
+            rows=len(r),
+        )
     row["seconds"] = float(outcome["seconds"])
     return row
 
 
-def summary_table(points: Sequence[dict], missions: Sequence[Mission],
-                  outcomes: Sequence[dict]) -> dict:
+def summary_table(
+    points: Sequence[dict], missions: Sequence[Mission], outcomes: Sequence[dict]
+) -> dict:
     """One row per point: the swept values, the status, how and when the flight ended, the final
     state and the peaks along the flight. An outcome holds its "result", or its "row" already
     made by summary_row."""
@@ -458,9 +527,12 @@ def trajectories_table(points: Sequence[dict], outcomes: Sequence[dict], first: 
     if not parts:
         raise ValueError("no point of the sweep ran: there is no trajectory to write")
     names = parts[0][1].dtype.names
-    cols = {"point": np.concatenate([np.full(len(r), first + i) for i, r in parts]),
-            "label": np.concatenate([np.full(len(r), point_label(points[i]), dtype=object)
-                                     for i, r in parts]).astype(str)}
+    cols = {
+        "point": np.concatenate([np.full(len(r), first + i) for i, r in parts]),
+        "label": np.concatenate(
+            [np.full(len(r), point_label(points[i]), dtype=object) for i, r in parts]
+        ).astype(str),
+    }
     for n in names:
         cols[n] = np.concatenate([r[n] for _, r in parts])
     return cols

@@ -20,6 +20,7 @@ writable) and written to a temporary name in the same folder, renamed at the end
 failure or an interruption never leaves a half file, and an existing file is replaced only by a
 complete one.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -51,6 +52,7 @@ class TableError(ValueError):
 
 
 # --- output paths ---------------------------------------------------------------------------
+
 
 def _same(a, b):
     try:
@@ -89,12 +91,14 @@ def plan(outputs: Sequence[tuple], inputs: Sequence[Optional[PathLike]] = ()) ->
         if path.is_dir():
             raise OutputError(f"{where} is a folder, not a file name")
         if suffixes and path.suffix.lower() not in suffixes:
-            raise OutputError(f"{where}: {fmt} is written there; give a name ending in "
-                              f"{' or '.join(suffixes)}")
+            raise OutputError(
+                f"{where}: {fmt} is written there; give a name ending in {' or '.join(suffixes)}"
+            )
         for p in inputs:
             if _same(path, p):
-                raise OutputError(f"{where} is an input of this command ({p}); refusing to "
-                                  f"overwrite it")
+                raise OutputError(
+                    f"{where} is an input of this command ({p}); refusing to overwrite it"
+                )
         for other_flag, q in seen:
             if _same(path, q):
                 raise OutputError(f"{where} is also the output of {other_flag}")
@@ -133,8 +137,9 @@ def atomic(path: PathLike) -> Iterator[Path]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with interrupt.shielded():  # created and known, or not created
-        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}",
-                                    dir=path.parent)
+        fd, name = tempfile.mkstemp(
+            prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent
+        )
         os.close(fd)
     tmp = Path(name)
     try:
@@ -148,6 +153,7 @@ def atomic(path: PathLike) -> Iterator[Path]:
 
 
 # --- CSV ---------------------------------------------------------------------------------------
+
 
 def _formatter(c):
     if c.dtype.kind == "f":
@@ -164,8 +170,12 @@ def columns(data: Any) -> dict:
     return {k: np.asarray(v) for k, v in data.items()}
 
 
-def header_lines(notes: Sequence[str] = (), status: str = "complete",
-                 units: Optional[dict] = None, names: Sequence[str] = ()) -> list:
+def header_lines(
+    notes: Sequence[str] = (),
+    status: str = "complete",
+    units: Optional[dict] = None,
+    names: Sequence[str] = (),
+) -> list:
     lines = [f"# {n}" for n in notes]
     lines.append(f"# status: {status}")
     if units is not None:
@@ -173,8 +183,14 @@ def header_lines(notes: Sequence[str] = (), status: str = "complete",
     return lines
 
 
-def write(data: Any, path: PathLike, units: Optional[dict] = None, notes: Sequence[str] = (),
-          status: str = "complete", progress: Optional[Callable[[int], Any]] = None) -> Path:
+def write(
+    data: Any,
+    path: PathLike,
+    units: Optional[dict] = None,
+    notes: Sequence[str] = (),
+    status: str = "complete",
+    progress: Optional[Callable[[int], Any]] = None,
+) -> Path:
     """Write a table by its suffix: .csv (write_csv) or .parquet (pyarrow, not a dependency:
     the units in the schema's metadata; notes and status are the CSV's alone)."""
     path = Path(path)
@@ -183,12 +199,14 @@ def write(data: Any, path: PathLike, units: Optional[dict] = None, notes: Sequen
             import pyarrow as pa
             import pyarrow.parquet as pq
         except ImportError:
-            raise ValueError(f"{path}: Parquet needs pyarrow, which is not installed; "
-                             f"write .csv instead") from None
+            raise ValueError(
+                f"{path}: Parquet needs pyarrow, which is not installed; write .csv instead"
+            ) from None
         cols = columns(data)
         t = pa.table(cols)
-        t = t.replace_schema_metadata({f"unit:{k}": v for k, v in (units or {}).items()
-                                       if k in cols})
+        t = t.replace_schema_metadata(
+            {f"unit:{k}": v for k, v in (units or {}).items() if k in cols}
+        )
         with atomic(path) as tmp:
             pq.write_table(t, tmp)
         return path
@@ -197,9 +215,14 @@ def write(data: Any, path: PathLike, units: Optional[dict] = None, notes: Sequen
     return write_csv(data, path, units=units, notes=notes, status=status, progress=progress)
 
 
-def write_csv(data: Any, path: PathLike, units: Optional[dict] = None,
-              notes: Sequence[str] = (), status: str = "complete",
-              progress: Optional[Callable[[int], Any]] = None) -> Path:
+def write_csv(
+    data: Any,
+    path: PathLike,
+    units: Optional[dict] = None,
+    notes: Sequence[str] = (),
+    status: str = "complete",
+    progress: Optional[Callable[[int], Any]] = None,
+) -> Path:
     """Write a CSV (atomically): a structured array or a dict of equal-length columns, with the
     comment lines above. units: {column: unit} (a column without one is marked '-'). progress:
     progress(rows) makes a bar for a table of more than 100 000 rows (tavtools.progress)."""
@@ -253,8 +276,9 @@ class CsvStream:
         self._w.writerows([f_(c[i]) for f_, c in zip(fmt, cols)] for i in range(n))
         self.rows += n
 
-    def finish(self, units: Optional[dict] = None, notes: Sequence[str] = (),
-               status: str = "complete") -> Path:
+    def finish(
+        self, units: Optional[dict] = None, notes: Sequence[str] = (), status: str = "complete"
+    ) -> Path:
         """Write the header (comments first), then the rows streamed so far, and rename."""
         self._f.close()
         try:

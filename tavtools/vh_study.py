@@ -19,6 +19,7 @@ fly at for the same mu in the standard atmosphere.
 
 The figure is tavtools.plots.vh.vh_figure; `tav vh` writes the columns with tavtools.tables.
 """
+
 from __future__ import annotations
 
 from typing import Any, Sequence
@@ -34,8 +35,20 @@ from .tables import columns
 
 THRESHOLD = 0.1
 #: units of the study's table (tavtools.tables)
-UNITS = {"time": "s", "tau": "1", "h": "m", "V": "m/s", "h_US1976": "m", "g": "m/s2", "H": "m",
-         "V_H": "m/s", "dlnV_dtau": "1", "dlnVH_dtau": "1", "ratio": "1", "fails": "0/1"}
+UNITS = {
+    "time": "s",
+    "tau": "1",
+    "h": "m",
+    "V": "m/s",
+    "h_US1976": "m",
+    "g": "m/s2",
+    "H": "m",
+    "V_H": "m/s",
+    "dlnV_dtau": "1",
+    "dlnVH_dtau": "1",
+    "ratio": "1",
+    "fails": "0/1",
+}
 
 
 def _segments(time, step_times):
@@ -63,8 +76,12 @@ def _gradient(y, x, segments):
     return d
 
 
-def study(result: Any, step_times: Sequence[float] = (), threshold: float = THRESHOLD,
-          altitude: str = "geometric") -> dict:
+def study(
+    result: Any,
+    step_times: Sequence[float] = (),
+    threshold: float = THRESHOLD,
+    altitude: str = "geometric",
+) -> dict:
     """Columns along the trajectory: time, tau, h, V, h_US1976 (where V_H is evaluated), g, H,
     V_H, dlnV_dtau, dlnVH_dtau, ratio, fails. step_times: the schedule's step times (FMU time)."""
     c = columns(result)
@@ -72,8 +89,9 @@ def study(result: Any, step_times: Sequence[float] = (), threshold: float = THRE
         if name not in c:
             raise ValueError(f"the trajectory has no {name!r} column")
     if not np.any(np.asarray(c["V"], float) > 0):
-        raise ValueError("the trajectory is not in planet mode (V = 0): the V_H study needs "
-                         "planet = Earth")
+        raise ValueError(
+            "the trajectory is not in planet mode (V = 0): the V_H study needs planet = Earth"
+        )
     if altitude not in ("geometric", "pressure"):
         raise ValueError(f"altitude = {altitude!r} is not one of 'geometric', 'pressure'")
     if not threshold > 0:
@@ -87,8 +105,9 @@ def study(result: Any, step_times: Sequence[float] = (), threshold: float = THRE
     atm = US1976()
     if altitude == "pressure":
         iso = _planets.EARTH.atmosphere()
-        h_us = np.array([atm.altitude_from_pressure(min(max(iso.pressure(x), atm.p_min),
-                                                        atm.p_max)) for x in h])
+        h_us = np.array(
+            [atm.altitude_from_pressure(min(max(iso.pressure(x), atm.p_min), atm.p_max)) for x in h]
+        )
     else:
         h_us = np.clip(h, atm.h_min, atm.h_max)
     g = np.array([atm.gravity(x) for x in h_us])
@@ -99,9 +118,21 @@ def study(result: Any, step_times: Sequence[float] = (), threshold: float = THRE
         dlnV = _gradient(np.log(V), tau, segs)
         dlnVH = _gradient(np.log(V_H), tau, segs)
         ratio = np.abs(dlnVH) / np.abs(dlnV)
-    return {"time": t, "tau": tau, "h": h, "V": V, "h_US1976": h_us, "g": g, "H": H, "V_H": V_H,
-            "dlnV_dtau": dlnV, "dlnVH_dtau": dlnVH, "ratio": ratio,
-            "fails": (ratio > threshold).astype(int), "threshold": threshold}
+    return {
+        "time": t,
+        "tau": tau,
+        "h": h,
+        "V": V,
+        "h_US1976": h_us,
+        "g": g,
+        "H": H,
+        "V_H": V_H,
+        "dlnV_dtau": dlnV,
+        "dlnVH_dtau": dlnVH,
+        "ratio": ratio,
+        "fails": (ratio > threshold).astype(int),
+        "threshold": threshold,
+    }
 
 
 def intervals(s: dict) -> list:
@@ -137,10 +168,12 @@ def summary_lines(s: dict, max_intervals: int = 8) -> list:
     ]
     iv = intervals(s)
     for a, b in iv[:max_intervals]:
-        lines.append(f"  fails t = {s['time'][a]:.0f}-{s['time'][b]:.0f} s, "
-                     f"h = {s['h'][a:b + 1].min() / 1e3:.1f}-{s['h'][a:b + 1].max() / 1e3:.1f} km, "
-                     f"V = {s['V'][a:b + 1].min():.0f}-{s['V'][a:b + 1].max():.0f} m/s, "
-                     f"max ratio {np.nanmax(s['ratio'][a:b + 1]):.3g}")
+        lines.append(
+            f"  fails t = {s['time'][a]:.0f}-{s['time'][b]:.0f} s, "
+            f"h = {s['h'][a : b + 1].min() / 1e3:.1f}-{s['h'][a : b + 1].max() / 1e3:.1f} km, "
+            f"V = {s['V'][a : b + 1].min():.0f}-{s['V'][a : b + 1].max():.0f} m/s, "
+            f"max ratio {np.nanmax(s['ratio'][a : b + 1]):.3g}"
+        )
     if len(iv) > max_intervals:
         lines.append(f"  ... and {len(iv) - max_intervals} more stretches")
     return lines

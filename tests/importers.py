@@ -14,6 +14,7 @@ What the importers do differently (measured; docs/importers.md):
   communication point) and sets every input-file column before every step, so it can set a
   parameter (fixed after initialisation) only to see it refused.
 """
+
 from __future__ import annotations
 
 import csv
@@ -39,10 +40,19 @@ def plain_env(**changes) -> dict:
     """The environment of a plain C program: os.environ without this session's Python variables
     (PYTHON*, VIRTUAL_ENV) and without LD_PRELOAD, LD_LIBRARY_PATH, TAV_LIBPYTHON; `changes`
     set (None removes)."""
-    env = {k: v for k, v in os.environ.items()
-           if not k.startswith("PYTHON") and k not in ("LD_PRELOAD", "LD_LIBRARY_PATH",
-                                                        "TAV_LIBPYTHON", "VIRTUAL_ENV",
-                                                        "PYTEST_CURRENT_TEST")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if not k.startswith("PYTHON")
+        and k
+        not in (
+            "LD_PRELOAD",
+            "LD_LIBRARY_PATH",
+            "TAV_LIBPYTHON",
+            "VIRTUAL_ENV",
+            "PYTEST_CURRENT_TEST",
+        )
+    }
     for k, v in changes.items():
         if v is None:
             env.pop(k, None)
@@ -64,8 +74,14 @@ def importer_env(lookup: bool = False, **changes) -> dict:
     session's Python variables. lookup=True leaves TAV_LIBPYTHON out: the FMU finds libpython
     itself."""
     libpython = None if lookup else find_libpython()
-    return plain_env(**{"PYTHONHOME": python_home(), "PYTHONNOUSERSITE": "1",
-                        "TAV_LIBPYTHON": libpython, **changes})
+    return plain_env(
+        **{
+            "PYTHONHOME": python_home(),
+            "PYTHONNOUSERSITE": "1",
+            "TAV_LIBPYTHON": libpython,
+            **changes,
+        }
+    )
 
 
 def read_csv(path: Path) -> dict:
@@ -93,8 +109,10 @@ def write_input_csv(path: Path, signal) -> Path:
 
 def signal(rows, names):
     """A structured array fmpy takes as input, from rows (time, value, ...)."""
-    return np.array([tuple(map(float, r)) for r in rows],
-                    dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+    return np.array(
+        [tuple(map(float, r)) for r in rows],
+        dtype=[("time", np.float64)] + [(n, np.float64) for n in names],
+    )
 
 
 def dense(rows, names, h, stop, repeat_steps=False):
@@ -127,8 +145,10 @@ class Run:
     result: dict = field(default_factory=dict)
 
     def __repr__(self):
-        return (f"rc = {self.returncode}\n--- stdout (tail)\n{self.stdout[-4000:]}\n"
-                f"--- stderr (tail)\n{self.stderr[-2000:]}")
+        return (
+            f"rc = {self.returncode}\n--- stdout (tail)\n{self.stdout[-4000:]}\n"
+            f"--- stderr (tail)\n{self.stderr[-2000:]}"
+        )
 
     @property
     def text(self):
@@ -136,15 +156,28 @@ class Run:
 
     def summary(self):
         """fmuCheck's counts: (FMU warnings and errors, checker warnings, checker errors)."""
-        m = re.search(r"FMU reported:\s+(\d+) warning\(s\) and error\(s\)\s+Checker reported:\s+"
-                      r"(\d+) Warning\(s\)\s+(\d+) Error\(s\)", self.text)
+        m = re.search(
+            r"FMU reported:\s+(\d+) warning\(s\) and error\(s\)\s+Checker reported:\s+"
+            r"(\d+) Warning\(s\)\s+(\d+) Error\(s\)",
+            self.text,
+        )
         assert m, self
         return tuple(int(x) for x in m.groups())
 
 
-def fmusim(tools, fmu, out_dir: Path, start_values=None, inputs=None, stop_time=None,
-           output_interval=None, early_return=False, logging_on=True, env=None,
-           timeout=300) -> Run:
+def fmusim(
+    tools,
+    fmu,
+    out_dir: Path,
+    start_values=None,
+    inputs=None,
+    stop_time=None,
+    output_interval=None,
+    early_return=False,
+    logging_on=True,
+    env=None,
+    timeout=300,
+) -> Run:
     """fmusim on `fmu` with --start-value for each of `start_values`, an input CSV from the
     structured array `inputs`; the result (--output-file) read back."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -163,14 +196,28 @@ def fmusim(tools, fmu, out_dir: Path, start_values=None, inputs=None, stop_time=
     if logging_on:
         cmd.append("--logging-on")
     cmd += ["--output-file", str(out), str(fmu)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=out_dir,
-                          env=env if env is not None else importer_env())
-    return Run(proc.returncode, proc.stdout, proc.stderr,
-               read_csv(out) if out.is_file() else {})
+    proc = subprocess.run(
+        cmd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=out_dir,
+        env=env if env is not None else importer_env(),
+    )
+    return Run(proc.returncode, proc.stdout, proc.stderr, read_csv(out) if out.is_file() else {})
 
 
-def fmucheck(tools, fmu, out_dir: Path, inputs=None, stop_time=None, step=None,
-             every_step=True, env=None, timeout=300) -> Run:
+def fmucheck(
+    tools,
+    fmu,
+    out_dir: Path,
+    inputs=None,
+    stop_time=None,
+    step=None,
+    every_step=True,
+    env=None,
+    timeout=300,
+) -> Run:
     """fmuCheck.linux64 (log level 4: info) on `fmu`, -i input CSV from `inputs`, -s, -h,
     -n 0 (a row at every step) unless every_step is False; the result (-o) read back."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -185,14 +232,25 @@ def fmucheck(tools, fmu, out_dir: Path, inputs=None, stop_time=None, step=None,
     if every_step:
         cmd += ["-n", "0"]
     cmd.append(str(fmu))
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=out_dir,
-                          env=env if env is not None else importer_env())
-    return Run(proc.returncode, proc.stdout, proc.stderr,
-               read_csv(out) if out.is_file() and out.stat().st_size else {})
+    proc = subprocess.run(
+        cmd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=out_dir,
+        env=env if env is not None else importer_env(),
+    )
+    return Run(
+        proc.returncode,
+        proc.stdout,
+        proc.stderr,
+        read_csv(out) if out.is_file() and out.stat().st_size else {},
+    )
 
 
-def fmpy_run(fmu, start_values=None, inputs=None, stop_time=None, output_interval=None,
-             early_return=False):
+def fmpy_run(
+    fmu, start_values=None, inputs=None, stop_time=None, output_interval=None, early_return=False
+):
     """fmpy.simulate_fmu in this process on the same settings: ({column: array}, [(status,
     category, message)], the exception it raised or None)."""
     from fmpy import simulate_fmu
@@ -203,8 +261,9 @@ def fmpy_run(fmu, start_values=None, inputs=None, stop_time=None, output_interva
     def logger(*args):  # FMI 2.0: (env, instance, status, category, message); FMI 3.0: (env,
         log.append((int(args[-3]), args[-2].decode(), args[-1].decode()))  # status, cat, msg)
 
-    kw = dict(start_values=dict(start_values or {}), input=inputs, logger=logger,
-              debug_logging=True)
+    kw = dict(
+        start_values=dict(start_values or {}), input=inputs, logger=logger, debug_logging=True
+    )
     if stop_time is not None:
         kw["stop_time"] = stop_time
     if output_interval is not None:
@@ -222,10 +281,10 @@ def assert_same(a: dict, b: dict, what: str, rtol: float = REL, time_atol: float
     """Every column the two results share, row for row, to rtol (times also to time_atol)."""
     names = [n for n in a if n in b]
     assert "time" in names and len(names) > 1, (what, list(a), list(b))
-    assert len(a["time"]) == len(b["time"]), (f"{what}: {len(a['time'])} rows vs "
-                                              f"{len(b['time'])}")
-    np.testing.assert_allclose(a["time"], b["time"], rtol=rtol, atol=time_atol,
-                               err_msg=f"{what}: time")
+    assert len(a["time"]) == len(b["time"]), f"{what}: {len(a['time'])} rows vs {len(b['time'])}"
+    np.testing.assert_allclose(
+        a["time"], b["time"], rtol=rtol, atol=time_atol, err_msg=f"{what}: time"
+    )
     for n in names:
         if n != "time":
             np.testing.assert_allclose(a[n], b[n], rtol=rtol, atol=0, err_msg=f"{what}: {n}")
@@ -242,7 +301,22 @@ def reached_end(result: dict, stop_time: float) -> str:
     return "stop"
 
 
-__all__ = ["REL", "ROOT", "Run", "SHARED_THIRD_PARTY", "THIRD_PARTY", "assert_same", "dense",
-           "fmpy_run", "fmucheck", "fmusim", "importer_env", "plain_env", "python_home",
-           "reached_end", "read_csv",
-           "signal", "write_input_csv"]
+__all__ = [
+    "REL",
+    "ROOT",
+    "Run",
+    "SHARED_THIRD_PARTY",
+    "THIRD_PARTY",
+    "assert_same",
+    "dense",
+    "fmpy_run",
+    "fmucheck",
+    "fmusim",
+    "importer_env",
+    "plain_env",
+    "python_home",
+    "reached_end",
+    "read_csv",
+    "signal",
+    "write_input_csv",
+]

@@ -4,6 +4,7 @@ scipy integration restarted at every step (dynamics 2 and 3, right-hand sides wr
 from EQUATIONS.md, not taken from tavmodel). Used by tests/test_changing_inputs.py,
 tests/test_flight.py and benchmarks/changing_input_cost.py.
 """
+
 import math
 
 import numpy as np
@@ -35,11 +36,13 @@ def chained_closed_forms(h, v0, inputs, v_o=V_O, i_sp=I_SP, rest=0.01, mu_ground
     rows, v, d, lnm = [], v0, 0.0, 0.0
     for k, (lam, eta) in enumerate(inputs):
         t0 = k * h
-        limits = [(float(cf.time_to_orbit(v, lam, eta, v_o)), "orbit", v_o),
-                  (float(cf.tau_from_upsilon(rest, v, lam, eta, v_o)), "rest", rest)]
+        limits = [
+            (float(cf.time_to_orbit(v, lam, eta, v_o)), "orbit", v_o),
+            (float(cf.tau_from_upsilon(rest, v, lam, eta, v_o)), "rest", rest),
+        ]
         if mu_ground is not None:
             assert eta == 0.0  # m constant: the ground speed is constant over the step
-            v_ground = (lam * mu_ground + 1.0 / v_o ** 2) ** -0.5  # V.8
+            v_ground = (lam * mu_ground + 1.0 / v_o**2) ** -0.5  # V.8
             dt = 0.0 if v <= v_ground else float(cf.tau_from_upsilon(v_ground, v, lam, 0.0, v_o))
             limits.append((dt, "ground", v_ground))
         dt, reason, v_stop = min(limits)
@@ -54,25 +57,31 @@ def chained_closed_forms(h, v0, inputs, v_o=V_O, i_sp=I_SP, rest=0.01, mu_ground
 
 def equilibrium_rhs(Lambda, eta, v_o=V_O, i_sp=I_SP, g_ratio=1.0):
     """Dynamics 2: V.6 with theta from V.11; state (v, Delta, ln m)."""
+
     def rhs(t, y):
         v = y[0]
-        u = v * v / v_o ** 2
+        u = v * v / v_o**2
         theta = (eta * (1 / (1 - u) + g_ratio * v / (2 * i_sp)) - 1 / Lambda) / (1 + v * v)
         return [eta - (1 - u) * (theta + 1 / Lambda), v, -g_ratio * eta / i_sp]
+
     return rhs
 
 
 def point_mass_rhs(Lambda, eta, v_o=V_O, i_sp=I_SP, g_ratio=1.0):
     """Dynamics 3: IV.4, IV.5 with centrifugal relief, IV.9 with '+', dDelta = v cos theta,
     IV.8; state (v, theta, ln mu, Delta, ln m)."""
+
     def rhs(t, y):
         v, th, lnmu = y[0], y[1], y[2]
         mu = math.exp(lnmu)
-        return [eta - mu * v * v - math.sin(th),
-                (Lambda * mu * v * v - (1 - v * v / v_o ** 2) * math.cos(th)) / v,
-                g_ratio * eta / i_sp - 2 * v * math.sin(th),
-                v * math.cos(th),
-                -g_ratio * eta / i_sp]
+        return [
+            eta - mu * v * v - math.sin(th),
+            (Lambda * mu * v * v - (1 - v * v / v_o**2) * math.cos(th)) / v,
+            g_ratio * eta / i_sp - 2 * v * math.sin(th),
+            v * math.cos(th),
+            -g_ratio * eta / i_sp,
+        ]
+
     return rhs
 
 
@@ -84,13 +93,16 @@ def piecewise_scipy(make_rhs, y0, h, inputs, event=None, rtol=1e-13, atol=1e-15)
     rows, y = [], list(y0)
     ev = None
     if event is not None:
+
         def ev(t, yy):
             return event[0](yy)
+
         ev.terminal, ev.direction = True, event[1]
     for k, (lam, eta) in enumerate(inputs):
         t0 = k * h
-        sol = solve_ivp(make_rhs(lam, eta), (t0, t0 + h), y, method="DOP853", rtol=rtol,
-                        atol=atol, events=ev)
+        sol = solve_ivp(
+            make_rhs(lam, eta), (t0, t0 + h), y, method="DOP853", rtol=rtol, atol=atol, events=ev
+        )
         assert sol.success, sol.message
         if ev is not None and sol.t_events[0].size:
             return rows, (float(sol.t_events[0][0]), list(sol.y_events[0][0]))

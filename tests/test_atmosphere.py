@@ -10,6 +10,7 @@ References:
   * tools/gen_us1976_table.py: the ussa1976 building blocks with that error corrected, the
     generator of the module's table above 86 km (tavmodel/_us1976_table.py).
 """
+
 import importlib.util
 import math
 import subprocess
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tavmodel.atmosphere import IsothermalAtmosphere, US1976
+from tavmodel.atmosphere import US1976, IsothermalAtmosphere
 
 ussa1976 = pytest.importorskip("ussa1976")
 
@@ -42,6 +43,7 @@ def vec(f, z):
 
 
 # ---- the standard's high-altitude model, generator of the module's table ---------------------
+
 
 def _load_tool(name):
     path = Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
@@ -191,6 +193,7 @@ def test_continuity_at_86km(atm):
 
 # ---- against the ussa1976 package -------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def z_low():
     z = np.linspace(0.0, 86000.0, 1721)
@@ -291,6 +294,7 @@ def test_scale_height_matches_generator_slope(atm, standard_high):
 
 # ---- inverse, monotonicity, scale height ------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def z_all():
     rng = np.random.default_rng(1976)
@@ -354,7 +358,8 @@ def test_scale_height_hydrostatic(atm):
     for z in np.linspace(0.0, 86000.0, 173):
         assert atm.scale_height(z) == pytest.approx(hydrostatic(z), rel=1e-12)
         assert atm.scale_height(z) == pytest.approx(
-            R_S_AIR * atm.molecular_scale_temperature(z) / atm.gravity(z), rel=2e-6)
+            R_S_AIR * atm.molecular_scale_temperature(z) / atm.gravity(z), rel=2e-6
+        )
     for z in np.linspace(86001.0, 130000.0, 200):
         assert atm.scale_height(z) == pytest.approx(hydrostatic(z), rel=0.02)
     for z in np.linspace(130000.0, 1000e3, 200):
@@ -407,6 +412,7 @@ def test_range_attributes(atm):
 
 
 # ---- isothermal ---------------------------------------------------------------------------------
+
 
 @pytest.fixture
 def iso():
@@ -462,6 +468,7 @@ def test_isothermal_bad_parameters(name, args):
 
 
 # ---- FMU runtime constraint ---------------------------------------------------------------------
+
 
 def test_imports_no_numpy():
     root = Path(__file__).resolve().parents[1]

@@ -1,6 +1,7 @@
 """benchmarks/baseline.py's summary: before/after rows are matched by their place in the output,
 and each side's best round is chosen on the first column that differs (the first timing), so a
 figure in the summary is one a round printed for that row."""
+
 import sys
 from pathlib import Path
 

@@ -20,6 +20,7 @@ Every run is a separate process of the compiled C master, given an explicit envi
 stdout is CSV (comment lines start with '#'). The oracle is tavmodel.closed_forms (dynamics 1,
 planet 0), 1e-8 relative, as in test_fmu_hosts.py.
 """
+
 from __future__ import annotations
 
 import csv
@@ -54,16 +55,20 @@ PY = f"{sys.version_info.major}.{sys.version_info.minor}"
 SONAME = f"libpython{PY}{sys.abiflags}.so.1.0"
 FOREIGN = "3.99"  # a CPython no machine has: the shim of foreign_dir is built for it
 FOREIGN_SONAME = f"libpython{FOREIGN}.so.1.0"
-LIBPYTHON_MISSING = (f"libpython not found: this FMU needs the shared library of CPython {FOREIGN} "
-                     f"({FOREIGN_SONAME}, built with --enable-shared); set "
-                     f"TAV_LIBPYTHON=/path/{FOREIGN_SONAME}, put its folder on LD_LIBRARY_PATH, or "
-                     f"put its python{FOREIGN} first on PATH (tried:")
+LIBPYTHON_MISSING = (
+    f"libpython not found: this FMU needs the shared library of CPython {FOREIGN} "
+    f"({FOREIGN_SONAME}, built with --enable-shared); set "
+    f"TAV_LIBPYTHON=/path/{FOREIGN_SONAME}, put its folder on LD_LIBRARY_PATH, or "
+    f"put its python{FOREIGN} first on PATH (tried:"
+)
 
-pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
-                                reason="the C host test is linux64 only")
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="the C host test is linux64 only"
+)
 
 
 # -- fixtures -----------------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def host(tmp_path_factory) -> Path:
@@ -72,8 +77,11 @@ def host(tmp_path_factory) -> Path:
     if shutil.which(cc) is None:
         pytest.skip(f"no C compiler ({cc})")
     exe = tmp_path_factory.mktemp("c_host") / "tav_host"
-    proc = subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-o", str(exe), str(HOST_SOURCE),
-                           "-ldl"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [cc, "-std=c99", "-O2", "-Wall", "-o", str(exe), str(HOST_SOURCE), "-ldl"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return exe
 
@@ -110,8 +118,12 @@ def foreign_dir(bare_dir, tmp_path_factory) -> Path:
     this machine no soname and no python3.99 on PATH match, so only what a test provides works."""
     d = tmp_path_factory.mktemp("tav_fmu_foreign") / "fmu"
     shutil.copytree(bare_dir, d)
-    compile_shim(d / "binaries" / "linux64" / "TAV.so", stop_time_vr=34, warnings_are_notes=True,
-                 python_version=FOREIGN)
+    compile_shim(
+        d / "binaries" / "linux64" / "TAV.so",
+        stop_time_vr=34,
+        warnings_are_notes=True,
+        python_version=FOREIGN,
+    )
     return d
 
 
@@ -147,8 +159,11 @@ def stdlib_home(tmp_path_factory) -> Path:
     site-packages at all (every entry of lib/python3.X but site-packages, as symlinks)."""
     if sys.base_prefix != sys.base_exec_prefix:
         pytest.skip("prefix != exec_prefix: not modelled by this fake home")
-    stdlib = Path(sysconfig.get_paths(vars={"base": sys.base_prefix,
-                                            "installed_base": sys.base_prefix})["stdlib"])
+    stdlib = Path(
+        sysconfig.get_paths(vars={"base": sys.base_prefix, "installed_base": sys.base_prefix})[
+            "stdlib"
+        ]
+    )
     home = tmp_path_factory.mktemp("stdlib_home")
     dest = home / stdlib.relative_to(sys.base_prefix)
     dest.mkdir(parents=True)
@@ -160,10 +175,15 @@ def stdlib_home(tmp_path_factory) -> Path:
 
 def _path_without_venv() -> str:
     """os.environ's PATH without this venv's bin directory (whatever the shell had)."""
-    venv_bins = {os.path.realpath(Path(sys.prefix) / "bin"),
-                 os.path.realpath(Path(sys.executable).parent)}
-    dirs = [d for d in os.environ.get("PATH", "").split(os.pathsep)
-            if d and os.path.realpath(d) not in venv_bins]
+    venv_bins = {
+        os.path.realpath(Path(sys.prefix) / "bin"),
+        os.path.realpath(Path(sys.executable).parent),
+    }
+    dirs = [
+        d
+        for d in os.environ.get("PATH", "").split(os.pathsep)
+        if d and os.path.realpath(d) not in venv_bins
+    ]
     return os.pathsep.join(dirs or ["/usr/bin", "/bin"])
 
 
@@ -177,8 +197,14 @@ def recommended_env(**changes) -> dict:
     """What docs/importers.md tells a C host to set: TAV_LIBPYTHON, and PYTHONHOME of that
     libpython's installation and PYTHONNOUSERSITE=1 (the FMU then sees the standard library and
     its own resources only)."""
-    return host_env(**{"TAV_LIBPYTHON": find_libpython(), "PYTHONHOME": python_home(),
-                       "PYTHONNOUSERSITE": "1", **changes})
+    return host_env(
+        **{
+            "TAV_LIBPYTHON": find_libpython(),
+            "PYTHONHOME": python_home(),
+            "PYTHONNOUSERSITE": "1",
+            **changes,
+        }
+    )
 
 
 def lookup_env(first_on_path=None, **changes) -> dict:
@@ -193,7 +219,7 @@ def libpython_used(r) -> str:
     """What the FMU says it loaded (logged with loggingOn: '# LOG tav0 0 logAll libpython: ...')."""
     found = [x for x in r.log if x.startswith("tav0 0 logAll libpython: ")]
     assert len(found) == 1, r
-    return found[0][len("tav0 0 logAll libpython: "):]
+    return found[0][len("tav0 0 logAll libpython: ") :]
 
 
 class HostRun:
@@ -210,7 +236,7 @@ class HostRun:
         self.log = []  # the FMU's messages; a multi-line message is one entry
         for x in self.comments:
             if x.startswith("LOG "):
-                self.log.append(x[len("LOG "):])
+                self.log.append(x[len("LOG ") :])
             elif x.startswith("  ") and self.log:
                 self.log[-1] += "\n" + x[2:]
         self.py = {}
@@ -220,8 +246,10 @@ class HostRun:
                 self.py[key] = json.loads(value)
 
     def __repr__(self):
-        return (f"rc = {self.returncode}\n--- stdout (tail)\n{self.stdout[-3000:]}\n"
-                f"--- stderr (tail)\n{self.stderr[-3000:]}")
+        return (
+            f"rc = {self.returncode}\n--- stdout (tail)\n{self.stdout[-3000:]}\n"
+            f"--- stderr (tail)\n{self.stderr[-3000:]}"
+        )
 
     def comment(self, prefix: str) -> str:
         found = [x for x in self.comments if x.startswith(prefix)]
@@ -234,8 +262,14 @@ class HostRun:
 
 def run_host(host: Path, fmu: Path, env: dict, *args: str, timeout: float = 60) -> HostRun:
     t0 = time.perf_counter()
-    proc = subprocess.run([str(host), str(fmu), *args], capture_output=True, text=True,
-                          env=env, timeout=timeout, cwd=fmu.parent)
+    proc = subprocess.run(
+        [str(host), str(fmu), *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+        cwd=fmu.parent,
+    )
     return HostRun(proc, time.perf_counter() - t0)
 
 
@@ -261,20 +295,30 @@ def check_mission(rows: list):
     assert np.allclose(col["time"], np.arange(n + 1) * H, rtol=0, atol=1e-12)
     assert np.allclose(tau, col["time"][flying], rtol=0, atol=1e-9)  # FMU time is tau
     assert (col["event_time"][flying] == -1.0).all()
-    assert_rel(col["upsilon"][flying], closed_forms.upsilon(tau, V0, LAMBDA, ETA, V_O), REL,
-               "upsilon(tau)")
-    assert_rel(col["Delta"][flying], closed_forms.distance(tau, V0, LAMBDA, ETA, V_O), REL,
-               "Delta(tau)")
+    assert_rel(
+        col["upsilon"][flying], closed_forms.upsilon(tau, V0, LAMBDA, ETA, V_O), REL, "upsilon(tau)"
+    )
+    assert_rel(
+        col["Delta"][flying], closed_forms.distance(tau, V0, LAMBDA, ETA, V_O), REL, "Delta(tau)"
+    )
     # the stop: the outputs hold the orbit point
     t_event = col["event_time"][-1]
     assert (n - 1) * H < t_event <= n * H
     assert_rel(t_event, t_orbit, REL, "event_time = time_to_orbit")
     assert col["tau"][-1] == t_event
-    assert_rel(col["upsilon"][-1], closed_forms.upsilon(t_event, V0, LAMBDA, ETA, V_O), REL,
-               "upsilon at orbit")
+    assert_rel(
+        col["upsilon"][-1],
+        closed_forms.upsilon(t_event, V0, LAMBDA, ETA, V_O),
+        REL,
+        "upsilon at orbit",
+    )
     assert_rel(col["upsilon"][-1], V_O, REL, "upsilon at orbit = upsilon_o")
-    assert_rel(col["Delta"][-1], closed_forms.distance(t_event, V0, LAMBDA, ETA, V_O), REL,
-               "Delta at orbit")
+    assert_rel(
+        col["Delta"][-1],
+        closed_forms.distance(t_event, V0, LAMBDA, ETA, V_O),
+        REL,
+        "Delta at orbit",
+    )
 
 
 def assert_missions(r: HostRun, runs: int):
@@ -301,6 +345,7 @@ def timings(r: HostRun) -> list:
 
 # -- how the host gets libpython ----------------------------------------------------------------
 
+
 def test_fmu_names_the_build_libpython(fmu_dir, libpython):
     txt = (fmu_dir / "binaries" / "linux64" / LIBPYTHON_TXT).read_text().splitlines()[0]
     assert Path(txt) == libpython and Path(txt).is_file()
@@ -316,8 +361,10 @@ def test_twenty_processes_find_libpython_themselves(host, fmu_dir, libpython):
     if loader_finds(SONAME):
         assert libpython_used(r).endswith(f" (the soname {SONAME}, found by the dynamic loader)")
     else:
-        assert libpython_used(r) == (f"{libpython} (recorded at build time in "
-                                     f"{fmu_dir / 'binaries' / 'linux64' / LIBPYTHON_TXT})")
+        assert libpython_used(r) == (
+            f"{libpython} (recorded at build time in "
+            f"{fmu_dir / 'binaries' / 'linux64' / LIBPYTHON_TXT})"
+        )
     runs = [run_host(host, fmu_dir, env) for _ in range(N_RUNS)]
     for r in runs:
         assert_clean_exit(r)
@@ -326,9 +373,11 @@ def test_twenty_processes_find_libpython_themselves(host, fmu_dir, libpython):
         assert r.csv_text == runs[0].csv_text
     wall = [r.seconds for r in runs]
     inside = [timings(r)[0] for r in runs]
-    print(f"\n{N_RUNS} processes: wall {min(wall):.3f}..{max(wall):.3f} s (mean "
-          f"{np.mean(wall):.3f}), instantiate {np.mean([i for i, _ in inside]):.4f} s, "
-          f"instantiate + mission {np.mean([t for _, t in inside]):.4f} s")
+    print(
+        f"\n{N_RUNS} processes: wall {min(wall):.3f}..{max(wall):.3f} s (mean "
+        f"{np.mean(wall):.3f}), instantiate {np.mean([i for i, _ in inside]):.4f} s, "
+        f"instantiate + mission {np.mean([t for _, t in inside]):.4f} s"
+    )
 
 
 def test_twenty_instances_in_one_process(host, fmu_dir):
@@ -337,9 +386,11 @@ def test_twenty_instances_in_one_process(host, fmu_dir):
     assert_clean_exit(r)
     assert_missions(r, N_RUNS)
     t = timings(r)
-    print(f"\none process, {N_RUNS} instances: first {t[0][1]:.4f} s (instantiate "
-          f"{t[0][0]:.4f} s), then {np.mean([x[1] for x in t[1:]]):.4f} s each (instantiate "
-          f"{np.mean([x[0] for x in t[1:]]):.5f} s); process {r.seconds:.3f} s")
+    print(
+        f"\none process, {N_RUNS} instances: first {t[0][1]:.4f} s (instantiate "
+        f"{t[0][0]:.4f} s), then {np.mean([x[1] for x in t[1:]]):.4f} s each (instantiate "
+        f"{np.mean([x[0] for x in t[1:]]):.5f} s); process {r.seconds:.3f} s"
+    )
 
 
 def test_exit_with_a_live_instance_and_logging_on(host, fmu_dir):
@@ -384,8 +435,9 @@ def test_tav_libpython_comes_first(host, bare_dir, fmu_dir, libpython, tmp_path)
 
 def test_ld_preload(host, bare_dir, libpython):
     """(2) LD_PRELOAD puts libpython in the global namespace before the FMU is loaded."""
-    r = run_host(host, bare_dir, recommended_env(TAV_LIBPYTHON=None, LD_PRELOAD=libpython),
-                 "--logging")
+    r = run_host(
+        host, bare_dir, recommended_env(TAV_LIBPYTHON=None, LD_PRELOAD=libpython), "--logging"
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
     assert libpython_used(r) == f"{libpython} (already in the process)"
@@ -395,19 +447,32 @@ def test_host_dlopens_libpython_global(host, bare_dir, libpython):
     """(2) A host that dlopens libpython with RTLD_GLOBAL itself (or links it) needs nothing
     else. A TAV_LIBPYTHON naming another library is then not loaded (one CPython per process):
     a warning says so and the run goes on with the host's."""
-    r = run_host(host, bare_dir, recommended_env(TAV_LIBPYTHON=None), "--libpython",
-                 str(libpython), "--logging")
+    r = run_host(
+        host,
+        bare_dir,
+        recommended_env(TAV_LIBPYTHON=None),
+        "--libpython",
+        str(libpython),
+        "--logging",
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
     assert libpython_used(r) == f"{libpython} (already in the process)"
     other = "/nonexistent/lib/" + SONAME
-    r = run_host(host, bare_dir, recommended_env(TAV_LIBPYTHON=other), "--libpython",
-                 str(libpython), "--logging")
+    r = run_host(
+        host,
+        bare_dir,
+        recommended_env(TAV_LIBPYTHON=other),
+        "--libpython",
+        str(libpython),
+        "--logging",
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
-    assert (f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={other} is not loaded: this "
-            f"process already runs the libpython {libpython}, and a process holds one CPython"
-            in r.log), r
+    assert (
+        f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={other} is not loaded: this "
+        f"process already runs the libpython {libpython}, and a process holds one CPython" in r.log
+    ), r
     assert libpython_used(r) == f"{libpython} (already in the process)"
 
 
@@ -416,12 +481,14 @@ def test_soname_through_the_loader(host, bare_dir, fmu_dir, libpython, tmp_path)
     naming a folder that has it is enough, and it comes before the recorded libpython.txt."""
     lib = fake_installation(tmp_path / "py", PY, libpython).parent / "lib"
     for fmu in (bare_dir, fmu_dir):
-        r = run_host(host, fmu, recommended_env(TAV_LIBPYTHON=None, LD_LIBRARY_PATH=lib),
-                     "--logging")
+        r = run_host(
+            host, fmu, recommended_env(TAV_LIBPYTHON=None, LD_LIBRARY_PATH=lib), "--logging"
+        )
         assert_clean_exit(r)
         assert_missions(r, 1)
-        assert libpython_used(r) == (f"{lib / SONAME} (the soname {SONAME}, found by the dynamic "
-                                     f"loader)")
+        assert libpython_used(r) == (
+            f"{lib / SONAME} (the soname {SONAME}, found by the dynamic loader)"
+        )
 
 
 def test_recorded_build_path(host, foreign_dir, libpython, tmp_path):
@@ -448,8 +515,9 @@ def test_python_on_path(host, foreign_dir, libpython, tmp_path):
     assert_clean_exit(r)
     assert_missions(r, 1)
     exe = on_path / f"python{FOREIGN}"
-    assert libpython_used(r) == (f"{on_path}/../lib/{FOREIGN_SONAME} (the library folder of "
-                                 f"{exe} on PATH)")
+    assert libpython_used(r) == (
+        f"{on_path}/../lib/{FOREIGN_SONAME} (the library folder of {exe} on PATH)"
+    )
 
     base = fake_installation(tmp_path / "base399", FOREIGN, libpython)
     venv = tmp_path / "venv399"
@@ -460,9 +528,11 @@ def test_python_on_path(host, foreign_dir, libpython, tmp_path):
     r = run_host(host, foreign_dir, env, "--logging")
     assert_clean_exit(r)
     assert_missions(r, 1)
-    assert libpython_used(r) == (f"{base}/../lib/{FOREIGN_SONAME} (the library folder of the "
-                                 f"base interpreter of {venv / 'bin' / f'python{FOREIGN}'} on "
-                                 f"PATH)")
+    assert libpython_used(r) == (
+        f"{base}/../lib/{FOREIGN_SONAME} (the library folder of the "
+        f"base interpreter of {venv / 'bin' / f'python{FOREIGN}'} on "
+        f"PATH)"
+    )
 
 
 def test_without_libpython_instantiate_returns_null(host, foreign_dir):
@@ -473,10 +543,14 @@ def test_without_libpython_instantiate_returns_null(host, foreign_dir):
     assert "INSTANTIATE_NULL" in r.comments
     txt = foreign_dir / "binaries" / "linux64" / LIBPYTHON_TXT
     [line] = r.log
-    assert line.startswith(f"tav0 4 logStatusFatal {LIBPYTHON_MISSING} [TAV_LIBPYTHON: not set] "
-                           f"[already in the process: no] [dynamic loader: {FOREIGN_SONAME}: "), r
-    assert line.endswith(f"cannot open shared object file: No such file or directory] "
-                         f"[{txt}: missing] [PATH: no python{FOREIGN}])"), r
+    assert line.startswith(
+        f"tav0 4 logStatusFatal {LIBPYTHON_MISSING} [TAV_LIBPYTHON: not set] "
+        f"[already in the process: no] [dynamic loader: {FOREIGN_SONAME}: "
+    ), r
+    assert line.endswith(
+        f"cannot open shared object file: No such file or directory] "
+        f"[{txt}: missing] [PATH: no python{FOREIGN}])"
+    ), r
     assert r.comments[-1].startswith("exit 3 after ")
     assert r.rows == []
 
@@ -490,19 +564,24 @@ def test_bad_tav_libpython(host, foreign_dir, fmu_dir, libpython, tmp_path):
     [line] = r.log
     assert line.startswith(f"tav0 4 logStatusFatal {LIBPYTHON_MISSING} [TAV_LIBPYTHON={bad}: ")
     assert "cannot open shared object file: No such file or directory]" in line
-    assert line.endswith(f"[{foreign_dir / 'binaries' / 'linux64' / LIBPYTHON_TXT}: missing] "
-                         f"[PATH: no python{FOREIGN}])")
+    assert line.endswith(
+        f"[{foreign_dir / 'binaries' / 'linux64' / LIBPYTHON_TXT}: missing] "
+        f"[PATH: no python{FOREIGN}])"
+    )
 
     lib = fake_installation(tmp_path / "py", PY, libpython).parent / "lib"
-    r = run_host(host, fmu_dir, recommended_env(TAV_LIBPYTHON=bad, LD_LIBRARY_PATH=lib),
-                 "--logging")
+    r = run_host(
+        host, fmu_dir, recommended_env(TAV_LIBPYTHON=bad, LD_LIBRARY_PATH=lib), "--logging"
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
     used = f"{lib / SONAME} (the soname {SONAME}, found by the dynamic loader)"
     assert libpython_used(r) == used
     [warning] = [x for x in r.log if x.startswith("tav0 1 logStatusWarning libpython: ")]
-    assert warning.startswith(f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={bad} does not "
-                              f"load (tried: [TAV_LIBPYTHON={bad}: ")
+    assert warning.startswith(
+        f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={bad} does not "
+        f"load (tried: [TAV_LIBPYTHON={bad}: "
+    )
     assert warning.endswith(f"; using {used}")
 
 
@@ -514,8 +593,10 @@ def test_recorded_path_missing_same_result(host, fmu_dir, tmp_path):
     shutil.copytree(fmu_dir, moved)
     gone = f"/nonexistent/python/lib/{SONAME}"
     (moved / "binaries" / "linux64" / LIBPYTHON_TXT).write_text(gone + "\n")
-    env = recommended_env(TAV_LIBPYTHON=None, PATH=os.pathsep.join(
-        [_path_without_venv(), str(Path(sys.executable).parent)]))
+    env = recommended_env(
+        TAV_LIBPYTHON=None,
+        PATH=os.pathsep.join([_path_without_venv(), str(Path(sys.executable).parent)]),
+    )
     original = run_host(host, fmu_dir, env)
     r = run_host(host, moved, env, "--logging")
     assert_clean_exit(original)
@@ -527,6 +608,7 @@ def test_recorded_path_missing_same_result(host, fmu_dir, tmp_path):
 
 # -- what the FMU's Python needs from the environment -------------------------------------------
 
+
 def _origins(r: HostRun) -> dict:
     return r.py["origin"]
 
@@ -534,8 +616,12 @@ def _origins(r: HostRun) -> dict:
 def test_stdlib_only_python_home(host, fmu_dir, stdlib_home):
     """A PYTHONHOME with the standard library and no site-packages at all, a PATH without the
     venv: the FMU runs, and everything it imported is stdlib or its own resources/."""
-    r = run_host(host, fmu_dir, host_env(PYTHONHOME=stdlib_home, PYTHONNOUSERSITE="1",
-                                         TAV_LIBPYTHON=find_libpython()), "--pyinfo")
+    r = run_host(
+        host,
+        fmu_dir,
+        host_env(PYTHONHOME=stdlib_home, PYTHONNOUSERSITE="1", TAV_LIBPYTHON=find_libpython()),
+        "--pyinfo",
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
     assert r.py["prefix"] == str(stdlib_home) and r.py["base_prefix"] == str(stdlib_home)
@@ -552,8 +638,11 @@ def test_base_prefix_home_without_pythonfmu(host, fmu_dir):
     """PYTHONHOME = sys.base_prefix, PYTHONNOUSERSITE=1, PATH without the venv (docs/hosts.md's
     recipe): the base installation's site-packages has no pythonfmu, the FMU runs on its
     bundled copies and imports neither numpy nor scipy."""
-    base_site = Path(sysconfig.get_paths(vars={"base": sys.base_prefix,
-                                               "platbase": sys.base_exec_prefix})["purelib"])
+    base_site = Path(
+        sysconfig.get_paths(vars={"base": sys.base_prefix, "platbase": sys.base_exec_prefix})[
+            "purelib"
+        ]
+    )
     assert not (base_site / "pythonfmu").exists()
     r = run_host(host, fmu_dir, recommended_env(), "--pyinfo")
     assert_clean_exit(r)
@@ -576,8 +665,11 @@ def test_venv_python3_on_path_decides_prefix(host, fmu_dir, tmp_path):
         (poison / name / "__init__.py").write_text(f"raise ImportError('{name} from PYTHONPATH')\n")
     venv_bin = Path(sys.prefix) / "bin"
     assert (venv_bin / "python3").exists()
-    env = host_env(PATH=os.pathsep.join([str(venv_bin), _path_without_venv()]),
-                   PYTHONPATH=poison, TAV_LIBPYTHON=find_libpython())
+    env = host_env(
+        PATH=os.pathsep.join([str(venv_bin), _path_without_venv()]),
+        PYTHONPATH=poison,
+        TAV_LIBPYTHON=find_libpython(),
+    )
     r = run_host(host, fmu_dir, env, "--pyinfo")
     assert_clean_exit(r)
     assert_missions(r, 1)
@@ -614,8 +706,10 @@ def test_foreign_python3_on_path_kills_the_host(host, fmu_dir, tmp_path):
     stdlib = fake / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}"
     stdlib.mkdir(parents=True)
     (stdlib / "os.py").write_text("")  # the landmark getpath looks for
-    fake_first = host_env(PATH=os.pathsep.join([str(fake / "bin"), _path_without_venv()]),
-                          TAV_LIBPYTHON=find_libpython())
+    fake_first = host_env(
+        PATH=os.pathsep.join([str(fake / "bin"), _path_without_venv()]),
+        TAV_LIBPYTHON=find_libpython(),
+    )
     for env in (fake_first, recommended_env(PYTHONHOME=tmp_path / "nonexistent")):
         r = run_host(host, fmu_dir, env)
         assert r.returncode == 1, r
@@ -635,12 +729,17 @@ def test_system_python3_on_path(host, fmu_dir):
     system = shutil.which("python3", path="/usr/bin:/bin")
     if system is None:
         pytest.skip("no /usr/bin/python3")
-    prefix = subprocess.run([system, "-c", "import sys; print(sys.prefix)"], capture_output=True,
-                            text=True, env=host_env(PATH="/usr/bin:/bin")).stdout.strip()
+    prefix = subprocess.run(
+        [system, "-c", "import sys; print(sys.prefix)"],
+        capture_output=True,
+        text=True,
+        env=host_env(PATH="/usr/bin:/bin"),
+    ).stdout.strip()
     if os.path.realpath(prefix) == os.path.realpath(sys.base_prefix):
         pytest.skip("/usr/bin/python3 is this interpreter's installation")
-    r = run_host(host, fmu_dir, host_env(PATH="/usr/bin:/bin", TAV_LIBPYTHON=find_libpython()),
-                 "--pyinfo")
+    r = run_host(
+        host, fmu_dir, host_env(PATH="/usr/bin:/bin", TAV_LIBPYTHON=find_libpython()), "--pyinfo"
+    )
     assert r.returncode in (0, 3), r  # works or NULL, depending on the two builds
     assert r.py["prefix"] == prefix
     assert r.py["version"] == sys.version.split()[0]  # the interpreter is still libpython's
@@ -657,6 +756,7 @@ def test_system_python3_on_path(host, fmu_dir):
 
 # -- FMU state from C ---------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def state_run(host, fmu_dir) -> HostRun:
     return run_host(host, fmu_dir, recommended_env(), "--state", "200")
@@ -670,8 +770,9 @@ def test_get_set_fmu_state_replay_is_identical(state_run):
     assert_clean_exit(r)
     assert_missions(r, 1)
     assert "restored_equal 1" in r.comments
-    assert r.comment("replay_equal").startswith("replay_equal 1 (state after step 200, "
-                                                "replayed steps 201..491)")
+    assert r.comment("replay_equal").startswith(
+        "replay_equal 1 (state after step 200, replayed steps 201..491)"
+    )
     assert "terminated_before_set 1" in r.comments
     original = r.run_rows(0)[201:]
     replay = r.run_rows(0, pass_=1)
@@ -686,12 +787,17 @@ def test_set_fmu_state_clears_terminated(state_run):
 
 # -- a libpython of another CPython -------------------------------------------------------------
 
+
 def other_libpython() -> Path:
     """A shared libpython of a CPython minor version other than this one (pyenv's, the system's),
     or skip: the refusal is told apart only with a real library of another version."""
     major, minor = sys.version_info[:2]
-    roots = [Path.home() / ".pyenv" / "versions", Path("/usr/lib"), Path("/usr/local/lib"),
-             Path("/usr/lib/x86_64-linux-gnu")]
+    roots = [
+        Path.home() / ".pyenv" / "versions",
+        Path("/usr/lib"),
+        Path("/usr/local/lib"),
+        Path("/usr/lib/x86_64-linux-gnu"),
+    ]
     for other in (minor + 1, minor - 1, minor + 2, minor - 2):
         name = f"libpython{major}.{other}.so.1.0"
         for root in roots:
@@ -705,8 +811,9 @@ def _version_of(lib: Path) -> str:
     return re.search(r"libpython(\d+\.\d+)", lib.name).group(1)
 
 
-def test_tav_libpython_of_another_cpython_is_refused(host, foreign_dir, fmu_dir, libpython,
-                                                     tmp_path):
+def test_tav_libpython_of_another_cpython_is_refused(
+    host, foreign_dir, fmu_dir, libpython, tmp_path
+):
     """TAV_LIBPYTHON naming another CPython's libpython: the shim does not run the FMU's binary
     on it (that would end the host with 'Fatal Python error'); alone, fmi2Instantiate returns
     NULL naming both versions; with a later step that works, it falls back with a warning."""
@@ -720,14 +827,16 @@ def test_tav_libpython_of_another_cpython_is_refused(host, foreign_dir, fmu_dir,
     assert f", not {FOREIGN}]" in line
 
     lib = fake_installation(tmp_path / "py", PY, libpython).parent / "lib"
-    r = run_host(host, fmu_dir, recommended_env(TAV_LIBPYTHON=other, LD_LIBRARY_PATH=lib),
-                 "--logging")
+    r = run_host(
+        host, fmu_dir, recommended_env(TAV_LIBPYTHON=other, LD_LIBRARY_PATH=lib), "--logging"
+    )
     assert_clean_exit(r)
     assert_missions(r, 1)
     assert libpython_used(r) == f"{lib / SONAME} (the soname {SONAME}, found by the dynamic loader)"
     [warning] = [x for x in r.log if x.startswith("tav0 1 logStatusWarning libpython: ")]
-    assert warning.startswith(f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={other} does not "
-                              f"load (tried: {wrong}"), r
+    assert warning.startswith(
+        f"tav0 1 logStatusWarning libpython: TAV_LIBPYTHON={other} does not load (tried: {wrong}"
+    ), r
     assert f", not {PY}]" in warning
 
 
@@ -740,8 +849,11 @@ def test_host_running_another_cpython_gets_null(host, bare_dir):
     assert r.returncode == 3, r
     assert "INSTANTIATE_NULL" in r.comments and r.rows == []
     [line] = r.log
-    assert line.startswith(f"tav0 4 logStatusFatal libpython: this process already runs CPython "
-                           f"{_version_of(other)}."), r
-    assert line.endswith(f"({other}), and a process holds one CPython: this FMU needs CPython "
-                         f"{PY}; load it in a process of that version"), r
+    assert line.startswith(
+        f"tav0 4 logStatusFatal libpython: this process already runs CPython {_version_of(other)}."
+    ), r
+    assert line.endswith(
+        f"({other}), and a process holds one CPython: this FMU needs CPython "
+        f"{PY}; load it in a process of that version"
+    ), r
     assert r.stderr == "", r

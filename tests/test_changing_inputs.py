@@ -9,6 +9,7 @@ which crosses zero, 1e-9 absolute): the FMU integrates at rtol 1e-12 and, over 2
 stays within 3e-12 of them here (1e-14 for upsilon); an input held a step late moves upsilon
 by ~1e-4.
 """
+
 import math
 
 import numpy as np
@@ -26,6 +27,7 @@ OUT = ["tau", "upsilon", "theta", "mu", "Delta", "mass_ratio", "event", "event_t
 
 
 # -- the two ways in -------------------------------------------------------------------------
+
 
 def fly_library(params, h, inputs, mu_ground=None):
     """Flight with set_inputs before every advance; rows (tau, v, theta, ln mu, Delta, ln m)."""
@@ -50,18 +52,28 @@ def fly_fmu(fmu, params, h, inputs):
     table["time"] = np.arange(n + 1) * h
     table["Lambda"][:n], table["eta"][:n] = zip(*inputs)
     table["Lambda"][n], table["eta"][n] = inputs[-1]
-    res = simulate_fmu(str(fmu), start_values=params, stop_time=n * h, output_interval=h,
-                       input=table, output=OUT + ["Lambda", "eta"])
+    res = simulate_fmu(
+        str(fmu),
+        start_values=params,
+        stop_time=n * h,
+        output_interval=h,
+        input=table,
+        output=OUT + ["Lambda", "eta"],
+    )
     held = list(zip(res["Lambda"][1:], res["eta"][1:]))  # row k + 1: the value over step k
     flying = res["event"][1:] == 0
     r = res[1:][flying]
-    rows = np.array([r["tau"], r["upsilon"], r["theta"], np.log(r["mu"]), r["Delta"],
-                     np.log(r["mass_ratio"])])
+    rows = np.array(
+        [r["tau"], r["upsilon"], r["theta"], np.log(r["mu"]), r["Delta"], np.log(r["mass_ratio"])]
+    )
     last = res[-1]
     stop = (None, None, None)
     if last["event"] != 0:
-        stop = ({1: "orbit", 2: "rest", 3: "ground"}[int(last["event"])], float(last["event_time"]),
-                float(last["upsilon"]))
+        stop = (
+            {1: "orbit", 2: "rest", 3: "ground"}[int(last["event"])],
+            float(last["event_time"]),
+            float(last["upsilon"]),
+        )
     return rows, stop, held
 
 
@@ -78,6 +90,7 @@ def swings(params, h, span=SPAN):
 
 
 # -- trajectories ----------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("h", STEPS)
 def test_dynamics1_equals_the_closed_forms_chained_step_by_step(fly, h):
@@ -126,11 +139,15 @@ def test_dynamics3_entry_with_a_phugoid_equals_scipy_restarted_at_every_step(fly
 
 # -- the limits, located under changing inputs -----------------------------------------------
 
+
 @pytest.mark.parametrize("h", STEPS)
-@pytest.mark.parametrize("case, params", [
-    ("orbit", dict(upsilon_0=15.0, Lambda=4.0, eta=0.5)),
-    ("rest", dict(upsilon_0=3.0, Lambda=2.0, eta=0.0)),
-])
+@pytest.mark.parametrize(
+    "case, params",
+    [
+        ("orbit", dict(upsilon_0=15.0, Lambda=4.0, eta=0.5)),
+        ("rest", dict(upsilon_0=3.0, Lambda=2.0, eta=0.0)),
+    ],
+)
 def test_dynamics1_orbit_and_rest_at_the_chained_closed_form_time(fly, h, case, params):
     params = dict(params, dynamics=1)
     got, stop, held = fly(params, h, swings(params, h, span=40.0))
@@ -156,7 +173,7 @@ def test_less_lift_below_the_ground_stops_at_the_change_itself():
     f = Flight(1, 8.0, ref.V_O, i_sp=ref.I_SP, Lambda=3.0, mu_ground=0.05)
     f.advance(1.0)
     tau, v = f.tau, f.upsilon
-    assert v < (0.2 * 0.05 + 1 / ref.V_O ** 2) ** -0.5  # V.8: below the ground at Lambda = 0.2
+    assert v < (0.2 * 0.05 + 1 / ref.V_O**2) ** -0.5  # V.8: below the ground at Lambda = 0.2
     f.set_inputs(0.0, 0.2)
     assert (f.reason, f.tau, f.upsilon) == ("ground", tau, v)
 
@@ -181,6 +198,7 @@ def test_dynamics3_orbit_and_ground_at_scipys_event_time(h, case):
 
 # -- what the cheap path does and does not do ------------------------------------------------
 
+
 def test_a_held_input_after_a_change_goes_back_to_long_steps():
     """The cut step at a change keeps the step-size guess: with the inputs then held, the
     solver steps ahead again and serves communication points from the dense output."""
@@ -192,6 +210,7 @@ def test_a_held_input_after_a_change_goes_back_to_long_steps():
     for i in range(101, 301):
         f.advance(0.01 * i)
     assert f.solver.n_steps - before <= 5  # 200 communication steps, a few integrator steps
-    assert f.upsilon == pytest.approx(float(cf.upsilon(2.0, float(cf.upsilon(1.0, 10.0, 5.0, 0.0,
-                                                                             ref.V_O)),
-                                                       5.5, 0.0, ref.V_O)), rel=1e-11)
+    assert f.upsilon == pytest.approx(
+        float(cf.upsilon(2.0, float(cf.upsilon(1.0, 10.0, 5.0, 0.0, ref.V_O)), 5.5, 0.0, ref.V_O)),
+        rel=1e-11,
+    )

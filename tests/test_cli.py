@@ -1,6 +1,7 @@
 """The `tav` command line itself: its sub-commands, --version, `tav info`, one-line argument
 errors, and the rules the layout keeps (every parser in tavtools/cli.py; `tav ssp run` never
 imports tavmodel, whose copy inside TAV.fmu must be the one an in-process FMU uses)."""
+
 import re
 import subprocess
 import sys
@@ -51,8 +52,11 @@ def test_info_lists_every_variable_with_its_limits(tav_fmu, capsys):
     assert tav_main("info", tav_fmu) == 0
     out = capsys.readouterr().out
     assert "Co-Simulation" in out and "TAV" in out and "Default Experiment" in out
-    rows = {line.split()[0]: line for line in out.splitlines()
-            if line.startswith("  ") and len(line.split()) > 2}
+    rows = {
+        line.split()[0]: line
+        for line in out.splitlines()
+        if line.startswith("  ") and len(line.split()) > 2
+    }
     for v in read_model_description(str(tav_fmu)).modelVariables:
         assert v.name in rows, v.name
         assert v.causality in rows[v.name]
@@ -64,11 +68,14 @@ def test_info_lists_every_variable_with_its_limits(tav_fmu, capsys):
 
 
 def test_every_parser_is_in_the_cli_module():
-    offenders = [f"{path.relative_to(ROOT)}:{n}"
-                 for path in sorted((ROOT / "tavtools").rglob("*.py")) if path.name != "cli.py"
-                 for n, line in enumerate(path.read_text().splitlines(), 1)
-                 if re.search(r"\bargparse\b|add_argument\(|add_parser\(", line)
-                 and not line.lstrip().startswith(("#", "from argparse import Namespace"))]
+    offenders = [
+        f"{path.relative_to(ROOT)}:{n}"
+        for path in sorted((ROOT / "tavtools").rglob("*.py"))
+        if path.name != "cli.py"
+        for n, line in enumerate(path.read_text().splitlines(), 1)
+        if re.search(r"\bargparse\b|add_argument\(|add_parser\(", line)
+        and not line.lstrip().startswith(("#", "from argparse import Namespace"))
+    ]
     assert not offenders, offenders
 
 
@@ -77,10 +84,11 @@ def test_the_ssp_run_path_never_imports_tavmodel(importer):
     """Everything `tav ssp run` imports until the run has ended (the CLI, the reader, the
     runner) leaves tavmodel unimported; only the figure, drawn after, needs it."""
     runner = {"libcosim": "libcosim_runner", "fmpy": "fmpy_runner"}[importer]
-    code = ("import sys, tavtools.cli, tavtools.commands, tavtools.ssp.reader, "
-            f"tavtools.ssp.{runner}; print(sorted(m for m in sys.modules "
-            "if m.split('.')[0] == 'tavmodel'))")
+    code = (
+        "import sys, tavtools.cli, tavtools.commands, tavtools.ssp.reader, "
+        f"tavtools.ssp.{runner}; print(sorted(m for m in sys.modules "
+        "if m.split('.')[0] == 'tavmodel'))"
+    )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == "[]"
-

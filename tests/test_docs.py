@@ -2,6 +2,7 @@
 its links and anchors resolve, its generated tables say what the code says, its examples (and
 the README's) run, the README's two commands are the ones CI runs, and nothing the repository
 ships points at files a clone does not have."""
+
 import html
 import html.parser
 import importlib.util
@@ -19,9 +20,11 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 
+
 def _hooks():
-    spec = importlib.util.spec_from_file_location("tav_mkdocs_hooks",
-                                                  ROOT / "tools" / "mkdocs_hooks.py")
+    spec = importlib.util.spec_from_file_location(
+        "tav_mkdocs_hooks", ROOT / "tools" / "mkdocs_hooks.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -33,8 +36,13 @@ def site(tmp_path_factory):
     dest = tmp_path_factory.mktemp("site")
     env = dict(os.environ, NO_MKDOCS_2_WARNING="1")  # the theme's end-of-life banner
     start = time.perf_counter()
-    run = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir",
-                          str(dest)], cwd=ROOT, env=env, capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(dest)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     seconds = time.perf_counter() - start
     assert run.returncode == 0, f"mkdocs build --strict failed:\n{run.stdout}\n{run.stderr}"
     print(f"mkdocs build --strict: {seconds:.1f} s")
@@ -58,8 +66,15 @@ def _included_pages():
 def test_site_builds_strictly(site):
     pages = sorted(p.relative_to(DOCS).with_suffix("") for p in DOCS.rglob("*.md"))
     pages += [Path(p).with_suffix("") for p in _included_pages()]
-    built = [site / ("index.html" if p.name == "index" and p.parent == Path(".") else
-                     (p.parent if p.name == "index" else p) / "index.html") for p in pages]
+    built = [
+        site
+        / (
+            "index.html"
+            if p.name == "index" and p.parent == Path(".")
+            else (p.parent if p.name == "index" else p) / "index.html"
+        )
+        for p in pages
+    ]
     missing = [str(b.relative_to(site)) for b in built if not b.is_file()]
     assert not missing, f"pages not built: {missing}"
 
@@ -119,13 +134,19 @@ def test_links_and_anchors_of_the_built_site_resolve(site):
                 target = target / "index.html"
             if not target.is_file():
                 broken.append(f"{page.relative_to(site)}: {link} (no such file)")
-            elif url.fragment and target.suffix == ".html" and \
-                    unquote(url.fragment) not in parsed[target].ids:
+            elif (
+                url.fragment
+                and target.suffix == ".html"
+                and unquote(url.fragment) not in parsed[target].ids
+            ):
                 broken.append(f"{page.relative_to(site)}: {link} (no such anchor)")
     assert not broken, "\n".join(broken)
     # cannot be fetched here (no network): each must at least be a well-formed https address
-    malformed = sorted(u for u in external if urlsplit(u).scheme != "https" or
-                       "." not in urlsplit(u).hostname or re.search(r"\s", u))
+    malformed = sorted(
+        u
+        for u in external
+        if urlsplit(u).scheme != "https" or "." not in urlsplit(u).hostname or re.search(r"\s", u)
+    )
     assert not malformed, "\n".join(malformed)
 
 
@@ -134,8 +155,10 @@ def _cells(page):
     text = page.read_text(encoding="utf-8")
     rows = {}
     for row in re.findall(r"<tr>(.*?)</tr>", text, re.S):
-        cells = [html.unescape(re.sub(r"<[^>]+>", "", c)).strip()
-                 for c in re.findall(r"<td>(.*?)</td>", row, re.S)]
+        cells = [
+            html.unescape(re.sub(r"<[^>]+>", "", c)).strip()
+            for c in re.findall(r"<td>(.*?)</td>", row, re.S)
+        ]
         m = re.search(r'<code id="([^"]+)">', row)
         if m and cells:
             rows[m.group(1)] = cells
@@ -152,8 +175,12 @@ def test_fmu_reference_shows_the_interface_table(site):
         sys.path.remove(str(ROOT))
     page = site / "fmu-reference" / "index.html"
     rows = _cells(page)
-    assert list(rows) == [v.name for c in ("input", "parameter", "calculatedParameter", "output")
-                          for v in interface.VARIABLES if v.causality == c]
+    assert list(rows) == [
+        v.name
+        for c in ("input", "parameter", "calculatedParameter", "output")
+        for v in interface.VARIABLES
+        if v.causality == c
+    ]
     for v in interface.VARIABLES:
         name_cell, type_, start, unit, range_, description = rows[v.name]
         usual = "fixed" if "arameter" in v.causality else "continuous"
@@ -171,10 +198,13 @@ def test_fmu_reference_shows_the_interface_table(site):
 
 
 def _python_examples():
-    return [pytest.param(block, id=f"{page.relative_to(ROOT)}-{i}")
-            for page in [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
-            for i, block in enumerate(re.findall(r"^```python\n(.*?)^```", page.read_text(),
-                                                 re.S | re.M))]
+    return [
+        pytest.param(block, id=f"{page.relative_to(ROOT)}-{i}")
+        for page in [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+        for i, block in enumerate(
+            re.findall(r"^```python\n(.*?)^```", page.read_text(), re.S | re.M)
+        )
+    ]
 
 
 @pytest.mark.parametrize("code", _python_examples())
@@ -192,7 +222,8 @@ def test_the_readme_is_short_and_its_two_commands_are_the_ones_ci_runs():
     assert commands[:2] == [
         "python3 -m venv .venv && .venv/bin/pip install -q -e . && .venv/bin/tav run",
         "python3 -m venv .venv && .venv/bin/pip install -q -e '.[test]' && "
-        ".venv/bin/python -m pytest"], commands
+        ".venv/bin/python -m pytest",
+    ], commands
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     assert commands[1] in ci, ".ci/run must run the README's test command as written"
 
@@ -200,19 +231,41 @@ def test_the_readme_is_short_and_its_two_commands_are_the_ones_ci_runs():
 # Files a clone of the repository does not have: the project's source notes sit beside it.
 OUTSIDE = re.compile(r"\.\./shared|EQUATIONS\.md|FMI-NOTES\.md|STYLE\.md|paper\.txt")
 SHIPPED = ["docs", "tavmodel", "fmu_src", "tavtools"]
-TEXT = {".py", ".md", ".c", ".h", ".html", ".js", ".css", ".toml", ".yml", ".yaml", ".txt",
-        ".ipynb"}
+TEXT = {
+    ".py",
+    ".md",
+    ".c",
+    ".h",
+    ".html",
+    ".js",
+    ".css",
+    ".toml",
+    ".yml",
+    ".yaml",
+    ".txt",
+    ".ipynb",
+}
 
 
 def test_nothing_shipped_points_outside_the_repository():
-    files = [ROOT / "README.md", ROOT / "CHANGELOG.md", ROOT / "mkdocs.yml",
-             ROOT / "tools" / "mkdocs_hooks.py", ROOT / "benchmarks" / "RESULTS.md",
-             *sorted((ROOT / "examples").glob("*.ipynb"))]
+    files = [
+        ROOT / "README.md",
+        ROOT / "CHANGELOG.md",
+        ROOT / "mkdocs.yml",
+        ROOT / "tools" / "mkdocs_hooks.py",
+        ROOT / "benchmarks" / "RESULTS.md",
+        *sorted((ROOT / "examples").glob("*.ipynb")),
+    ]
     for folder in SHIPPED:
-        files += [p for p in (ROOT / folder).rglob("*") if p.suffix in TEXT and p.is_file()
-                  and "__pycache__" not in p.parts]
-    offenders = [f"{f.relative_to(ROOT)}:{n}: {line.strip()}"
-                 for f in files
-                 for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1)
-                 if OUTSIDE.search(line)]
+        files += [
+            p
+            for p in (ROOT / folder).rglob("*")
+            if p.suffix in TEXT and p.is_file() and "__pycache__" not in p.parts
+        ]
+    offenders = [
+        f"{f.relative_to(ROOT)}:{n}: {line.strip()}"
+        for f in files
+        for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1)
+        if OUTSIDE.search(line)
+    ]
     assert not offenders, "\n".join(offenders)

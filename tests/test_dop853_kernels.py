@@ -1,6 +1,7 @@
 """The generated DOP853 kernels (tavmodel/_dop853_kernels.py and the native FMU's
 fmu_native/src/tav_dop853_kernels.h): up to date with their generator,
 equal to scipy's DOP853 step and interpolant to rounding, and the work a changed input costs."""
+
 import importlib.util
 import math
 from pathlib import Path
@@ -54,8 +55,10 @@ def test_generated_step_and_dense_output_equal_scipys_dop853(n, m):
     sp_dense = sp.dense_output()
     for x in (0.1, 0.37, 0.5, 0.9):
         r = 1 - x
-        ours = [y + x * (a + r * (b + x * (c + r * (d + x * (e + r * (f + x * g))))))
-                for a, b, c, d, e, f, g, y in F]
+        ours = [
+            y + x * (a + r * (b + x * (c + r * (d + x * (e + r * (f + x * g))))))
+            for a, b, c, d, e, f, g, y in F
+        ]
         np.testing.assert_allclose(ours, sp_dense(x * h), rtol=1e-13, atol=1e-15)
 
 

@@ -3,6 +3,7 @@ tables it comes from and the closed forms: trajectories and the corridor (tav si
 sweep), the default mission's (tav run), a closed-form map's contours (tav map), the V_H
 study's (tav vh) and an SSP run's (tav ssp run).
 """
+
 import matplotlib
 import numpy as np
 import pytest
@@ -16,11 +17,20 @@ from tavtools.mission import default_mission, load_mission  # noqa: E402
 from tavtools.model_description import read_model_description  # noqa: E402
 from tavtools.simulate import run  # noqa: E402
 from tavtools.ssp.reader import read_system  # noqa: E402
-from tools_harness import (CLOSED_FORM_REL, EXAMPLES, PNG, V_O, ok, one_line_error,  # noqa: E402
-                           read_csv, tav, tav_main)
-
+from tools_harness import (  # noqa: E402
+    CLOSED_FORM_REL,
+    EXAMPLES,
+    PNG,
+    V_O,
+    ok,
+    one_line_error,
+    read_csv,
+    tav,
+    tav_main,
+)
 
 # --- trajectories and the corridor -------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def two_tables(tav_fmu, tmp_path_factory):
@@ -28,8 +38,24 @@ def two_tables(tav_fmu, tmp_path_factory):
     paths = []
     for L in (2.0, 4.0):
         out = d / f"glide_L{L:g}.csv"
-        assert tav_main("simulate", "--fmu", tav_fmu, "--stop-time", "4", "--output-interval",
-                        "0.5", "--Lambda", L, "--eta", "0", "-o", out) == 0
+        assert (
+            tav_main(
+                "simulate",
+                "--fmu",
+                tav_fmu,
+                "--stop-time",
+                "4",
+                "--output-interval",
+                "0.5",
+                "--Lambda",
+                L,
+                "--eta",
+                "0",
+                "-o",
+                out,
+            )
+            == 0
+        )
         paths.append(out)
     return paths
 
@@ -38,8 +64,12 @@ def test_trajectory_figure_axes_and_series(two_tables):
     tables = [(p.stem, read_csv(p)) for p in two_tables]
     fig = plots.trajectory_figure(tables, x="tau", title="two glides")
     axes = fig.axes
-    assert [a.get_ylabel() for a in axes] == ["upsilon = V/V_H", "mu (pressure altitude)",
-                                              "theta [deg]", "Delta = D/(2H)"]
+    assert [a.get_ylabel() for a in axes] == [
+        "upsilon = V/V_H",
+        "mu (pressure altitude)",
+        "theta [deg]",
+        "Delta = D/(2H)",
+    ]
     assert [a.get_xlabel() for a in axes[2:]] == ["tau = t/t_H"] * 2
     assert all(len(a.get_lines()) == 2 for a in axes)
     assert axes[1].get_yscale() == "log" and axes[1].yaxis_inverted()
@@ -70,8 +100,23 @@ def test_plot_command_writes_trajectory_and_corridor(two_tables, tmp_path, capsy
     assert tav_main("plot", *two_tables, "-o", out, "--x", "t") == 0
     assert out.read_bytes()[:8] == PNG
     out = tmp_path / "corridor.png"
-    assert tav_main("plot", "--kind", "corridor", *two_tables, "-o", out,
-                    "--planets", "Earth", "Mars", "--Lambda", "2", "4") == 0
+    assert (
+        tav_main(
+            "plot",
+            "--kind",
+            "corridor",
+            *two_tables,
+            "-o",
+            out,
+            "--planets",
+            "Earth",
+            "Mars",
+            "--Lambda",
+            "2",
+            "4",
+        )
+        == 0
+    )
     assert out.read_bytes()[:8] == PNG
     assert tav_main("plot") == 1
     one_line_error(capsys.readouterr().err, "at least one CSV")
@@ -132,8 +177,8 @@ def test_corridor_figure_lines_legend_and_axes(two_tables):
 
 # --- the default mission (tav run) -------------------------------------------------------------
 
-def test_the_default_missions_figure_shows_altitude_against_range_and_the_start(tav_fmu,
-                                                                                tmp_path):
+
+def test_the_default_missions_figure_shows_altitude_against_range_and_the_start(tav_fmu, tmp_path):
     p = tav("run", "--fmu", tav_fmu, "--output-dir", "out", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "out" / "default_mission.png").read_bytes()[:8] == PNG
@@ -150,16 +195,24 @@ def test_the_default_missions_figure_shows_altitude_against_range_and_the_start(
     title = fig._suptitle.get_text()
     assert title.startswith(plots.short_title(m.title))
     r0 = result[0]
-    assert (f"start: Earth, dynamics 2, V = {r0['V']:.0f} m/s, h = {r0['h'] / 1e3:.1f} km"
-            in title) and "V = 2000 m/s" in title and "eta = 0.6 until t = 300 s" in title
+    assert (
+        (f"start: Earth, dynamics 2, V = {r0['V']:.0f} m/s, h = {r0['h'] / 1e3:.1f} km" in title)
+        and "V = 2000 m/s" in title
+        and "eta = 0.6 until t = 300 s" in title
+    )
     assert [a.get_ylabel() for a in fig.axes[1:]] == ["V [km/s]", "theta [deg]", "m/m0"]
 
 
 # --- closed-form maps (tav map) ----------------------------------------------------------------
 
+
 def test_contour_figure_panels_labels_and_hatching():
-    m = maps.compute(np.linspace(0.5, 8, 12), [0.0], np.linspace(0.5, 19, 30),
-                     ["Earth", "Mars", "Venus", "Titan"])
+    m = maps.compute(
+        np.linspace(0.5, 8, 12),
+        [0.0],
+        np.linspace(0.5, 19, 30),
+        ["Earth", "Mars", "Venus", "Titan"],
+    )
     fig = plots.contour_figure(m, "D_glide")
     panels = [a for a in fig.axes if a.get_title()]
     assert [a.get_title() for a in panels] == ["Earth", "Mars", "Venus", "Titan"]
@@ -167,12 +220,17 @@ def test_contour_figure_panels_labels_and_hatching():
     assert all(a.get_ylabel() == "Lambda = L/D" for a in panels)
     gids = [c.get_gid() for a in panels for c in a.collections]
     assert [g for g in gids if g and g.startswith("D_glide")] == [
-        "D_glide Earth", "D_glide Mars", "D_glide Venus", "D_glide Titan"]
+        "D_glide Earth",
+        "D_glide Mars",
+        "D_glide Venus",
+        "D_glide Titan",
+    ]
     assert sum(1 for g in gids if g and g.startswith("breaks")) == 4  # v0 < 3 everywhere
     (cbar,) = [a for a in fig.axes if a.get_ylabel() == "glide range [km]"]
     assert cbar is not None
-    vo = [line for a in panels for line in a.get_lines()
-          if (line.get_gid() or "").startswith("v_o")]
+    vo = [
+        line for a in panels for line in a.get_lines() if (line.get_gid() or "").startswith("v_o")
+    ]
     assert len(vo) == 3  # Mars, Venus, Titan have v_o inside the upsilon_0 range
     assert [t.get_text() for t in fig.legends[0].get_texts()][0].startswith("equilibrium doubtful")
     with pytest.raises(ValueError, match="eta has 2 values"):
@@ -189,13 +247,15 @@ def test_the_map_stores_m_and_rad_and_plots_km_and_deg():
         values = m.data[q][0, :, 0, :] * scale
         finite = values[np.isfinite(values)]
         assert cs.levels[0] <= finite.min() and finite.max() <= cs.levels[-1]
-        assert cs.levels[-1] < 2 * finite.max() or cs.levels[-1] - finite.max() < \
-            0.2 * np.ptp(finite)  # the colour scale is in the plotted unit, not the stored one
+        assert cs.levels[-1] < 2 * finite.max() or cs.levels[-1] - finite.max() < 0.2 * np.ptp(
+            finite
+        )  # the colour scale is in the plotted unit, not the stored one
     assert maps.QUANTITIES["D_glide"][0] == "glide range [km]"
     assert maps.QUANTITIES["theta_0"][0].endswith("[deg]") and maps.UNITS["theta_0"] == "rad"
 
 
 # --- the V_H study (tav vh) --------------------------------------------------------------------
+
 
 def test_vh_figure_panels(tav_fmu):
     md = read_model_description(tav_fmu)
@@ -204,7 +264,11 @@ def test_vh_figure_panels(tav_fmu):
     s = vh_study.study(result, [300.0])
     fig = plots.vh_figure(s)
     assert [a.get_ylabel() for a in fig.axes[:4]] == [
-        "altitude h [km]", "V_H [m/s]", "log-derivative per tau", "|dlnV_H| / |dlnV|"]
+        "altitude h [km]",
+        "V_H [m/s]",
+        "log-derivative per tau",
+        "|dlnV_H| / |dlnV|",
+    ]
     assert len(fig.axes[2].get_lines()) == 2 and fig.axes[3].get_yscale() == "log"
     # the failing stretches are shaded on the ratio's panel, one span each
     spans = [p for p in fig.axes[3].patches]
@@ -215,12 +279,24 @@ def test_vh_figure_panels(tav_fmu):
 
 # --- an SSP run (tav ssp run) ------------------------------------------------------------------
 
+
 def test_the_ssp_figure_has_units_and_no_constant_or_repeated_panel(tav_fmu, tmp_path):
     import shutil
 
     shutil.copyfile(tav_fmu, tmp_path / "TAV.fmu")
-    ok(tav("ssp", "build", "--tav", "TAV.fmu", "--propulsion", "Propulsion.fmu", "-o",
-           "BoostGlide.ssp", cwd=tmp_path))
+    ok(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            "TAV.fmu",
+            "--propulsion",
+            "Propulsion.fmu",
+            "-o",
+            "BoostGlide.ssp",
+            cwd=tmp_path,
+        )
+    )
     ok(tav("ssp", "run", "BoostGlide.ssp", "--output-dir", "out", cwd=tmp_path))
     t = read_csv(tmp_path / "out" / "BoostGlide_libcosim.csv")
     columns = [c for c in t if c != "time"]
@@ -230,9 +306,17 @@ def test_the_ssp_figure_has_units_and_no_constant_or_repeated_panel(tav_fmu, tmp
     shown = [a.get_gid() for a in fig.axes if a.get_visible()]
     # left out: the inputs fed by a connection (TAV.eta, Propulsion.mass_ratio and .upsilon
     # repeat the outputs they come from), a constant (TAV.event) and the time axis (TAV.tau)
-    assert shown == ["TAV.upsilon", "TAV.mass_ratio", "TAV.Delta", "TAV.mu", "TAV.theta",
-                     "TAV.load_factor", "Propulsion.eta", "Propulsion.cutoff",
-                     "Propulsion.cutoff_time"]
+    assert shown == [
+        "TAV.upsilon",
+        "TAV.mass_ratio",
+        "TAV.Delta",
+        "TAV.mu",
+        "TAV.theta",
+        "TAV.load_factor",
+        "Propulsion.eta",
+        "Propulsion.cutoff",
+        "Propulsion.cutoff_time",
+    ]
     assert np.all(t["TAV.event"] == 0) and np.array_equal(t["TAV.tau"], t["time"])
     titles = {a.get_gid(): a.get_title() for a in fig.axes if a.get_visible()}
     assert titles["TAV.theta"] == "TAV.theta [deg]" and titles["TAV.upsilon"] == "TAV.upsilon [1]"

@@ -1,6 +1,7 @@
 """The runtime integrator (pure-Python DOP853 in tavmodel.flight.Flight) against the closed
 forms, the exact V.6/V.11 quadrature and an independent scipy solution of the point-mass
 equations, to <= 1e-9 relative over whole trajectories at the default rtol."""
+
 import math
 
 import numpy as np
@@ -14,8 +15,13 @@ from tavmodel.flight import Flight
 from tavmodel.integrator import Event, IntegrationError, Solver
 
 PLANETS = [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN]
-CASES = [("boost", 0.2, 4.0, 0.5), ("glide", 0.8, 3.0, 0.0), ("neutral", 0.3, 4.0, 0.25),
-         ("weak", 0.3, 4.0, 0.2), ("weak-above", 0.95, 4.0, 0.2)]
+CASES = [
+    ("boost", 0.2, 4.0, 0.5),
+    ("glide", 0.8, 3.0, 0.0),
+    ("neutral", 0.3, 4.0, 0.25),
+    ("weak", 0.3, 4.0, 0.2),
+    ("weak-above", 0.95, 4.0, 0.2),
+]
 
 
 def fly(flight, taus):
@@ -34,7 +40,9 @@ def test_dynamics1_against_closed_forms(planet, case):
     v0 = frac * v_o
     rest = 1e-3
     f = Flight(1, v0, v_o, i_sp=10.0, eta=eta, Lambda=Lambda, upsilon_rest=rest)
-    end = min(cf.time_to_orbit(v0, Lambda, eta, v_o), cf.tau_from_upsilon(rest, v0, Lambda, eta, v_o))
+    end = min(
+        cf.time_to_orbit(v0, Lambda, eta, v_o), cf.tau_from_upsilon(rest, v0, Lambda, eta, v_o)
+    )
     taus = np.linspace(0, end if np.isfinite(end) else 100.0, 3001)[:-1]
     v, d, theta, mu, m = fly(f, taus)
     np.testing.assert_allclose(v, cf.upsilon(taus, v0, Lambda, eta, v_o), rtol=1e-9)
@@ -45,8 +53,9 @@ def test_dynamics1_against_closed_forms(planet, case):
     if np.isfinite(end):
         assert reason == ("orbit" if cf.time_to_orbit(v0, Lambda, eta, v_o) == end else "rest")
         assert f.tau == pytest.approx(end, rel=1e-9)
-        assert f.Delta == pytest.approx(float(cf.distance_from_upsilon(f.upsilon, v0, Lambda, eta, v_o)),
-                                        rel=1e-9)
+        assert f.Delta == pytest.approx(
+            float(cf.distance_from_upsilon(f.upsilon, v0, Lambda, eta, v_o)), rel=1e-9
+        )
 
 
 @pytest.mark.parametrize("planet", PLANETS, ids=lambda p: p.name)
@@ -74,17 +83,24 @@ def test_dynamics2_with_isp_term_against_quadrature():
     np.testing.assert_allclose(tau_q, taus[1:], rtol=1e-9)
     np.testing.assert_allclose(d_q, d[1:], rtol=1e-9)
     # reported theta and mu are V.11 and V.7 of the state
-    u = v ** 2 / v_o ** 2
-    np.testing.assert_allclose(theta, (eta * (1 / (1 - u) + v / (2 * i_sp)) - 1 / Lambda) / (1 + v ** 2),
-                               rtol=1e-12)
-    np.testing.assert_allclose(mu, (1 / v ** 2 - 1 / v_o ** 2) / Lambda, rtol=1e-12)
+    u = v**2 / v_o**2
+    np.testing.assert_allclose(
+        theta, (eta * (1 / (1 - u) + v / (2 * i_sp)) - 1 / Lambda) / (1 + v**2), rtol=1e-12
+    )
+    np.testing.assert_allclose(mu, (1 / v**2 - 1 / v_o**2) / Lambda, rtol=1e-12)
 
 
 def point_mass_reference(v0, theta0, mu0, Lambda, eta, v_o, i_sp, g_ratio, taus):
     """IV.4, IV.5 with centrifugal relief, IV.9 with '+', written out from EQUATIONS.md."""
-    sol = solve_ivp(point_mass_rhs(Lambda, eta, v_o, i_sp, g_ratio), (0, taus[-1]),
-                    [v0, theta0, np.log(mu0), 0, 0], method="DOP853", rtol=1e-12, atol=1e-14,
-                    t_eval=taus)
+    sol = solve_ivp(
+        point_mass_rhs(Lambda, eta, v_o, i_sp, g_ratio),
+        (0, taus[-1]),
+        [v0, theta0, np.log(mu0), 0, 0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        t_eval=taus,
+    )
     assert sol.success
     return sol.y
 
@@ -94,8 +110,17 @@ def point_mass_reference(v0, theta0, mu0, Lambda, eta, v_o, i_sp, g_ratio, taus)
 def test_dynamics3_against_scipy(planet, eta):
     v_o, Lambda = planet.upsilon_o, 3.0
     v0, theta0, mu0 = 0.5 * v_o, 0.02, 0.01
-    f = Flight(3, v0, v_o, i_sp=8.0, g_ratio=planet.g_ratio, eta=eta, Lambda=Lambda,
-               theta_0=theta0, mu_0=mu0)
+    f = Flight(
+        3,
+        v0,
+        v_o,
+        i_sp=8.0,
+        g_ratio=planet.g_ratio,
+        eta=eta,
+        Lambda=Lambda,
+        theta_0=theta0,
+        mu_0=mu0,
+    )
     taus = np.linspace(0, 20, 401)
     v, d, theta, mu, m = fly(f, taus)
     assert f.reason is None
@@ -112,8 +137,8 @@ def test_dynamics3_phugoid_averages_to_the_equilibrium_glide():
     oscillates about it (phugoid); averaged over the oscillation it follows the closed form."""
     p = planets.EARTH
     v_o, Lambda, v0 = p.upsilon_o, 4.0, 0.8 * p.upsilon_o
-    mu0 = (1 / v0 ** 2 - 1 / v_o ** 2) / Lambda
-    theta0 = -1 / Lambda / (1 + v0 ** 2)
+    mu0 = (1 / v0**2 - 1 / v_o**2) / Lambda
+    theta0 = -1 / Lambda / (1 + v0**2)
     f = Flight(3, v0, v_o, i_sp=10.0, eta=0.0, Lambda=Lambda, theta_0=theta0, mu_0=mu0)
     taus = np.linspace(0, 40, 4001)
     v, d, theta, mu, m = fly(f, taus)
@@ -135,11 +160,12 @@ def test_planet_ground_event():
     Lambda, mu_g = 3.0, 20.0
     f = Flight(1, 5.0, p.upsilon_o, i_sp=10.0, eta=0.0, Lambda=Lambda, mu_ground=mu_g)
     assert f.advance(1e6) == "ground"
-    v_ground = (Lambda * mu_g + 1 / p.upsilon_o ** 2) ** -0.5  # V.8
+    v_ground = (Lambda * mu_g + 1 / p.upsilon_o**2) ** -0.5  # V.8
     assert f.upsilon == pytest.approx(v_ground, rel=1e-10)
     assert f.mu == pytest.approx(mu_g, rel=1e-10)
-    assert f.tau == pytest.approx(float(cf.tau_from_upsilon(v_ground, 5.0, Lambda, 0.0, p.upsilon_o)),
-                                  rel=1e-9)
+    assert f.tau == pytest.approx(
+        float(cf.tau_from_upsilon(v_ground, 5.0, Lambda, 0.0, p.upsilon_o)), rel=1e-9
+    )
 
 
 def test_input_change_restarts_from_the_current_point():
@@ -151,7 +177,9 @@ def test_input_change_restarts_from_the_current_point():
     f.set_inputs(0.0, Lambda)
     f.advance(30.0)
     assert f.upsilon == pytest.approx(float(cf.upsilon(20.0, v_cut, Lambda, 0.0, v_o)), rel=1e-10)
-    assert f.Delta - d_cut == pytest.approx(float(cf.distance(20.0, v_cut, Lambda, 0.0, v_o)), rel=1e-10)
+    assert f.Delta - d_cut == pytest.approx(
+        float(cf.distance(20.0, v_cut, Lambda, 0.0, v_o)), rel=1e-10
+    )
 
 
 def test_state_round_trip_replays_bit_identically():
@@ -168,8 +196,14 @@ def test_state_round_trip_replays_bit_identically():
 
 def test_solver_dense_output_and_event_on_a_known_ode():
     # y'' = -y: y = sin t; the falling zero crossing of cos t is at pi/2
-    s = Solver(lambda y: [y[1], -y[0]], 0.0, [0.0, 1.0], rtol=1e-12, atol=1e-14,
-               events=[Event("cos-zero", lambda y: y[1], -1)])
+    s = Solver(
+        lambda y: [y[1], -y[0]],
+        0.0,
+        [0.0, 1.0],
+        rtol=1e-12,
+        atol=1e-14,
+        events=[Event("cos-zero", lambda y: y[1], -1)],
+    )
     for t in np.linspace(0, 1.5, 31):
         y, ev = s.advance(t)
         assert ev is None
@@ -189,6 +223,7 @@ def test_solver_raises_on_a_blow_up():
 def test_solver_work_budget_raises_and_leaves_the_state_as_it_was():
     """dy/dt = -y: an advance needing more steps than the budget raises IntegrationError and
     the solver is exactly as before, so a shorter advance then equals one that never failed."""
+
     def make():
         return Solver(lambda y: [-y[0]], 0.0, [1.0], rtol=1e-12, max_steps_per_advance=20)
 
@@ -246,13 +281,25 @@ def test_a_point_below_the_least_mass_ratio_is_refused_with_the_state_kept():
     assert g.advance(0.8) is None and g.mass_ratio == math.exp(-800.0) == 0.0
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(Lambda=0.0), "Lambda"), (dict(Lambda=-1.0), "Lambda"), (dict(eta=-0.1), "eta"),
-    (dict(eta=math.nan), "eta"), (dict(Lambda=math.inf), "Lambda"), (dict(upsilon_0=0.0), "upsilon_0"),
-    (dict(upsilon_0=19.4), "upsilon_0"), (dict(upsilon_0=25.0), "upsilon_0"), (dict(i_sp=0.0), "i_sp"),
-    (dict(i_sp=-3.0), "i_sp"), (dict(dynamics=5), "dynamics"), (dict(mu_0=0.0, dynamics=3), "mu_0"),
-    (dict(upsilon_o=math.inf), "upsilon_o"), (dict(rtol=0.0), "rtol"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(Lambda=0.0), "Lambda"),
+        (dict(Lambda=-1.0), "Lambda"),
+        (dict(eta=-0.1), "eta"),
+        (dict(eta=math.nan), "eta"),
+        (dict(Lambda=math.inf), "Lambda"),
+        (dict(upsilon_0=0.0), "upsilon_0"),
+        (dict(upsilon_0=19.4), "upsilon_0"),
+        (dict(upsilon_0=25.0), "upsilon_0"),
+        (dict(i_sp=0.0), "i_sp"),
+        (dict(i_sp=-3.0), "i_sp"),
+        (dict(dynamics=5), "dynamics"),
+        (dict(mu_0=0.0, dynamics=3), "mu_0"),
+        (dict(upsilon_o=math.inf), "upsilon_o"),
+        (dict(rtol=0.0), "rtol"),
+    ],
+)
 def test_flight_rejects_bad_arguments_naming_them(kwargs, name):
     args = dict(dynamics=1, upsilon_0=5.0, upsilon_o=19.4, i_sp=10.0)
     args.update(kwargs)

@@ -13,6 +13,7 @@ call answering OK; the last row of a stopped run is stamped with the event time 
 fmuCheck stamps the end of the step, its own loop); refusals give the importer's failure exit
 code and the FMU's reason; fmuCheck reports 0 warnings and 0 errors on the default experiments.
 """
+
 from __future__ import annotations
 
 import math
@@ -39,8 +40,9 @@ from importers import (
 from tavmodel import closed_forms as cf
 from tavmodel import planets
 
-pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
-                                reason="the FMUs have Linux binaries only")
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="the FMUs have Linux binaries only"
+)
 
 FMI_ERROR_RC = 3  # fmusim exits with the FMIStatus that ended the run
 H16 = 1.0 / 16.0  # exact in binary: fmuCheck's accumulated time stays on the grid
@@ -73,8 +75,10 @@ def _warnings_in_log(text):
 
 # -- the default experiments ---------------------------------------------------------------------
 
-def test_default_experiment_runs_to_its_stop_time_inside_the_models_validity(tav, third_party,
-                                                                             tmp_path):
+
+def test_default_experiment_runs_to_its_stop_time_inside_the_models_validity(
+    tav, third_party, tmp_path
+):
     """fmusim with no settings at all runs the FMU's default experiment to its stop time; fmpy
     gives the same rows. The flight stays where the equilibrium model holds: |theta| well below
     the 0.2 rad of the note (no note is logged) and upsilon >= 3."""
@@ -93,8 +97,9 @@ def test_default_experiment_runs_to_its_stop_time_inside_the_models_validity(tav
     assert [m for m in log if m[0] >= WARNING] == []
 
 
-def test_fmucheck_default_experiments_no_warnings_no_errors(tav_fmu, propulsion_fmu, third_party,
-                                                            tmp_path):
+def test_fmucheck_default_experiments_no_warnings_no_errors(
+    tav_fmu, propulsion_fmu, third_party, tmp_path
+):
     """fmuCheck on TAV.fmu and Propulsion.fmu as it is run by default (XML check, then its own
     Co-Simulation run of the default experiment, stepping by stop/500 and adding up the time):
     0 warnings and 0 errors from the FMU and from the checker. With a row at each of those steps
@@ -116,27 +121,46 @@ def test_fmucheck_default_experiments_no_warnings_no_errors(tav_fmu, propulsion_
 
 # -- start values for each dynamics and each planet mode -----------------------------------------
 
+
 def _start_cases():
     """(id, start values, stop time, output interval): the three dynamics in the non-dimensional
     mode and on each planet. On a planet the flight starts at 80 % of orbital speed, at the
     equilibrium altitude (V.7 for mu) for the point mass, with thrust eta = 0.2 (the mass
     changes) and L/D = 3; 200 steps of 0.2 t_H."""
     cases = [
-        ("planet0-d1-boost-to-orbit", dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
-         50.0, 0.25),
-        ("planet0-d2-glide-to-rest", dict(dynamics=2, upsilon_0=3.0, Lambda=2.0, eta=0.0,
-                                          upsilon_rest=0.5), 20.0, 0.1),
-        ("planet0-d3-glide", dict(dynamics=3, upsilon_0=10.0, Lambda=2.0, eta=0.0, theta_0=-0.01,
-                                  mu_0=0.004), 20.0, 0.1),
+        (
+            "planet0-d1-boost-to-orbit",
+            dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
+            50.0,
+            0.25,
+        ),
+        (
+            "planet0-d2-glide-to-rest",
+            dict(dynamics=2, upsilon_0=3.0, Lambda=2.0, eta=0.0, upsilon_rest=0.5),
+            20.0,
+            0.1,
+        ),
+        (
+            "planet0-d3-glide",
+            dict(dynamics=3, upsilon_0=10.0, Lambda=2.0, eta=0.0, theta_0=-0.01, mu_0=0.004),
+            20.0,
+            0.1,
+        ),
     ]
     beta, Lam = 400.0, 3.0
     for index, p in sorted(planets.BY_INDEX.items()):
         v0 = 0.8 * p.upsilon_o
-        mu_eq = (1.0 / v0 ** 2 - 1.0 / p.upsilon_o ** 2) / Lam  # V.7
+        mu_eq = (1.0 / v0**2 - 1.0 / p.upsilon_o**2) / Lam  # V.7
         h_eq = p.H * math.log(p.p0 / (p.g * beta * mu_eq))
         for dyn in (1, 2, 3):
-            start = dict(planet=index, dynamics=dyn, V_0=v0 * p.V_H, Lambda=Lam, eta=0.2,
-                         ballistic_coefficient=beta)
+            start = dict(
+                planet=index,
+                dynamics=dyn,
+                V_0=v0 * p.V_H,
+                Lambda=Lam,
+                eta=0.2,
+                ballistic_coefficient=beta,
+            )
             if dyn == 3:
                 start.update(h_0=h_eq, theta_0=0.0)
             cases.append((f"{p.name}-d{dyn}", start, 40.0 * p.t_H, 0.2 * p.t_H))
@@ -153,11 +177,19 @@ def test_start_values_each_dynamics_and_planet_mode(tav, third_party, tmp_path, 
     row of a stopped run is stamped with its event time."""
     version, fmu = tav
     name, start, stop, h = case
-    run = fmusim(third_party, fmu, tmp_path, start_values=start, stop_time=stop,
-                 output_interval=h, early_return=_early(version))
+    run = fmusim(
+        third_party,
+        fmu,
+        tmp_path,
+        start_values=start,
+        stop_time=stop,
+        output_interval=h,
+        early_return=_early(version),
+    )
     assert run.returncode == 0, run
-    ref, _, exc = fmpy_run(fmu, start_values=start, stop_time=stop, output_interval=h,
-                           early_return=_early(version))
+    ref, _, exc = fmpy_run(
+        fmu, start_values=start, stop_time=stop, output_interval=h, early_return=_early(version)
+    )
     assert exc is None
     assert_same(run.result, ref, f"{version} {name}: fmusim vs fmpy")
     if reached_end(run.result, stop) == "event":
@@ -168,7 +200,7 @@ def test_start_cases_reach_stops_and_planets(tav_fmu):
     """The cases above are not all alike: they cover orbit and rest stops and the dimensional
     outputs of every planet (checked on the fmpy runs, which the importers equal)."""
     events, altitudes = set(), set()
-    for name, start, stop, h in START_CASES:
+    for _name, start, stop, h in START_CASES:
         ref, _, exc = fmpy_run(tav_fmu, start_values=start, stop_time=stop, output_interval=h)
         assert exc is None
         events.add(int(ref["event"][-1]))
@@ -180,8 +212,14 @@ def test_start_cases_reach_stops_and_planets(tav_fmu):
 
 # -- inputs with step changes --------------------------------------------------------------------
 
-STEPS = [(0.0, 0.5, 3.0), (5.0, 0.5, 3.0), (5.0, 0.0, 3.0), (10.0, 0.0, 3.0), (10.0, 0.0, 5.0),
-         (20.0, 0.0, 5.0)]  # (t, eta, Lambda): eta cut at t = 5, L/D raised at t = 10
+STEPS = [
+    (0.0, 0.5, 3.0),
+    (5.0, 0.5, 3.0),
+    (5.0, 0.0, 3.0),
+    (10.0, 0.0, 3.0),
+    (10.0, 0.0, 5.0),
+    (20.0, 0.0, 5.0),
+]  # (t, eta, Lambda): eta cut at t = 5, L/D raised at t = 10
 
 
 def test_input_file_with_step_changes_of_eta_and_lambda(tav, third_party, tmp_path):
@@ -192,21 +230,31 @@ def test_input_file_with_step_changes_of_eta_and_lambda(tav, third_party, tmp_pa
     start = dict(dynamics=1, upsilon_0=5.0)
     inputs = dense(STEPS, ["eta", "Lambda"], H16 * 4, 20.0, repeat_steps=True)
     assert list(inputs["time"]).count(5.0) == 2 and list(inputs["time"]).count(10.0) == 2
-    run = fmusim(third_party, fmu, tmp_path, start_values=start, inputs=inputs, stop_time=20.0,
-                 output_interval=H16 * 4)
+    run = fmusim(
+        third_party,
+        fmu,
+        tmp_path,
+        start_values=start,
+        inputs=inputs,
+        stop_time=20.0,
+        output_interval=H16 * 4,
+    )
     assert run.returncode == 0, run
-    ref, _, exc = fmpy_run(fmu, start_values=start, inputs=inputs, stop_time=20.0,
-                           output_interval=H16 * 4)
+    ref, _, exc = fmpy_run(
+        fmu, start_values=start, inputs=inputs, stop_time=20.0, output_interval=H16 * 4
+    )
     assert exc is None
     assert_same(run.result, ref, f"{version} input steps: fmusim vs fmpy")
-    held, _, _ = fmpy_run(fmu, start_values=dict(start, eta=0.5, Lambda=3.0), stop_time=20.0,
-                          output_interval=H16 * 4)
+    held, _, _ = fmpy_run(
+        fmu, start_values=dict(start, eta=0.5, Lambda=3.0), stop_time=20.0, output_interval=H16 * 4
+    )
     t = ref["time"]
     same = ref["upsilon"] == held["upsilon"]
     assert same[t <= 5.0].all() and not same[t > 5.0].any()
     # the boost closed form up to the cut (VI.2): the inputs were taken as given
-    np.testing.assert_allclose(ref["upsilon"][t <= 5.0],
-                               cf.upsilon(t[t <= 5.0], 5.0, 3.0, 0.5, V_O), rtol=1e-8)
+    np.testing.assert_allclose(
+        ref["upsilon"][t <= 5.0], cf.upsilon(t[t <= 5.0], 5.0, 3.0, 0.5, V_O), rtol=1e-8
+    )
 
 
 def test_fmucheck_input_file(tav_fmu, third_party, tmp_path):
@@ -223,6 +271,7 @@ def test_fmucheck_input_file(tav_fmu, third_party, tmp_path):
 
 
 # -- refusals: exit code and the logged reason ---------------------------------------------------
+
 
 def _errors(log):
     return [m[2] for m in log if m[0] == ERROR]
@@ -247,21 +296,31 @@ def test_refused_input(tav, third_party, tmp_path):
     there with the FMU's reason and the status as exit code, its rows up to t = 1 equal fmpy's;
     fmpy raises with the same reason."""
     version, fmu = tav
-    inputs = signal([(0.0, 0.5, 3.0), (1.0, 0.5, 3.0), (1.0, -1.0, 3.0), (3.0, -1.0, 3.0)],
-                    ["eta", "Lambda"])
+    inputs = signal(
+        [(0.0, 0.5, 3.0), (1.0, 0.5, 3.0), (1.0, -1.0, 3.0), (3.0, -1.0, 3.0)], ["eta", "Lambda"]
+    )
     start = dict(dynamics=1, upsilon_0=10.0)
-    run = fmusim(third_party, fmu, tmp_path, start_values=start, inputs=inputs, stop_time=3.0,
-                 output_interval=0.25, logging_on=False)
-    reason = ("input refused, keeping eta = 0.5: eta = -1.0 is outside the valid range "
-              "[0, 100]")
+    run = fmusim(
+        third_party,
+        fmu,
+        tmp_path,
+        start_values=start,
+        inputs=inputs,
+        stop_time=3.0,
+        output_interval=0.25,
+        logging_on=False,
+    )
+    reason = "input refused, keeping eta = 0.5: eta = -1.0 is outside the valid range [0, 100]"
     assert run.returncode == FMI_ERROR_RC, run
     assert f"[Error] {reason}" in run.stdout.splitlines(), run
     assert run.result["time"][-1] == 1.0
-    until_1, _, _ = fmpy_run(fmu, start_values=dict(start, eta=0.5, Lambda=3.0), stop_time=1.0,
-                             output_interval=0.25)
+    until_1, _, _ = fmpy_run(
+        fmu, start_values=dict(start, eta=0.5, Lambda=3.0), stop_time=1.0, output_interval=0.25
+    )
     assert_same(run.result, until_1, f"{version} refused input: fmusim rows before the refusal")
-    _, log, exc = fmpy_run(fmu, start_values=start, inputs=inputs, stop_time=3.0,
-                           output_interval=0.25)
+    _, log, exc = fmpy_run(
+        fmu, start_values=start, inputs=inputs, stop_time=3.0, output_interval=0.25
+    )
     assert exc is not None and exc.status == ERROR
     assert reason in _errors(log)
 
@@ -275,24 +334,31 @@ def test_fmucheck_refusals(tav_fmu, third_party, tmp_path):
     bad_param = signal([(0.0, 25.0)], ["upsilon_0"])
     run = fmucheck(third_party, tav_fmu, tmp_path / "param", inputs=bad_param)
     assert run.returncode == 1, run
-    assert ("[FMU][logStatusError][FMU status:Error] initialisation failed: upsilon_0 = 25.0 is "
-            "outside the valid range (0, 19.4)") in run.text, run
+    assert (
+        "[FMU][logStatusError][FMU status:Error] initialisation failed: upsilon_0 = 25.0 is "
+        "outside the valid range (0, 19.4)"
+    ) in run.text, run
     assert "Failed to initialize FMU for simulation" in run.text
     assert run.summary()[0] == 1
 
     bad_input = dense([(0.0, 0.5), (1.0, -1.0)], ["eta"], H16, 3.0)
-    run = fmucheck(third_party, tav_fmu, tmp_path / "input", inputs=bad_input, stop_time=3.0,
-                   step=H16)
+    run = fmucheck(
+        third_party, tav_fmu, tmp_path / "input", inputs=bad_input, stop_time=3.0, step=H16
+    )
     assert run.returncode == 1, run
-    assert ("[FMU][logStatusError][FMU status:Error] input refused, keeping eta = 0.5: eta = -1.0 "
-            "is outside the valid range [0, 100]") in run.text, run
+    assert (
+        "[FMU][logStatusError][FMU status:Error] input refused, keeping eta = 0.5: eta = -1.0 "
+        "is outside the valid range [0, 100]"
+    ) in run.text, run
     assert "Simulation loop terminated at time 1 since FMU returned status: Error" in run.text
 
     valid_param = signal([(0.0, 5.0)], ["upsilon_0"])
     run = fmucheck(third_party, tav_fmu, tmp_path / "valid", inputs=valid_param)
     assert run.returncode == 1, run
-    assert ("fmi2SetReal refused, nothing was set: upsilon_0 cannot be set after initialisation"
-            in run.text), run
+    assert (
+        "fmi2SetReal refused, nothing was set: upsilon_0 cannot be set after initialisation"
+        in run.text
+    ), run
 
 
 # -- the event time ------------------------------------------------------------------------------
@@ -322,17 +388,31 @@ def test_event_time_stamps_the_last_row(tav_fmu, tav3_fmu, third_party, tmp_path
             assert t[-1] == pytest.approx((k + 1) * h, abs=1e-9), what
 
     for version, fmu in (("fmi2", tav_fmu), ("fmi3", tav3_fmu)):
-        ref, log, exc = fmpy_run(fmu, start_values=ORBIT, stop_time=stop, output_interval=h,
-                                 early_return=_early(version))
+        ref, log, exc = fmpy_run(
+            fmu, start_values=ORBIT, stop_time=stop, output_interval=h, early_return=_early(version)
+        )
         assert exc is None
         check_last(ref, f"fmpy {version}")
-        run = fmusim(third_party, fmu, tmp_path / version, start_values=ORBIT, stop_time=stop,
-                     output_interval=h, early_return=_early(version))
+        run = fmusim(
+            third_party,
+            fmu,
+            tmp_path / version,
+            start_values=ORBIT,
+            stop_time=stop,
+            output_interval=h,
+            early_return=_early(version),
+        )
         assert run.returncode == 0, run
         check_last(run.result, f"fmusim {version}")
         assert_same(run.result, ref, f"fmusim vs fmpy {version}, orbit")
-    run = fmusim(third_party, tav3_fmu, tmp_path / "fmi3-late", start_values=ORBIT,
-                 stop_time=stop, output_interval=h)
+    run = fmusim(
+        third_party,
+        tav3_fmu,
+        tmp_path / "fmi3-late",
+        start_values=ORBIT,
+        stop_time=stop,
+        output_interval=h,
+    )
     assert run.returncode == 0, run
     check_last(run.result, "fmusim fmi3 without early return", at_event=False)
 
@@ -345,11 +425,13 @@ def test_event_time_stamps_the_last_row(tav_fmu, tav3_fmu, third_party, tmp_path
     assert res["event"][-1] == 2 and res["event_time"][-1] == pytest.approx(rest, rel=1e-9)
     n = math.floor(res["event_time"][-1] / H16)
     assert res["time"][-1] == (n + 1) * H16 and res["time"][-2] == n * H16
-    assert (f"FMU requests to terminate simulation at time {res['event_time'][-1]:g}"
-            in run.text), run
+    assert f"FMU requests to terminate simulation at time {res['event_time'][-1]:g}" in run.text, (
+        run
+    )
 
 
 # -- libpython: an FMU from another machine ------------------------------------------------------
+
 
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
 def test_fmu_with_a_missing_recorded_libpython(version, tav_fmu, tav3_fmu, third_party, tmp_path):
@@ -370,8 +452,13 @@ def test_fmu_with_a_missing_recorded_libpython(version, tav_fmu, tav3_fmu, third
             zout.writestr(info, data)
     env = importer_env(lookup=True)
     env["PATH"] = env.get("PATH", "") + ":" + str(Path(sys.executable).parent)
-    settings = dict(start_values=ORBIT, stop_time=30.0, output_interval=0.1,
-                    early_return=_early(version), env=env)
+    settings = dict(
+        start_values=ORBIT,
+        stop_time=30.0,
+        output_interval=0.1,
+        early_return=_early(version),
+        env=env,
+    )
     original = fmusim(third_party, fmu, tmp_path / "original", **settings)
     moved = fmusim(third_party, copy, tmp_path / "copy", **settings)
     assert original.returncode == 0, original
@@ -385,16 +472,26 @@ def test_fmu_with_a_missing_recorded_libpython(version, tav_fmu, tav3_fmu, third
 
 # -- what the FMUs ship --------------------------------------------------------------------------
 
+
 def test_only_binaries_that_keep_the_contract(tav_fmu, tav3_fmu, propulsion_fmu):
     """Each FMU ships its Linux shim, the pythonfmu binary behind it and libpython.txt, and
     nothing else binary: no Windows DLL without the shim, no sources that build one."""
     expected = {
-        tav_fmu: {"binaries/linux64/TAV.so", "binaries/linux64/pythonfmu-export.so",
-                  "binaries/linux64/libpython.txt"},
-        propulsion_fmu: {"binaries/linux64/Propulsion.so", "binaries/linux64/pythonfmu-export.so",
-                         "binaries/linux64/libpython.txt"},
-        tav3_fmu: {"binaries/x86_64-linux/TAV.so", "binaries/x86_64-linux/pythonfmu3-export.so",
-                   "binaries/x86_64-linux/libpython.txt"},
+        tav_fmu: {
+            "binaries/linux64/TAV.so",
+            "binaries/linux64/pythonfmu-export.so",
+            "binaries/linux64/libpython.txt",
+        },
+        propulsion_fmu: {
+            "binaries/linux64/Propulsion.so",
+            "binaries/linux64/pythonfmu-export.so",
+            "binaries/linux64/libpython.txt",
+        },
+        tav3_fmu: {
+            "binaries/x86_64-linux/TAV.so",
+            "binaries/x86_64-linux/pythonfmu3-export.so",
+            "binaries/x86_64-linux/libpython.txt",
+        },
     }
     for fmu, binaries in expected.items():
         names = set(zipfile.ZipFile(fmu).namelist())
@@ -427,18 +524,27 @@ def test_propulsion_in_fmusim_and_fmucheck(propulsion_fmu, third_party, tmp_path
     assert_same(run.result, ref, "Propulsion default: fmusim vs fmpy")
 
     inputs = _burn_inputs(H16, 10.0, 0.2)
-    run = fmusim(third_party, propulsion_fmu, tmp_path / "burn", start_values=BURN, inputs=inputs,
-                 stop_time=10.0, output_interval=H16)
+    run = fmusim(
+        third_party,
+        propulsion_fmu,
+        tmp_path / "burn",
+        start_values=BURN,
+        inputs=inputs,
+        stop_time=10.0,
+        output_interval=H16,
+    )
     assert run.returncode == 0, run
-    ref, _, exc = fmpy_run(propulsion_fmu, start_values=BURN, inputs=inputs, stop_time=10.0,
-                           output_interval=H16)
+    ref, _, exc = fmpy_run(
+        propulsion_fmu, start_values=BURN, inputs=inputs, stop_time=10.0, output_interval=H16
+    )
     assert exc is None
     assert_same(run.result, ref, "Propulsion burn: fmusim vs fmpy")
     assert ref["cutoff"][-1] == 1 and ref["eta"][-1] == 0.0 and ref["eta"][0] == 2.0
 
     inputs = _burn_inputs(H16, 10.0, 0.05)
-    run = fmucheck(third_party, propulsion_fmu, tmp_path / "check", inputs=inputs,
-                   stop_time=10.0, step=H16)
+    run = fmucheck(
+        third_party, propulsion_fmu, tmp_path / "check", inputs=inputs, stop_time=10.0, step=H16
+    )
     assert run.returncode == 0, run
     assert run.summary() == (0, 0, 0), run
     ref, _, exc = fmpy_run(propulsion_fmu, inputs=inputs, stop_time=10.0, output_interval=H16)
@@ -451,25 +557,41 @@ def test_propulsion_refusals(propulsion_fmu, third_party, tmp_path):
     """A bad parameter (eta_0 = 200) and a bad input (mass_ratio = 2): Error with the reason, in
     fmusim (exit code 3) and fmuCheck (exit code 1), as in fmpy."""
     reason = "initialisation failed: eta_0 = 200.0 is outside the valid range [0.0, 100.0]"
-    run = fmusim(third_party, propulsion_fmu, tmp_path / "p", start_values=dict(eta_0=200.0),
-                 logging_on=False)
+    run = fmusim(
+        third_party,
+        propulsion_fmu,
+        tmp_path / "p",
+        start_values=dict(eta_0=200.0),
+        logging_on=False,
+    )
     assert run.returncode == FMI_ERROR_RC, run
     assert f"[Error] {reason}" in run.stdout.splitlines(), run
-    run = fmucheck(third_party, propulsion_fmu, tmp_path / "pc",
-                   inputs=signal([(0.0, 200.0)], ["eta_0"]))
+    run = fmucheck(
+        third_party, propulsion_fmu, tmp_path / "pc", inputs=signal([(0.0, 200.0)], ["eta_0"])
+    )
     assert run.returncode == 1 and reason in run.text, run
     _, log, exc = fmpy_run(propulsion_fmu, start_values=dict(eta_0=200.0))
     assert exc is not None and exc.status == ERROR and reason in _errors(log)
 
     bad = dense([(0.0, 1.0, 5.0), (1.0, 2.0, 5.0)], ["mass_ratio", "upsilon"], H16, 2.0)
-    reason = ("input refused, keeping mass_ratio = 1.0: mass_ratio = 2.0 is outside the valid "
-              "range (0.0, 1.0]")
-    run = fmusim(third_party, propulsion_fmu, tmp_path / "i", inputs=bad, stop_time=2.0,
-                 output_interval=H16, logging_on=False)
+    reason = (
+        "input refused, keeping mass_ratio = 1.0: mass_ratio = 2.0 is outside the valid "
+        "range (0.0, 1.0]"
+    )
+    run = fmusim(
+        third_party,
+        propulsion_fmu,
+        tmp_path / "i",
+        inputs=bad,
+        stop_time=2.0,
+        output_interval=H16,
+        logging_on=False,
+    )
     assert run.returncode == FMI_ERROR_RC, run
     assert f"[Error] {reason}" in run.stdout.splitlines(), run
-    run = fmucheck(third_party, propulsion_fmu, tmp_path / "ic", inputs=bad, stop_time=2.0,
-                   step=H16)
+    run = fmucheck(
+        third_party, propulsion_fmu, tmp_path / "ic", inputs=bad, stop_time=2.0, step=H16
+    )
     assert run.returncode == 1 and reason in run.text, run
     _, log, exc = fmpy_run(propulsion_fmu, inputs=bad, stop_time=2.0, output_interval=H16)
     assert exc is not None and exc.status == ERROR and reason in _errors(log)
@@ -477,14 +599,18 @@ def test_propulsion_refusals(propulsion_fmu, third_party, tmp_path):
 
 # -- every example of the README and examples/ runs to its end in fmusim -------------------------
 
+
 def _fmpy_commands():
     """(where, FMU path as written, start values, stop time, output interval) of every
     `fmpy simulate X.fmu ...` command in the README, docs/ and the FMU's own documentation page
     (backslash-continued lines joined; --output-file dropped)."""
     import shlex
 
-    sources = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
-               ROOT / "fmu_src" / "documentation.html"]
+    sources = [
+        ROOT / "README.md",
+        *sorted((ROOT / "docs").glob("*.md")),
+        ROOT / "fmu_src" / "documentation.html",
+    ]
     found = []
     for path in sources:
         if not path.is_file():
@@ -499,8 +625,9 @@ def _fmpy_commands():
                     i += 1
                     while i + 1 < len(words) and not words[i].startswith("--"):
                         value = words[i + 1]
-                        start[words[i]] = int(value) if value.lstrip("-").isdigit() else \
-                            float(value)
+                        start[words[i]] = (
+                            int(value) if value.lstrip("-").isdigit() else float(value)
+                        )
                         i += 2
                     continue
                 if w == "--stop-time":
@@ -513,8 +640,9 @@ def _fmpy_commands():
 
 
 EXAMPLE_FILES = sorted((ROOT / "examples").glob("*.toml"))
-EXAMPLES = ([p.stem for p in EXAMPLE_FILES] + ["tav-run"] + [c[0] for c in _fmpy_commands()] +
-            ["c-host"])
+EXAMPLES = (
+    [p.stem for p in EXAMPLE_FILES] + ["tav-run"] + [c[0] for c in _fmpy_commands()] + ["c-host"]
+)
 
 
 def _missions(example, md):
@@ -540,8 +668,16 @@ def _missions(example, md):
     if example == "tav-run":
         return [(both, fmpy_arguments(default_mission(md), md))]
     if example == "c-host":
-        return [(both, dict(start_values=dict(planet=0, dynamics=1, upsilon_0=3.0, Lambda=4.0,
-                                              eta=0.5), stop_time=60.0, output_interval=0.1))]
+        return [
+            (
+                both,
+                dict(
+                    start_values=dict(planet=0, dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
+                    stop_time=60.0,
+                    output_interval=0.1,
+                ),
+            )
+        ]
     [(where, fmu, start, stop, h)] = [c for c in _fmpy_commands() if c[0] == example]
     versions = ("fmi3",) if "fmi3" in fmu else ("fmi2",) if "build/" in fmu else both
     return [(versions, dict(start_values=start, stop_time=stop, output_interval=h))]
@@ -550,15 +686,19 @@ def _missions(example, md):
 def test_the_examples_are_all_found():
     """The list is not empty by accident: the three example files, the default mission, the
     README's and the FMU page's fmpy commands and the C host's mission."""
-    assert {"earth_boost_glide", "mars_glide", "vehicle_across_planets", "tav-run",
-            "c-host"} <= set(EXAMPLES)
+    assert {
+        "earth_boost_glide",
+        "mars_glide",
+        "vehicle_across_planets",
+        "tav-run",
+        "c-host",
+    } <= set(EXAMPLES)
     assert any(i.startswith("README.md:build/fmi3/TAV.fmu") for i in EXAMPLES), EXAMPLES
     assert any(i.startswith("fmu_src/documentation.html:") for i in EXAMPLES), EXAMPLES
 
 
 @pytest.mark.parametrize("example", EXAMPLES)
-def test_every_example_runs_to_its_end_in_fmusim(example, tav_fmu, tav3_fmu, third_party,
-                                                 tmp_path):
+def test_every_example_runs_to_its_end_in_fmusim(example, tav_fmu, tav3_fmu, third_party, tmp_path):
     """Each worked example, through fmusim as its start values and input CSV, in FMI 2.0 and
     3.0: exit code 0, the last row at the stop time or at the stop's event time (no run ends on
     the theta note, which the boosts log near orbit and the equilibrium glides near their end);
@@ -568,15 +708,26 @@ def test_every_example_runs_to_its_end_in_fmusim(example, tav_fmu, tav3_fmu, thi
     from tavtools.model_description import read_model_description as model_description
 
     for k, (versions, kw) in enumerate(_missions(example, model_description(tav_fmu))):
-        ref, _, exc = fmpy_run(tav_fmu, start_values=kw["start_values"], inputs=kw.get("input"),
-                               stop_time=kw["stop_time"], output_interval=kw["output_interval"])
+        ref, _, exc = fmpy_run(
+            tav_fmu,
+            start_values=kw["start_values"],
+            inputs=kw.get("input"),
+            stop_time=kw["stop_time"],
+            output_interval=kw["output_interval"],
+        )
         assert exc is None
         for version in versions:
             fmu = tav_fmu if version == "fmi2" else tav3_fmu
-            run = fmusim(third_party, fmu, tmp_path / f"{k}-{version}",
-                         start_values=kw["start_values"], inputs=kw.get("input"),
-                         stop_time=kw["stop_time"], output_interval=kw["output_interval"],
-                         early_return=_early(version))
+            run = fmusim(
+                third_party,
+                fmu,
+                tmp_path / f"{k}-{version}",
+                start_values=kw["start_values"],
+                inputs=kw.get("input"),
+                stop_time=kw["stop_time"],
+                output_interval=kw["output_interval"],
+                early_return=_early(version),
+            )
             assert run.returncode == 0, run
             res = run.result
             end = reached_end(res, kw["stop_time"] or _default_experiment(fmu)[1])

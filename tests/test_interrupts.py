@@ -8,6 +8,7 @@ The signal goes to the process group when the test plays a terminal's Ctrl-C (it
 command and every child it started), else to the command alone. The partial rows are checked
 against the closed forms (tavmodel.closed_forms, dynamics 1), or against a complete shorter run.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -46,9 +47,15 @@ Lambda = 2.0
 
 def start(args, cwd, tmpdir, group):
     env = dict(os.environ, TMPDIR=str(tmpdir))
-    return subprocess.Popen([TAV, *map(str, args)], cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=open(Path(cwd) / "stderr.txt", "w"), text=True,
-                            start_new_session=group)
+    return subprocess.Popen(
+        [TAV, *map(str, args)],
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=open(Path(cwd) / "stderr.txt", "w"),
+        text=True,
+        start_new_session=group,
+    )
 
 
 def wait_for(cwd, pattern, proc, timeout=120):
@@ -88,8 +95,11 @@ def flood(proc, sig):
 
 def assert_clean(proc, out, cwd, tmpdir, family, code, command):
     err = (Path(cwd) / "stderr.txt").read_text()
-    lines = [x for x in err.replace("\r", "\n").splitlines()
-             if x.strip() and "%|" not in x and "step/s" not in x and "point/s" not in x]
+    lines = [
+        x
+        for x in err.replace("\r", "\n").splitlines()
+        if x.strip() and "%|" not in x and "step/s" not in x and "point/s" not in x
+    ]
     assert proc.returncode == code, err
     assert lines == [f"tav {command}: interrupted" if command else "tav: interrupted"], err
     assert "Traceback" not in err + out and "KeyboardInterrupt" not in err
@@ -113,45 +123,68 @@ def place(tmp_path):
     return work, tmp
 
 
-@pytest.mark.parametrize("sig, group, code", [(signal.SIGINT, True, 130),
-                                               (signal.SIGTERM, False, 143),
-                                               (signal.SIGINT, "flood", 130)])
+@pytest.mark.parametrize(
+    "sig, group, code",
+    [(signal.SIGINT, True, 130), (signal.SIGTERM, False, 143), (signal.SIGINT, "flood", 130)],
+)
 def test_simulate_keeps_the_rows_flown(tav_fmu, place, sig, group, code):
     work, tmp = place
     glide = GLIDE.replace("eta = 0.5", "eta = 0.0").replace("Lambda = 2.0", "Lambda = 50.0")
     (work / "m.toml").write_text(glide.replace("upsilon_0 = 3.0", "upsilon_0 = 15.0"))
     (work / "out.csv").write_text("the previous run\n")
-    proc = start(["simulate", "m.toml", "--fmu", tav_fmu, "-o", "out.csv", "--progress"], work,
-                 tmp, group is True)
+    proc = start(
+        ["simulate", "m.toml", "--fmu", tav_fmu, "-o", "out.csv", "--progress"],
+        work,
+        tmp,
+        group is True,
+    )
     wait_for(work, r"[1-9]\d{3,}/\d+", proc)
     out, family = flood(proc, sig) if group == "flood" else interrupt(proc, sig, group)
     assert_clean(proc, out, work, tmp, family, code, "simulate")
     meta = comments(work / "out.csv")
     t = read_csv(work / "out.csv")
     n = len(t["time"])
-    assert meta["status"].startswith(f"partial: interrupted ({signal.Signals(sig).name}) after "
-                                     f"{n} of up to 300001 rows")
+    assert meta["status"].startswith(
+        f"partial: interrupted ({signal.Signals(sig).name}) after {n} of up to 300001 rows"
+    )
     assert 1000 < n < 300001 and f"wrote out.csv ({n} rows, partial)" in out
     assert np.allclose(t["time"], np.arange(n) * 0.001, rtol=0, atol=1e-9)
     # the rows are the flight: a glide from upsilon 15 at L/D 50 (VII.2), to 1e-8
-    assert np.allclose(t["upsilon"], cf.upsilon(t["tau"], 15.0, 50.0, 0.0, V_O),
-                       rtol=CLOSED_FORM_REL)
+    assert np.allclose(
+        t["upsilon"], cf.upsilon(t["tau"], 15.0, 50.0, 0.0, V_O), rtol=CLOSED_FORM_REL
+    )
     assert sorted(os.listdir(work)) == ["m.toml", "out.csv", "stderr.txt"]
 
 
-@pytest.mark.parametrize("sig, group, code, serial", [(signal.SIGINT, True, 130, False),
-                                                       (signal.SIGINT, True, 130, True),
-                                                       (signal.SIGTERM, False, 143, True),
-                                                       (signal.SIGINT, "flood", 130, True),
-                                                       (signal.SIGINT, "flood", 130, False)])
+@pytest.mark.parametrize(
+    "sig, group, code, serial",
+    [
+        (signal.SIGINT, True, 130, False),
+        (signal.SIGINT, True, 130, True),
+        (signal.SIGTERM, False, 143, True),
+        (signal.SIGINT, "flood", 130, True),
+        (signal.SIGINT, "flood", 130, False),
+    ],
+)
 def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
     """serial: --serial, or with --workers 1 the Dask path; "flood": the signal every 5 ms until
     the command exits, to the command alone."""
     work, tmp = place
     (work / "m.toml").write_text(GLIDE.replace("stop_time = 300.0", "stop_time = 12.0"))
     grid = ",".join(str(2.0 + 0.1 * i) for i in range(12))
-    args = ["sweep", "m.toml", "--fmu", tav_fmu, "--grid", f"upsilon_0={grid}", "-o", "s.csv",
-            "--trajectories", "t.csv", "--progress"]
+    args = [
+        "sweep",
+        "m.toml",
+        "--fmu",
+        tav_fmu,
+        "--grid",
+        f"upsilon_0={grid}",
+        "-o",
+        "s.csv",
+        "--trajectories",
+        "t.csv",
+        "--progress",
+    ]
     args += ["--serial"] if serial else ["--workers", "1" if group == "flood" else "2"]
     proc = start(args, work, tmp, group is True)
     wait_for(work, r"\b[1-9]\d*/12\b", proc)
@@ -164,37 +197,78 @@ def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
     status = s["status"].tolist()
     ok = [i for i, x in enumerate(status) if x == "ok"]  # workers finish in any order
     assert 1 <= len(ok) < 12 and set(status) == {"ok", "interrupted"}
-    assert comments(work / "s.csv")["status"] == \
-        f"partial: interrupted ({signal.Signals(sig).name}) after {len(ok)} of 12 points"
+    assert (
+        comments(work / "s.csv")["status"]
+        == f"partial: interrupted ({signal.Signals(sig).name}) after {len(ok)} of 12 points"
+    )
     t = read_csv(work / "t.csv")
     assert sorted(set(t["point"].tolist())) == ok
     for i in ok:  # each point done is its whole flight: L eta = 1 (VI.1's neutral case)
         rows = t["point"] == i
         assert len(t["time"][rows]) == 12001
         v0 = 2.0 + 0.1 * i
-        assert np.allclose(t["upsilon"][rows], cf.upsilon(t["tau"][rows], v0, 2.0, 0.5, V_O),
-                           rtol=CLOSED_FORM_REL)
+        assert np.allclose(
+            t["upsilon"][rows], cf.upsilon(t["tau"][rows], v0, 2.0, 0.5, V_O), rtol=CLOSED_FORM_REL
+        )
 
 
-@pytest.mark.parametrize("importer, sig, group, code", [("libcosim", signal.SIGINT, False, 130),
-                                                         ("libcosim", signal.SIGINT, True, 130),
-                                                         ("fmpy", signal.SIGTERM, False, 143)])
+@pytest.mark.parametrize(
+    "importer, sig, group, code",
+    [
+        ("libcosim", signal.SIGINT, False, 130),
+        ("libcosim", signal.SIGINT, True, 130),
+        ("fmpy", signal.SIGTERM, False, 143),
+    ],
+)
 def test_ssp_run_keeps_the_steps_done(tav_fmu, place, importer, sig, group, code):
     work, tmp = place
     shutil.copyfile(tav_fmu, work / "TAV.fmu")
-    sets = ["--set", "TAV.i_sp=1e12", "--set", "Propulsion.eta_0=0.5", "--set",
-            "Propulsion.burnout_mass_ratio=0.01", "--set", "TAV.upsilon_0=3"]
+    sets = [
+        "--set",
+        "TAV.i_sp=1e12",
+        "--set",
+        "Propulsion.eta_0=0.5",
+        "--set",
+        "Propulsion.burnout_mass_ratio=0.01",
+        "--set",
+        "TAV.upsilon_0=3",
+    ]
     for name, stop in (("long", "64"), ("short", "2")):
-        p = subprocess.run([TAV, "ssp", "build", "--tav", "TAV.fmu", "--propulsion",
-                            "Propulsion.fmu", "-o", f"{name}.ssp", "--stop-time", stop,
-                            "--step-size", "0.001953125", *sets], cwd=work, capture_output=True,
-                           text=True)
+        p = subprocess.run(
+            [
+                TAV,
+                "ssp",
+                "build",
+                "--tav",
+                "TAV.fmu",
+                "--propulsion",
+                "Propulsion.fmu",
+                "-o",
+                f"{name}.ssp",
+                "--stop-time",
+                stop,
+                "--step-size",
+                "0.001953125",
+                *sets,
+            ],
+            cwd=work,
+            capture_output=True,
+            text=True,
+        )
         assert p.returncode == 0, p.stderr
-    p = subprocess.run([TAV, "ssp", "run", "short.ssp", "--importer", importer, "--output-dir",
-                        "short"], cwd=work, capture_output=True, text=True)
+    p = subprocess.run(
+        [TAV, "ssp", "run", "short.ssp", "--importer", importer, "--output-dir", "short"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 0, p.stderr
-    proc = start(["ssp", "run", "long.ssp", "--importer", importer, "--output-dir", "out",
-                  "--progress"], work, tmp, group)
+    proc = start(
+        ["ssp", "run", "long.ssp", "--importer", importer, "--output-dir", "out", "--progress"],
+        work,
+        tmp,
+        group,
+    )
     wait_for(work, r"[1-9]\d{3,}/32768", proc)
     out, family = interrupt(proc, sig, group)
     if importer == "libcosim":
@@ -203,8 +277,10 @@ def test_ssp_run_keeps_the_steps_done(tav_fmu, place, importer, sig, group, code
     path = work / "out" / f"long_{importer}.csv"
     t = read_csv(path)
     n = len(t["time"])
-    assert comments(path)["status"] == \
-        f"partial: interrupted ({signal.Signals(sig).name}) after {n} steps"
+    assert (
+        comments(path)["status"]
+        == f"partial: interrupted ({signal.Signals(sig).name}) after {n} steps"
+    )
     assert 1024 < n < 32768
     assert np.array_equal(t["time"], np.arange(1, n + 1) * 0.001953125)
     full = read_csv(work / "short" / f"short_{importer}.csv")

@@ -9,6 +9,7 @@ events. The Flight runs in reference scale heights, tau and upsilon over a Spher
 planet mode makes it (Sphere.of_planet: the FMU's `rotation` and `atmosphere`), and is mapped
 back to SI through the planet's scales.
 """
+
 import json
 import math
 
@@ -40,12 +41,19 @@ REF_ATOL = [1e-6, 1e-6, 1e-9, 1e-9, 1e-15]  # m, m, m/s, m/s, m/m0
 TOL = 1e-8
 
 
-def planet_flight(planet, V0, h0, gamma0, Lambda, beta, rotation=0, atmosphere=0, eta=0.0,
-                  I_sp=300.0, V_rest=None):
+def planet_flight(
+    planet, V0, h0, gamma0, Lambda, beta, rotation=0, atmosphere=0, eta=0.0, I_sp=300.0, V_rest=None
+):
     """The flight as planet mode builds it: Sphere.of_planet and the planet's scales."""
     sphere = sp.Sphere.of_planet(planet, beta, rotation, atmosphere)
-    kw = dict(g_ratio=planet.g / G0, eta=eta, Lambda=Lambda, theta_0=gamma0,
-              zeta_0=h0 / planet.H, sphere=sphere)
+    kw = dict(
+        g_ratio=planet.g / G0,
+        eta=eta,
+        Lambda=Lambda,
+        theta_0=gamma0,
+        zeta_0=h0 / planet.H,
+        sphere=sphere,
+    )
     if V_rest is not None:
         kw["upsilon_rest"] = V_rest / planet.V_H
     return Flight(4, V0 / planet.V_H, planet.upsilon_o, I_sp / planet.t_H, **kw)
@@ -53,24 +61,49 @@ def planet_flight(planet, V0, h0, gamma0, Lambda, beta, rotation=0, atmosphere=0
 
 def si(flight, planet):
     """(t, V, gamma, h, D, m) of the flight's present state."""
-    return (flight.tau * planet.t_H, flight.upsilon * planet.V_H, flight.theta,
-            flight.zeta * planet.H, 2.0 * planet.H * flight.Delta, flight.mass_ratio)
+    return (
+        flight.tau * planet.t_H,
+        flight.upsilon * planet.V_H,
+        flight.theta,
+        flight.zeta * planet.H,
+        2.0 * planet.H * flight.Delta,
+        flight.mass_ratio,
+    )
 
 
 def density_of(planet, atmosphere):
     return (planet.standard_atmosphere() if atmosphere else planet.atmosphere()).density
 
 
-def reference(planet, V0, h0, gamma0, Lambda, beta, t, rotation=0, atmosphere=0, eta=0.0,
-              I_sp=300.0, events=()):
+def reference(
+    planet,
+    V0,
+    h0,
+    gamma0,
+    Lambda,
+    beta,
+    t,
+    rotation=0,
+    atmosphere=0,
+    eta=0.0,
+    I_sp=300.0,
+    events=(),
+):
     """The oracle at the times t (and its event times, for SI event functions g(t, y))."""
     d = DIRECTION[rotation]
     f = cartesian_rhs(planet, Lambda, beta, d, eta, I_sp, density_of(planet, atmosphere))
     for ev in events:
         ev.terminal = True
-    sol = solve_ivp(f, (0.0, t[-1]), cartesian_start(planet, V0, h0, gamma0, d),
-                    method="DOP853", rtol=REF_RTOL, atol=REF_ATOL, t_eval=t,
-                    events=list(events) or None)
+    sol = solve_ivp(
+        f,
+        (0.0, t[-1]),
+        cartesian_start(planet, V0, h0, gamma0, d),
+        method="DOP853",
+        rtol=REF_RTOL,
+        atol=REF_ATOL,
+        t_eval=t,
+        events=list(events) or None,
+    )
     assert sol.success
     return sol
 
@@ -102,8 +135,9 @@ CASE_IDS = ["earth-glide", "earth-boost", "mars-glide", "venus-glide", "titan-gl
 @pytest.mark.parametrize("atmosphere", [0, 1], ids=ATMOSPHERE_IDS)
 @pytest.mark.parametrize("rotation", ROTATIONS, ids=ROTATION_IDS)
 @pytest.mark.parametrize("planet, V0, h0, gamma0, Lam, beta, t_end, eta", CASES, ids=CASE_IDS)
-def test_flight_against_the_inertial_cartesian_oracle(planet, V0, h0, gamma0, Lam, beta, t_end,
-                                                      eta, rotation, atmosphere):
+def test_flight_against_the_inertial_cartesian_oracle(
+    planet, V0, h0, gamma0, Lam, beta, t_end, eta, rotation, atmosphere
+):
     t = np.linspace(0.0, t_end, 21)
     sol = reference(planet, V0, h0, gamma0, Lam, beta, t, rotation, atmosphere, eta)
     want = planet_relative(planet, t, sol.y, DIRECTION[rotation])
@@ -112,8 +146,9 @@ def test_flight_against_the_inertial_cartesian_oracle(planet, V0, h0, gamma0, La
     for tk in t:
         assert f.advance(tk / planet.t_H) is None
         rows.append(si(f, planet)[1:])
-    assert_close(np.array(rows).T, want, f"{planet.name} rotation {rotation} atm {atmosphere}",
-                 planet.R)
+    assert_close(
+        np.array(rows).T, want, f"{planet.name} rotation {rotation} atm {atmosphere}", planet.R
+    )
 
 
 def test_the_standard_atmosphere_and_rotation_change_the_flight_beyond_the_tolerance():
@@ -141,8 +176,7 @@ def level3_and_level4(v_o, taus):
     """The same entry at dynamics 3 and 4 (isothermal, non-rotating, started at the altitude
     of mu_0): rows of (v, theta, mu, Delta, ln m) at taus."""
     f3 = Flight(3, upsilon_o=v_o, mu_0=MU_0, mu_ground=MU_GROUND, **ENTRY)
-    f4 = Flight(4, upsilon_o=v_o, zeta_0=math.log(MU_GROUND / MU_0), mu_ground=MU_GROUND,
-                **ENTRY)
+    f4 = Flight(4, upsilon_o=v_o, zeta_0=math.log(MU_GROUND / MU_0), mu_ground=MU_GROUND, **ENTRY)
     rows = []
     for f in (f3, f4):
         out = []
@@ -161,8 +195,14 @@ def test_R_to_infinity_is_dynamics_3():
     for k in (5.0, 50.0, 500.0):  # upsilon_o up to 9700 (its range ends at 1e4)
         (v3, th3, mu3, D3, m3), (v4, th4, mu4, D4, m4) = level3_and_level4(19.4 * k, taus)
         np.testing.assert_allclose(m4, m3, rtol=0, atol=1e-15)  # the same mass flow
-        departures.append(max(np.max(np.abs(v4 / v3 - 1)), np.max(np.abs(th4 - th3)),
-                              np.max(np.abs(mu4 / mu3 - 1)), np.max(np.abs(D4 / D3 - 1))))
+        departures.append(
+            max(
+                np.max(np.abs(v4 / v3 - 1)),
+                np.max(np.abs(th4 - th3)),
+                np.max(np.abs(mu4 / mu3 - 1)),
+                np.max(np.abs(D4 / D3 - 1)),
+            )
+        )
     assert departures[0] / departures[1] == pytest.approx(100.0, rel=0.05)
     assert departures[1] / departures[2] == pytest.approx(100.0, rel=0.05)
     # and of the order of h/R itself (zeta ~ 10 here: h/R = 5.6e-4 at k = 5)
@@ -182,10 +222,12 @@ def test_small_h_over_R_departs_at_the_first_order_rates():
     eps = zeta / (2.0 * v_o * v_o)
     assert (v4[0] - v3[0]) / tau == pytest.approx(2.0 * eps * math.sin(theta), rel=0.04)
     assert (th4[0] - th3[0]) / tau == pytest.approx(
-        eps * (2.0 - v * v / v_o**2) * math.cos(theta) / v, rel=0.04)
+        eps * (2.0 - v * v / v_o**2) * math.cos(theta) / v, rel=0.04
+    )
 
 
 # ---- the stops --------------------------------------------------------------------------------
+
 
 def event(planet, rotation, kind, value=None):
     """The oracle's stop as a function of its inertial state: rest (planet-relative speed at
@@ -201,6 +243,7 @@ def event(planet, rotation, kind, value=None):
             return float(h)
         r = planet.R + float(h)
         return float(V) + d * planet.rotation_rate * r - math.sqrt(planet.g * planet.R**2 / r)
+
     g.direction = {"rest": -1, "ground": -1, "orbit": +1}[kind]
     return g
 
@@ -217,12 +260,22 @@ STOPS = [  # kind, planet, V0, h0, gamma0, L/D, beta, eta, V_rest
 @pytest.mark.parametrize("stop", STOPS, ids=[s[0] for s in STOPS])
 def test_stops_at_the_oracles_event_time(stop, rotation, atmosphere):
     kind, planet, V0, h0, gamma0, Lam, beta, eta, V_rest = stop
-    sol = reference(planet, V0, h0, gamma0, Lam, beta, [0.0, 5000.0], rotation, atmosphere,
-                    eta, events=[event(planet, rotation, kind, V_rest)])
-    (t_ref,), = sol.t_events
+    sol = reference(
+        planet,
+        V0,
+        h0,
+        gamma0,
+        Lam,
+        beta,
+        [0.0, 5000.0],
+        rotation,
+        atmosphere,
+        eta,
+        events=[event(planet, rotation, kind, V_rest)],
+    )
+    ((t_ref,),) = sol.t_events
     want = planet_relative(planet, t_ref, sol.y_events[0][0], DIRECTION[rotation])
-    f = planet_flight(planet, V0, h0, gamma0, Lam, beta, rotation, atmosphere, eta,
-                      V_rest=V_rest)
+    f = planet_flight(planet, V0, h0, gamma0, Lam, beta, rotation, atmosphere, eta, V_rest=V_rest)
     assert f.advance(1e4) == kind == f.reason
     t, *got = si(f, planet)
     # the oracle locates its event on its dense output, to its integration error: measured,
@@ -240,8 +293,10 @@ def test_stops_at_the_oracles_event_time(stop, rotation, atmosphere):
         assert f.upsilon == sp.upsilon_circular(r_R, planet.upsilon_o, f.sphere.omega)
     # a stopped flight stays stopped, with finite outputs
     assert f.advance(2e4) == kind and f.tau == t / planet.t_H
-    assert all(math.isfinite(x) for x in (f.upsilon, f.theta, f.mu, f.Delta, f.zeta,
-                                           f.mass_ratio, f.load_factor))
+    assert all(
+        math.isfinite(x)
+        for x in (f.upsilon, f.theta, f.mu, f.Delta, f.zeta, f.mass_ratio, f.load_factor)
+    )
 
 
 def test_orbit_is_the_circular_speed_of_the_rotating_planet():
@@ -254,8 +309,9 @@ def test_orbit_is_the_circular_speed_of_the_rotating_planet():
         v_c[rotation] = f.upsilon * EARTH.V_H, EARTH.R + f.zeta * EARTH.H
     for rotation, sign in ((1, -1.0), (2, +1.0)):
         V, r = v_c[rotation]
-        assert V == pytest.approx(math.sqrt(EARTH.g * EARTH.R**2 / r)
-                                  + sign * EARTH.rotation_rate * r, rel=1e-12)
+        assert V == pytest.approx(
+            math.sqrt(EARTH.g * EARTH.R**2 / r) + sign * EARTH.rotation_rate * r, rel=1e-12
+        )
     V, r = v_c[0]
     assert V == pytest.approx(math.sqrt(EARTH.g * EARTH.R**2 / r), rel=1e-12)
 
@@ -271,6 +327,7 @@ def test_a_start_above_the_circular_speed_is_refused():
 
 
 # ---- inputs changing at every communication point ------------------------------------------------
+
 
 @pytest.mark.parametrize("atmosphere", [0, 1], ids=ATMOSPHERE_IDS)
 @pytest.mark.parametrize("h", [0.1, 1.0])
@@ -292,8 +349,9 @@ def test_inputs_changing_every_step_equal_the_piecewise_oracle(h, atmosphere):
         assert f.advance((k + 1) * h) is None
         got.append(si(f, planet)[1:])
         rhs = cartesian_rhs(planet, lam, beta, d, eta, I_sp, density_of(planet, atmosphere))
-        sol = solve_ivp(rhs, (k * dt, (k + 1) * dt), y, method="DOP853", rtol=REF_RTOL,
-                        atol=REF_ATOL)
+        sol = solve_ivp(
+            rhs, (k * dt, (k + 1) * dt), y, method="DOP853", rtol=REF_RTOL, atol=REF_ATOL
+        )
         y = sol.y[:, -1]
         want.append(planet_relative(planet, (k + 1) * dt, y, d))
     assert_close(np.array(got).T, np.array(want).T, f"h = {h}", planet.R)
@@ -318,6 +376,7 @@ def test_an_unchanged_input_set_again_costs_no_restart():
 
 
 # ---- rollback ------------------------------------------------------------------------------------
+
 
 def fly_changing(f, k0, k1, h=0.1):
     out = []
@@ -349,18 +408,30 @@ def test_state_round_trip_replays_bit_identically(atmosphere):
 BASE = dict(dynamics=4, upsilon_0=10.0, upsilon_o=19.4, i_sp=10.0, zeta_0=8.0, mu_ground=40.0)
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(zeta_0=None), "zeta_0"), (dict(zeta_0=-0.1), "zeta_0"), (dict(zeta_0=math.nan), "zeta_0"),
-    (dict(zeta_0=2.0 * 19.4**2 * 1.01), "zeta_0"), (dict(theta_0=2.0), "theta_0"),
-    (dict(upsilon_0=19.4), "upsilon_0"), (dict(upsilon_0=0.0), "upsilon_0"),
-    (dict(upsilon_0=math.inf), "upsilon_0"), (dict(mu_ground=None), "sphere"),
-    (dict(mu_ground=-1.0), "mu_ground"), (dict(mu_ground=math.inf), "mu_ground"),
-    (dict(mu_ground=None, sphere="earth"), "sphere"),
-    (dict(sphere=sp.Sphere.isothermal(40.0)), "mu_ground"),
-    (dict(mu_ground=None, sphere=sp.Sphere.isothermal(40.0, omega=0.06)), "omega"),
-    (dict(eta=-1.0), "eta"), (dict(Lambda=0.0), "Lambda"), (dict(i_sp=0.0), "i_sp"),
-    (dict(upsilon_rest=10.0), "upsilon_rest"), (dict(rtol=1.0), "rtol"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(zeta_0=None), "zeta_0"),
+        (dict(zeta_0=-0.1), "zeta_0"),
+        (dict(zeta_0=math.nan), "zeta_0"),
+        (dict(zeta_0=2.0 * 19.4**2 * 1.01), "zeta_0"),
+        (dict(theta_0=2.0), "theta_0"),
+        (dict(upsilon_0=19.4), "upsilon_0"),
+        (dict(upsilon_0=0.0), "upsilon_0"),
+        (dict(upsilon_0=math.inf), "upsilon_0"),
+        (dict(mu_ground=None), "sphere"),
+        (dict(mu_ground=-1.0), "mu_ground"),
+        (dict(mu_ground=math.inf), "mu_ground"),
+        (dict(mu_ground=None, sphere="earth"), "sphere"),
+        (dict(sphere=sp.Sphere.isothermal(40.0)), "mu_ground"),
+        (dict(mu_ground=None, sphere=sp.Sphere.isothermal(40.0, omega=0.06)), "omega"),
+        (dict(eta=-1.0), "eta"),
+        (dict(Lambda=0.0), "Lambda"),
+        (dict(i_sp=0.0), "i_sp"),
+        (dict(upsilon_rest=10.0), "upsilon_rest"),
+        (dict(rtol=1.0), "rtol"),
+    ],
+)
 def test_dynamics4_refuses_bad_arguments_naming_them(kwargs, name):
     args = dict(BASE, **kwargs)
     with pytest.raises(ValueError) as e:
@@ -379,18 +450,25 @@ def test_the_circular_speed_bounds_the_start():
         Flight(**dict(BASE, upsilon_0=v_c))
 
 
-@pytest.mark.parametrize("call, name", [
-    (lambda: sp.Sphere.of_planet(EARTH, 300.0, rotation=3), "rotation"),
-    (lambda: sp.Sphere.of_planet(EARTH, 300.0, rotation=-1), "rotation"),
-    (lambda: sp.Sphere.of_planet(EARTH, 300.0, atmosphere=2), "atmosphere"),
-    (lambda: sp.Sphere.of_planet(EARTH, 0.0), "ballistic_coefficient"),
-    (lambda: sp.Sphere.of_planet(EARTH, math.nan), "ballistic_coefficient"),
-    (lambda: sp.Sphere.of_planet(planets.Planet("Rock", 9.0, 6e6, 1e5, 250.0, 287.0, 1.4),
-                                 300.0, atmosphere=1), "atmosphere"),
-    (lambda: sp.Sphere.isothermal(0.0), "mu_ground"),
-    (lambda: sp.Sphere.isothermal(1.0, omega=math.inf), "omega"),
-    (lambda: sp.Sphere.standard(EARTH.standard_atmosphere(), 0.0, 1.0), "H"),
-])
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: sp.Sphere.of_planet(EARTH, 300.0, rotation=3), "rotation"),
+        (lambda: sp.Sphere.of_planet(EARTH, 300.0, rotation=-1), "rotation"),
+        (lambda: sp.Sphere.of_planet(EARTH, 300.0, atmosphere=2), "atmosphere"),
+        (lambda: sp.Sphere.of_planet(EARTH, 0.0), "ballistic_coefficient"),
+        (lambda: sp.Sphere.of_planet(EARTH, math.nan), "ballistic_coefficient"),
+        (
+            lambda: sp.Sphere.of_planet(
+                planets.Planet("Rock", 9.0, 6e6, 1e5, 250.0, 287.0, 1.4), 300.0, atmosphere=1
+            ),
+            "atmosphere",
+        ),
+        (lambda: sp.Sphere.isothermal(0.0), "mu_ground"),
+        (lambda: sp.Sphere.isothermal(1.0, omega=math.inf), "omega"),
+        (lambda: sp.Sphere.standard(EARTH.standard_atmosphere(), 0.0, 1.0), "H"),
+    ],
+)
 def test_sphere_refuses_bad_arguments_naming_them(call, name):
     with pytest.raises(ValueError) as e:
         call()
@@ -402,8 +480,9 @@ def test_an_engine_burning_the_vehicle_away_ends_at_rest(zeta_0):
     # d ln m/d tau = -1000: the drag per unit mass grows as m0/m (mu = mu_ref(zeta) m0/m), so,
     # as at dynamics 2 and 3, the flight ends at rest long before LN_MASS_RATIO_MIN (-700),
     # near the ground or 300 scale heights up, cleanly: finite outputs
-    f = Flight(4, 5.0, 19.4, i_sp=1e-3, eta=1.0, Lambda=1.0, theta_0=0.3, zeta_0=zeta_0,
-               mu_ground=40.0)
+    f = Flight(
+        4, 5.0, 19.4, i_sp=1e-3, eta=1.0, Lambda=1.0, theta_0=0.3, zeta_0=zeta_0, mu_ground=40.0
+    )
     assert f.advance(1.0) == "rest"
     assert -700.0 < math.log(f.mass_ratio) < -10.0
     assert all(math.isfinite(x) for x in (f.upsilon, f.theta, f.mu, f.Delta, f.zeta))
@@ -417,6 +496,7 @@ def test_no_small_angle_warning_at_dynamics_4():
 
 
 # ---- the atmosphere on the hot path ------------------------------------------------------------
+
 
 def probe_altitudes(a):
     """Every 10 m over the table, and each node with its neighbouring doubles."""
@@ -464,7 +544,8 @@ def test_sphere_density_beyond_the_table(planet):
     assert s.mu_at(-0.5, 0.0) > s.mu_ground > s.mu_at(0.5, 0.0)
     if not isinstance(a, atm.US1976):
         assert s.mu_at(-0.5, 0.0) == pytest.approx(
-            a.density(-0.5 * planet.H) * sp.mu_scale(planet.V_H, planet.g, 300.0), rel=1e-13)
+            a.density(-0.5 * planet.H) * sp.mu_scale(planet.V_H, planet.g, 300.0), rel=1e-13
+        )
 
 
 @pytest.mark.parametrize("planet", [EARTH, MARS, VENUS, TITAN], ids=lambda p: p.name)
@@ -541,16 +622,36 @@ def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path)
     (tmp_path / "driver.c").write_text(C_DRIVER)
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
     exe = tmp_path / "driver"
-    subprocess.run(compiler() + flags + ["-Werror", "-DTAV_DOP853_LEVEL4", f"-I{SRC}",
-                                         f"-I{tmp_path}", str(tmp_path / "driver.c"),
-                                         str(SRC / "tav_checks.c"), "-lm", "-o", str(exe)],
-                   check=True, capture_output=True, text=True)
-    out = [float.fromhex(x) for x in subprocess.run([str(exe)], check=True, capture_output=True,
-                                                     text=True).stdout.split()]
+    subprocess.run(
+        compiler()
+        + flags
+        + [
+            "-Werror",
+            "-DTAV_DOP853_LEVEL4",
+            f"-I{SRC}",
+            f"-I{tmp_path}",
+            str(tmp_path / "driver.c"),
+            str(SRC / "tav_checks.c"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    out = [
+        float.fromhex(x)
+        for x in subprocess.run(
+            [str(exe)], check=True, capture_output=True, text=True
+        ).stdout.split()
+    ]
 
     def fun(y):
-        return [y[(i + 1) % 5] * 0.3 - 0.2 * y[i] + 0.1 * i + y[i] * y[(i + 2) % 5] * 0.01
-                for i in range(5)]
+        return [
+            y[(i + 1) % 5] * 0.3 - 0.2 * y[i] + 0.1 * i + y[i] * y[(i + 2) % 5] * 0.01
+            for i in range(5)
+        ]
 
     step, dense = KERNELS[5, 5]
     y = [0.3, -0.5, 2.0, 0.0, -1.25]

@@ -1,6 +1,7 @@
 """Closed-form maps (tavtools.maps): the columns against tavmodel.closed_forms point by point,
 the peak load factor against the FMU, the validity flags, the throughput, the map's table (CSV,
 Parquet) and `tav map` end to end. The contour plots are in test_figures.py."""
+
 import time
 
 import numpy as np
@@ -47,8 +48,12 @@ def test_columns_equal_the_closed_forms_point_by_point(grid):
     assert not np.isnan(t["tau_orbit"][ok]).any()
     # Eggers' glide range for eta = 0 [VII.7]
     g = ok & (t["eta"] == 0)
-    eggers = -0.5 * t["Lambda"][g] * t["upsilon_o"][g] ** 2 * np.log1p(
-        -(t["upsilon_0"][g] / t["upsilon_o"][g]) ** 2)
+    eggers = (
+        -0.5
+        * t["Lambda"][g]
+        * t["upsilon_o"][g] ** 2
+        * np.log1p(-((t["upsilon_0"][g] / t["upsilon_o"][g]) ** 2))
+    )
     assert np.allclose(t["Delta_glide"][g], eggers, rtol=1e-12)
 
 
@@ -59,8 +64,9 @@ def test_dimensional_columns_use_the_planet_scales(grid):
         assert np.all(t["upsilon_o"][sel] == body.upsilon_o)
         with np.errstate(invalid="ignore"):
             assert np.allclose(t["t_orbit"][sel], t["tau_orbit"][sel] * body.t_H, equal_nan=True)
-            assert np.allclose(t["D_glide"][sel], t["Delta_glide"][sel] * 2 * body.H,
-                               equal_nan=True)
+            assert np.allclose(
+                t["D_glide"][sel], t["Delta_glide"][sel] * 2 * body.H, equal_nan=True
+            )
     bare = t["planet"] == "upsilon_o=19.4"
     assert np.all(np.isnan(t["t_orbit"][bare])) and np.all(np.isnan(t["D_glide"][bare]))
     assert np.isfinite(t["tau_rest"][bare & t["applicable"] & (t["eta"] == 0)]).all()
@@ -75,8 +81,9 @@ def test_peak_load_factor(grid):
     # load factor = mu v^2 sqrt(1+L^2), mu from V.7 = (1-u) sqrt(1+L^2)/L: largest at the lowest u
     assert np.allclose(n[glide], np.sqrt(1 + L[glide] ** 2) / L[glide], rtol=1e-15)
     u0 = (v0 / vo) ** 2
-    assert np.allclose(n[~glide], (1 - u0[~glide]) * np.sqrt(1 + L[~glide] ** 2) / L[~glide],
-                       rtol=1e-12)
+    assert np.allclose(
+        n[~glide], (1 - u0[~glide]) * np.sqrt(1 + L[~glide] ** 2) / L[~glide], rtol=1e-12
+    )
 
 
 @pytest.mark.parametrize("eta, v0", [(0.0, 12.0), (0.6, 6.0)])
@@ -84,8 +91,12 @@ def test_peak_load_factor_against_the_fmu(tav_fmu, eta, v0):
     """The FMU (dynamics 1) flown to rest or orbit: its largest load_factor output is the map's
     peak (at rest the FMU stops at upsilon_rest = 0.01, so u there is 2.7e-7)."""
     md = read_model_description(tav_fmu)
-    m = Mission(parameters={"planet": 0, "dynamics": 1, "upsilon_0": v0},
-                constants={"eta": eta, "Lambda": 3.0}, stop_time=200.0, output_interval=0.5)
+    m = Mission(
+        parameters={"planet": 0, "dynamics": 1, "upsilon_0": v0},
+        constants={"eta": eta, "Lambda": 3.0},
+        stop_time=200.0,
+        output_interval=0.5,
+    )
     result, _ = run(tav_fmu, m, md=md)
     assert result["event"][-1] == (2 if eta == 0 else 1)
     peak = maps.compute([3.0], [eta], [v0], [19.4]).data["peak_load_factor"].item()
@@ -107,8 +118,7 @@ def test_validity_flags(grid):
     # V.11 with i_sp instead of V.14
     m = maps.compute([4.0], [0.5], [10.0], ["Earth"], i_sp=10.0)
     e = planets.EARTH
-    assert m.data["theta_0"].item() == eq.theta_V11(10.0, 0.5, 4.0, e.upsilon_o, 10.0,
-                                                    e.g_ratio)
+    assert m.data["theta_0"].item() == eq.theta_V11(10.0, 0.5, 4.0, e.upsilon_o, 10.0, e.g_ratio)
     # the limits are arguments
     m = maps.compute([4.0], [0.0], [2.0], ["Earth"], theta_limit=0.01, upsilon_limit=1.0)
     assert m.data["breaks_theta"].item() and not m.data["breaks_upsilon"].item()
@@ -160,9 +170,27 @@ def test_table_round_trip(grid, tmp_path):
 
 def test_map_command_end_to_end(tmp_path, capsys):
     out, png = tmp_path / "m.csv", tmp_path / "m.png"
-    assert tav_main("map", "--planet", "Earth", "Mars", "--Lambda", "1:8:8", "--eta", "0.6",
-                    "--upsilon-0", "1:12:12", "-o", out, "--plot", png,
-                    "--quantity", "t_orbit") == 0
+    assert (
+        tav_main(
+            "map",
+            "--planet",
+            "Earth",
+            "Mars",
+            "--Lambda",
+            "1:8:8",
+            "--eta",
+            "0.6",
+            "--upsilon-0",
+            "1:12:12",
+            "-o",
+            out,
+            "--plot",
+            png,
+            "--quantity",
+            "t_orbit",
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "192 grid points" in text and "points/s" in text
     t = read_csv(out)

@@ -11,6 +11,7 @@ Tolerance: 2 ulps (the C performs the same IEEE operations in the same order wit
 so it should be 0: measured 0 everywhere); a wrong operand order, a wrong equation or a wrong
 constant shows as millions of ulps.
 """
+
 import ctypes
 import json
 import math
@@ -39,6 +40,7 @@ N_STATES = 100_000  # random states, over all flights (each: rhs, events, output
 
 # -- the C library ---------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
     from fmu_native import generate
@@ -48,20 +50,33 @@ def lib(tmp_path_factory):
     src = d / "sources"
     _, files = generate.write_sources(src, 2)
     files = [f for f in files if f not in ("tav_logic.c", "fmi2Functions.c")]
-    so = compile_library(src, files, d / "tav_test_api.so",
-                         extra=[ROOT / "tests" / "native" / "test_api.c"])
+    so = compile_library(
+        src, files, d / "tav_test_api.so", extra=[ROOT / "tests" / "native" / "test_api.c"]
+    )
     L = ctypes.CDLL(str(so))
     P, D, Int, DP = ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.POINTER(ctypes.c_double)
-    sig = {"tn_new": (P, [Int, Int]), "tn_free": (None, [P]), "tn_n_vr": (Int, []),
-           "tn_log": (ctypes.c_char_p, [P]), "tn_clear_log": (None, [P]),
-           "tn_set": (Int, [P, ctypes.c_uint, D]), "tn_initialize": (Int, [P, D]),
-           "tn_step": (Int, [P, D, D]), "tn_has_flight": (Int, [P]), "tn_flight_n": (Int, [P]),
-           "tn_reason": (Int, [P]), "tn_values": (None, [P, DP]),
-           "tn_rhs": (None, [P, Int, DP, DP]), "tn_events": (None, [P, Int, DP, DP]),
-           "tn_outputs": (None, [P, Int, DP, DP, DP, ctypes.POINTER(Int)]),
-           "tn_repr": (None, [D, ctypes.c_char_p, Int]), "tn_n_equations": (Int, []),
-           "tn_equation_name": (ctypes.c_char_p, [Int]), "tn_equation_nargs": (Int, [Int]),
-           "tn_equation": (None, [Int, Int, DP, DP])}
+    sig = {
+        "tn_new": (P, [Int, Int]),
+        "tn_free": (None, [P]),
+        "tn_n_vr": (Int, []),
+        "tn_log": (ctypes.c_char_p, [P]),
+        "tn_clear_log": (None, [P]),
+        "tn_set": (Int, [P, ctypes.c_uint, D]),
+        "tn_initialize": (Int, [P, D]),
+        "tn_step": (Int, [P, D, D]),
+        "tn_has_flight": (Int, [P]),
+        "tn_flight_n": (Int, [P]),
+        "tn_reason": (Int, [P]),
+        "tn_values": (None, [P, DP]),
+        "tn_rhs": (None, [P, Int, DP, DP]),
+        "tn_events": (None, [P, Int, DP, DP]),
+        "tn_outputs": (None, [P, Int, DP, DP, DP, ctypes.POINTER(Int)]),
+        "tn_repr": (None, [D, ctypes.c_char_p, Int]),
+        "tn_n_equations": (Int, []),
+        "tn_equation_name": (ctypes.c_char_p, [Int]),
+        "tn_equation_nargs": (Int, [Int]),
+        "tn_equation": (None, [Int, Int, DP, DP]),
+    }
     for name, (res, args) in sig.items():
         f = getattr(L, name)
         f.restype, f.argtypes = res, args
@@ -83,6 +98,7 @@ def ulps(a, b):
 
 # -- 1. every translated function on random arguments ---------------------------------------------
 
+
 def _python_of(c_name):
     """The Python callable a generated C function was translated from, taking the C function's
     arguments in the C order."""
@@ -98,18 +114,27 @@ def _python_of(c_name):
     if c_name == "scales_pressure":
         return lambda g, beta, mu, mr: sc.pressure(
             types.SimpleNamespace(planet=types.SimpleNamespace(g=g), ballistic_coefficient=beta),
-            mu, mr)
+            mu,
+            mr,
+        )
     if c_name.startswith("scales_to_dimensional_"):
-        key = c_name[len("scales_to_dimensional_"):]
+        key = c_name[len("scales_to_dimensional_") :]
 
         def f(V_H, t_H, H, m0, g, beta, atm_H, atm_p0, v, mu, tau, Delta, mr):
             atm = types.SimpleNamespace(H=atm_H, p0=atm_p0)
             atm.altitude_from_pressure = types.MethodType(iso.altitude_from_pressure, atm)
-            self = types.SimpleNamespace(V_H=V_H, t_H=t_H, H=H, m0=m0, atmosphere=atm,
-                                         planet=types.SimpleNamespace(g=g),
-                                         ballistic_coefficient=beta)
+            self = types.SimpleNamespace(
+                V_H=V_H,
+                t_H=t_H,
+                H=H,
+                m0=m0,
+                atmosphere=atm,
+                planet=types.SimpleNamespace(g=g),
+                ballistic_coefficient=beta,
+            )
             self.pressure = types.MethodType(sc.pressure, self)
             return sc.to_dimensional(self, v, mu, tau, Delta, mr)[key]
+
         return f
     raise KeyError(c_name)
 
@@ -126,8 +151,13 @@ def test_every_translated_function_equals_its_python(lib):
     rng = random.Random(SEED)
     n = lib.tn_n_equations()
     names = [lib.tn_equation_name(i).decode() for i in range(n)]
-    assert {"eq_dv_dtau_IV4", "eq_theta_V11", "sc_load_factor", "atm_pressure",
-            "scales_to_dimensional_h"} <= set(names)
+    assert {
+        "eq_dv_dtau_IV4",
+        "eq_theta_V11",
+        "sc_load_factor",
+        "atm_pressure",
+        "scales_to_dimensional_h",
+    } <= set(names)
     per_function = 3000
     compared = raised = 0
     for i, name in enumerate(names):
@@ -135,8 +165,9 @@ def test_every_translated_function_equals_its_python(lib):
             continue
         k = lib.tn_equation_nargs(i)
         py = _python_of(name)
-        divides = names.index(name + "_divides_by_zero") if name + "_divides_by_zero" in names \
-            else None
+        divides = (
+            names.index(name + "_divides_by_zero") if name + "_divides_by_zero" in names else None
+        )
         args = np.array([[_random_argument(rng) for _ in range(k)] for _ in range(per_function)])
         out = np.zeros(per_function)
         lib.tn_equation(i, per_function, ptr(args), ptr(out))
@@ -161,8 +192,12 @@ def test_every_translated_function_equals_its_python(lib):
             expected.append(value)
             keep.append(j)
         d = ulps(out[keep], expected)
-        assert d.max(initial=0) <= ULPS, (name, args[keep][int(np.argmax(d))], out[keep][
-            int(np.argmax(d))], expected[int(np.argmax(d))])
+        assert d.max(initial=0) <= ULPS, (
+            name,
+            args[keep][int(np.argmax(d))],
+            out[keep][int(np.argmax(d))],
+            expected[int(np.argmax(d))],
+        )
         compared += len(keep)
     assert compared > 0.7 * per_function * len([x for x in names if "divides" not in x])
 
@@ -170,12 +205,27 @@ def test_every_translated_function_equals_its_python(lib):
 def test_python_repr_of_floats(lib):
     """The messages print numbers as Python's repr does (tav_checks.c)."""
     rng = random.Random(SEED)
-    values = [0.1, 25.0, 1e16, 1e15, 1e-5, 1e-4, -0.0, 5e-324, 1.7976931348623157e308, 19.4,
-              math.inf, -math.inf, math.nan, 123456789012345678.0]
+    values = [
+        0.1,
+        25.0,
+        1e16,
+        1e15,
+        1e-5,
+        1e-4,
+        -0.0,
+        5e-324,
+        1.7976931348623157e308,
+        19.4,
+        math.inf,
+        -math.inf,
+        math.nan,
+        123456789012345678.0,
+    ]
     values += [rng.uniform(-1e3, 1e3) for _ in range(20000)]
     values += [10.0 ** rng.uniform(-320, 308) for _ in range(20000)]
-    values += [np.frombuffer(rng.getrandbits(64).to_bytes(8, "little"), float)[0]
-               for _ in range(20000)]
+    values += [
+        np.frombuffer(rng.getrandbits(64).to_bytes(8, "little"), float)[0] for _ in range(20000)
+    ]
     buf = ctypes.create_string_buffer(64)
     bad = []
     for v in values:
@@ -197,9 +247,11 @@ class Logic(TavLogic):
 
     def __init__(self):
         self.log = []
-        super().__init__(lambda m: self.log.append((3, "logStatusError", m)),
-                         lambda m: self.log.append((1, "logStatusWarning", m)),
-                         lambda m: self.log.append((0, "logEvents", m)))
+        super().__init__(
+            lambda m: self.log.append((3, "logStatusError", m)),
+            lambda m: self.log.append((1, "logStatusWarning", m)),
+            lambda m: self.log.append((0, "logEvents", m)),
+        )
 
     @property
     def nd_flight(self):
@@ -247,8 +299,9 @@ def random_parameters(rng):
 def messages(lib, T):
     text = lib.tn_log(T).decode()
     lib.tn_clear_log(T)
-    return [tuple([int(a), b, c]) for a, b, c in
-            (line.split("\t", 2) for line in text.splitlines())]
+    return [
+        tuple([int(a), b, c]) for a, b, c in (line.split("\t", 2) for line in text.splitlines())
+    ]
 
 
 def c_values(lib, T):
@@ -326,8 +379,18 @@ def python_outputs(logic, y, tau):
 
 def test_random_parameters_states_and_flights(lib):
     rng = random.Random(SEED)
-    stats = dict(parameter_sets=0, refused=0, flights=0, states=0, steps=0, step_errors=0,
-                 stops=0, input_changes=0, input_stops=0, mass_limit=0)
+    stats = dict(
+        parameter_sets=0,
+        refused=0,
+        flights=0,
+        states=0,
+        steps=0,
+        step_errors=0,
+        stops=0,
+        input_changes=0,
+        input_stops=0,
+        mass_limit=0,
+    )
     t0 = time.perf_counter()
     while stats["states"] < N_STATES:
         params = random_parameters(rng)
@@ -360,8 +423,13 @@ def test_random_parameters_states_and_flights(lib):
             gc = np.zeros((len(ys), EVMAX))
             lib.tn_events(T, len(ys), ptr(ys), ptr(gc))
             events = f._events()
-            gp = np.array([[ev.g([float(x) for x in y[:n]]) for ev in events]
-                           + [0.0] * (EVMAX - len(events)) for y in ys])
+            gp = np.array(
+                [
+                    [ev.g([float(x) for x in y[:n]]) for ev in events]
+                    + [0.0] * (EVMAX - len(events))
+                    for y in ys
+                ]
+            )
             d = ulps(gc, gp)
             WORST["ulps"] = max(WORST["ulps"], float(d.max()))
             assert d.max() <= ULPS, ("events", params, ys[np.argmax(d.max(axis=1))])
@@ -369,8 +437,14 @@ def test_random_parameters_states_and_flights(lib):
             ys = random_states(rng, logic, STATES_PER_FLIGHT, trial=False)
             oc = np.zeros((len(ys), lib.tn_n_vr()))
             ok = np.zeros(len(ys), dtype=np.int32)
-            lib.tn_outputs(T, len(ys), ptr(ys), ptr(taus), ptr(oc),
-                           ok.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+            lib.tn_outputs(
+                T,
+                len(ys),
+                ptr(ys),
+                ptr(taus),
+                ptr(oc),
+                ok.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
+            )
             assert ok.all()  # ln m >= -60: no mass ratio underflows to 0 here
             for y, tau, row in zip(ys, taus, oc):
                 assert_same(row, python_outputs(logic, y, tau), ("outputs", params, list(y)))
@@ -381,8 +455,10 @@ def test_random_parameters_states_and_flights(lib):
         finally:
             lib.tn_free(T)
     seconds = time.perf_counter() - t0
-    print("\ncomposition: " + json.dumps(dict(stats, max_ulps=WORST["ulps"],
-                                                seconds=round(seconds, 1))))
+    print(
+        "\ncomposition: "
+        + json.dumps(dict(stats, max_ulps=WORST["ulps"], seconds=round(seconds, 1)))
+    )
     assert stats["flights"] > 500 and stats["refused"] > 200 and stats["stops"] > 50
     assert stats["steps"] > 5000 and stats["input_changes"] > 1000
     # stops at an input change (event_time, the log) and steps refused at the least mass ratio

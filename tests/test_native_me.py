@@ -9,6 +9,7 @@ one to three orders of magnitude. Speeds below 0.1 are compared through the stop
 A stop is found where the solver's root finder puts it: fmpy records the row at that time
 before the event update, so its upsilon is the limit to the solver's tolerance.
 """
+
 import math
 import subprocess
 import sys
@@ -44,9 +45,18 @@ def me(fmu, stop, dt=0.05, inputs=None, rtol=RTOL, **start):
     def logger(*args):
         log.append(args[-1].decode())
 
-    res = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode",
-                       relative_tolerance=rtol, start_values=start, stop_time=stop,
-                       output_interval=dt, input=inputs, logger=logger, debug_logging=True)
+    res = simulate_fmu(
+        str(fmu),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        relative_tolerance=rtol,
+        start_values=start,
+        stop_time=stop,
+        output_interval=dt,
+        input=inputs,
+        logger=logger,
+        debug_logging=True,
+    )
     return res, log
 
 
@@ -58,8 +68,14 @@ def rel(a, b):
 def test_dynamics1_against_closed_forms(native, v0, Lambda, eta):
     t_orbit = float(cf.time_to_orbit(v0, Lambda, eta, V_O))
     end = min(t_orbit, float(cf.tau_from_upsilon(0.01, v0, Lambda, eta, V_O)))
-    res, log = me(native, end + 1.0 if math.isfinite(end) else 60.0, dynamics=1, upsilon_0=v0,
-                  Lambda=Lambda, eta=eta)
+    res, log = me(
+        native,
+        end + 1.0 if math.isfinite(end) else 60.0,
+        dynamics=1,
+        upsilon_0=v0,
+        Lambda=Lambda,
+        eta=eta,
+    )
     t = res["time"]
     v = cf.upsilon(t, v0, Lambda, eta, V_O)
     fast = v > 0.1
@@ -77,8 +93,9 @@ def test_dynamics1_against_closed_forms(native, v0, Lambda, eta):
 
 def test_boost_cut_off_to_glide_through_an_input_signal(native):
     """An input event: fmpy hands eta = 0 to the FMU from tau = 12 on."""
-    oracles.boost_cut_off_to_glide(lambda stop, dt, inputs=None, **s: me(native, stop, dt, inputs,
-                                                                           **s))
+    oracles.boost_cut_off_to_glide(
+        lambda stop, dt, inputs=None, **s: me(native, stop, dt, inputs, **s)
+    )
 
 
 @pytest.mark.parametrize("v0, Lambda, eta", oracles.DYNAMICS2_CASES)
@@ -96,15 +113,17 @@ def test_planet_mode_scales(native, index, dynamics):
     """Relations between the outputs (exact up to rounding) and dynamics 1's closed form: a
     solver tolerance of 1e-10 is enough, and CVODE needs no more than its 500 steps per output
     interval for the point mass decelerating hard in Venus' 92 bar (it does at 1e-13)."""
-    oracles.planet_scales(lambda stop, dt, **s: me(native, stop, dt, rtol=1e-10, **s), index,
-                          dynamics)
+    oracles.planet_scales(
+        lambda stop, dt, **s: me(native, stop, dt, rtol=1e-10, **s), index, dynamics
+    )
 
 
 @pytest.mark.parametrize("name", list(oracles.TERMINAL_EVENTS))
 def test_each_stop_is_found_within_the_solver_tolerance(native, name):
     expected, _ = oracles.expected_event(name)
-    res, log = me(native, 2000.0 if name == "ground" else 40.0, 1.0,
-                  **oracles.TERMINAL_EVENTS[name])
+    res, log = me(
+        native, 2000.0 if name == "ground" else 40.0, 1.0, **oracles.TERMINAL_EVENTS[name]
+    )
     last = res[-1]
     assert last["time"] == pytest.approx(expected["event_time"], rel=TOL, abs=0)
     for out, value in expected.items():
@@ -120,22 +139,42 @@ def test_point_mass_entry_on_earth_reaches_the_ground(native):
     IV.9 in seconds), a phugoid down to the ground."""
     p = planets.EARTH
     beta, V0, h0, Lam = 400.0, 3000.0, 40e3, 2.0
-    res, log = me(native, 3000.0, 2.0, planet=1, dynamics=3, V_0=V0, h_0=h0, Lambda=Lam,
-                  ballistic_coefficient=beta)
+    res, log = me(
+        native,
+        3000.0,
+        2.0,
+        planet=1,
+        dynamics=3,
+        V_0=V0,
+        h_0=h0,
+        Lambda=Lam,
+        ballistic_coefficient=beta,
+    )
     mu_g = p.p0 / (p.g * beta)
     mu0 = p.atmosphere().pressure(h0) / (p.g * beta)
 
     def rhs(t, y):
         v, th, lnmu, D = y[:4]
         mu = np.exp(lnmu)
-        return [(-mu * v * v - np.sin(th)) / p.t_H,
-                ((Lam * mu * v * v - (1 - v * v / p.upsilon_o ** 2) * np.cos(th)) / v) / p.t_H,
-                (-2 * v * np.sin(th)) / p.t_H, v * np.cos(th) / p.t_H]
+        return [
+            (-mu * v * v - np.sin(th)) / p.t_H,
+            ((Lam * mu * v * v - (1 - v * v / p.upsilon_o**2) * np.cos(th)) / v) / p.t_H,
+            (-2 * v * np.sin(th)) / p.t_H,
+            v * np.cos(th) / p.t_H,
+        ]
 
     ground = lambda t, y: np.exp(y[2]) / mu_g - 1.0  # noqa: E731
     ground.terminal, ground.direction = True, 1
-    sol = solve_ivp(rhs, (0, 3000.0), [V0 / p.V_H, 0.0, np.log(mu0), 0.0], method="DOP853",
-                    rtol=1e-12, atol=1e-14, events=ground, dense_output=True)
+    sol = solve_ivp(
+        rhs,
+        (0, 3000.0),
+        [V0 / p.V_H, 0.0, np.log(mu0), 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        events=ground,
+        dense_output=True,
+    )
     t_ground = sol.t_events[0][0]
     assert res["time"][-1] == pytest.approx(t_ground, rel=TOL)
     t = res["time"][:-1]
@@ -150,12 +189,36 @@ def test_point_mass_entry_on_earth_reaches_the_ground(native):
 
 def test_fmpy_cli_model_exchange(native, tmp_path):
     out = tmp_path / "me.csv"
-    res = subprocess.run([str(BIN / "fmpy"), "simulate", str(native), "--interface-type",
-                          "ModelExchange", "--solver", "CVode", "--relative-tolerance",
-                          str(RTOL), "--start-values", "dynamics", "1", "upsilon_0", "3",
-                          "Lambda", "4", "eta", "0.5", "--stop-time", "60",
-                          "--output-interval", "0.1", "--output-file", str(out)],
-                         capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            str(BIN / "fmpy"),
+            "simulate",
+            str(native),
+            "--interface-type",
+            "ModelExchange",
+            "--solver",
+            "CVode",
+            "--relative-tolerance",
+            str(RTOL),
+            "--start-values",
+            "dynamics",
+            "1",
+            "upsilon_0",
+            "3",
+            "Lambda",
+            "4",
+            "eta",
+            "0.5",
+            "--stop-time",
+            "60",
+            "--output-interval",
+            "0.1",
+            "--output-file",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     d = np.genfromtxt(out, delimiter=",", names=True)
     assert rel(d["upsilon"], cf.upsilon(d["time"], 3.0, 4.0, 0.5, V_O)) < TOL
@@ -165,8 +228,11 @@ def test_fmpy_cli_model_exchange(native, tmp_path):
 def _buf(values_or_n):
     import ctypes
 
-    a = np.array(values_or_n, dtype=float) if not isinstance(values_or_n, int) \
+    a = (
+        np.array(values_or_n, dtype=float)
+        if not isinstance(values_or_n, int)
         else np.zeros(values_or_n)
+    )
     return a, a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
@@ -187,8 +253,8 @@ def test_model_exchange_calls_directly(native, tmp_path):
         return a
 
     states = lambda: get(fmu.getContinuousStates, 5)  # noqa: E731
-    derivatives = lambda: get(fmu.getContinuousStateDerivatives if fmi3  # noqa: E731
-                              else fmu.getDerivatives, 5)
+    derivative_getter = fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives
+    derivatives = lambda: get(derivative_getter, 5)  # noqa: E731
     indicators = lambda: get(fmu.getEventIndicators, 3)  # noqa: E731
     assert s.exit() == OK
     fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
@@ -198,8 +264,9 @@ def test_model_exchange_calls_directly(native, tmp_path):
     assert list(x) == [v0, 0.0, 0.0, 0.0, 0.0]
     dx = derivatives()
     i_sp = 400.0 / p.t_H
-    assert dx[0] == pytest.approx(((v0 / p.upsilon_o) ** 2 + 3.0 * 0.5 - 1) / 3.0 / p.t_H,
-                                  rel=1e-14)  # VI.1 per second
+    assert dx[0] == pytest.approx(
+        ((v0 / p.upsilon_o) ** 2 + 3.0 * 0.5 - 1) / 3.0 / p.t_H, rel=1e-14
+    )  # VI.1 per second
     assert dx[3] == pytest.approx(v0 / p.t_H, rel=1e-14)
     assert dx[4] == pytest.approx(-p.g_ratio * 0.5 / i_sp / p.t_H, rel=1e-14)
     assert dx[1] == dx[2] == 0.0  # the equilibrium dynamics keep theta, ln mu algebraic
@@ -238,12 +305,18 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
     d = tmp_path / "me"
     with zipfile.ZipFile(native) as z:
         z.extractall(d)
-    s = Instance(d, kind="me", dynamics=3, upsilon_0=12.0, theta_0=0.02, mu_0=0.004,
-                 Lambda=3.0, eta=0.2)
+    s = Instance(
+        d, kind="me", dynamics=3, upsilon_0=12.0, theta_0=0.02, mu_0=0.004, Lambda=3.0, eta=0.2
+    )
     fmu, fmi3 = s.fmu, s.fmi3
     i_sp, g_ratio = s.get("i_sp"), s.get("g_ratio")
-    names = ["der(x_upsilon)", "der(x_theta)", "der(x_ln_mu)", "der(x_Delta)",
-             "der(x_ln_mass_ratio)"]
+    names = [
+        "der(x_upsilon)",
+        "der(x_theta)",
+        "der(x_ln_mu)",
+        "der(x_Delta)",
+        "der(x_ln_mass_ratio)",
+    ]
 
     def derivatives():
         a, ptr = _buf(5)
@@ -253,9 +326,13 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
 
     def rhs(v, theta, ln_mu, Lambda, eta=0.2):
         mu = math.exp(ln_mu)
-        return [eq.dv_dtau_IV4(v, theta, mu, eta), eq.dtheta_dtau_IV5(v, theta, mu, Lambda, V_O),
-                eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g_ratio), eq.dDelta_dtau(v, theta),
-                eq.dlnm_dtau_IV8(eta, i_sp, g_ratio)]
+        return [
+            eq.dv_dtau_IV4(v, theta, mu, eta),
+            eq.dtheta_dtau_IV5(v, theta, mu, Lambda, V_O),
+            eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g_ratio),
+            eq.dDelta_dtau(v, theta),
+            eq.dlnm_dtau_IV8(eta, i_sp, g_ratio),
+        ]
 
     def set_states(x):
         _, ptr = _buf(x)

@@ -8,6 +8,7 @@ Deterministic seeds by default; TAV_FUZZ_RANDOM=1 draws new ones (printed), as
 tests/test_reliability.py does. A sanitizer report ends the process with a non-zero code and
 its text on stderr.
 """
+
 import json
 import os
 import random
@@ -20,9 +21,18 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 CASES = 2000  # per seed; ~0.3 s each under the sanitizers here
 SEEDS = [1, 2, 3]
-FLAGS = ["-std=c99", "-O1", "-g", "-fno-omit-frame-pointer", "-ffp-contract=off",
-         "-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
-         "-Wall", "-Wextra", "-Werror"]
+FLAGS = [
+    "-std=c99",
+    "-O1",
+    "-g",
+    "-fno-omit-frame-pointer",
+    "-ffp-contract=off",
+    "-fsanitize=address,undefined,float-cast-overflow",
+    "-fno-sanitize-recover=all",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+]
 
 
 def _cc():
@@ -39,8 +49,18 @@ def fuzzer(request, tmp_path_factory):
     d = tmp_path_factory.mktemp(f"fuzz{fmi}")
     _, files = generate.write_sources(d / "sources", fmi)
     exe = d / "fuzz_native"
-    cmd = _cc() + FLAGS + [f"-DFUZZ_FMI={fmi}", "-I", str(d / "sources"), "-o", str(exe),
-                           str(ROOT / "tests" / "native" / "fuzz_native.c")]
+    cmd = (
+        _cc()
+        + FLAGS
+        + [
+            f"-DFUZZ_FMI={fmi}",
+            "-I",
+            str(d / "sources"),
+            "-o",
+            str(exe),
+            str(ROOT / "tests" / "native" / "fuzz_native.c"),
+        ]
+    )
     cmd += [str(d / "sources" / f) for f in files] + ["-lm"]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0 and "sanitize" in res.stderr and "unrecognized" in res.stderr:
@@ -52,13 +72,21 @@ def fuzzer(request, tmp_path_factory):
 def test_random_call_sequences_under_the_sanitizers(fuzzer):
     seeds = SEEDS
     if os.environ.get("TAV_FUZZ_RANDOM"):
-        seeds = [random.randrange(1, 2 ** 31) for _ in SEEDS]
-    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0",
-               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+        seeds = [random.randrange(1, 2**31) for _ in SEEDS]
+    env = dict(
+        os.environ,
+        ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0",
+        UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1",
+    )
     total = {"cases": 0, "calls": 0, "errors": 0, "replays": 0, "corrupted_refused": 0}
     for seed in seeds:
-        res = subprocess.run([str(fuzzer), str(seed), str(CASES)], capture_output=True, text=True,
-                             env=env, timeout=300)
+        res = subprocess.run(
+            [str(fuzzer), str(seed), str(CASES)],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
         assert res.stderr == "", f"seed {seed}:\n{res.stderr[-4000:]}"
         assert res.returncode == 0, f"seed {seed}: {res.stdout}"
         summary = json.loads(res.stdout)
@@ -79,8 +107,21 @@ def test_sources_compile_cleanly_with_every_warning(tmp_path):
     for fmi in (2, 3):
         d = tmp_path / f"s{fmi}"
         _, files = generate.write_sources(d, fmi)
-        res = subprocess.run(_cc() + ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror",
-                                      "-fsyntax-only", "-I", str(d)] + [str(d / f) for f in files],
-                             capture_output=True, text=True)
+        res = subprocess.run(
+            _cc()
+            + [
+                "-std=c99",
+                "-pedantic",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-fsyntax-only",
+                "-I",
+                str(d),
+            ]
+            + [str(d / f) for f in files],
+            capture_output=True,
+            text=True,
+        )
         assert res.returncode == 0, res.stderr
     assert shutil.which(_cc()[0])

@@ -7,6 +7,7 @@ line, the same one-line refusal.
 Only what names the FMU file (the CSV's first comment line) and the sweep's per-point wall
 time (`seconds`) may differ.
 """
+
 import csv
 import io
 import subprocess
@@ -21,16 +22,22 @@ EXAMPLES = ROOT / "examples"
 
 
 def tav(*args, cwd):
-    return subprocess.run([str(TAV), *map(str, args), "--no-progress"], capture_output=True,
-                          text=True, cwd=cwd, timeout=600)
+    return subprocess.run(
+        [str(TAV), *map(str, args), "--no-progress"],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
 
 
 def table(path, drop=()):
     """(comment lines but the first, header, rows) of a tav CSV; columns in drop removed."""
     text = Path(path).read_text()
     comments = [x for x in text.splitlines() if x.startswith("#")]
-    rows = list(csv.reader(io.StringIO("\n".join(x for x in text.splitlines()
-                                                 if not x.startswith("#")))))
+    rows = list(
+        csv.reader(io.StringIO("\n".join(x for x in text.splitlines() if not x.startswith("#"))))
+    )
     keep = [i for i, name in enumerate(rows[0]) if name not in drop]
     return comments[1:], [[r[i] for i in keep] for r in rows]
 
@@ -73,23 +80,53 @@ def test_simulate_gives_the_pythonfmu_fmu_s_rows(tmp_path, request, mission, fmi
 def test_simulate_from_flags_with_the_theta_note_and_an_orbit(tmp_path, fmus):
     """No mission file: flags only, dynamics 1 to orbit; the FMU's theta note is printed the
     same way by both (it is logged with status Warning, the step answers OK)."""
-    args = ["simulate", "--dynamics", "1", "--start-values", "upsilon_0", "3", "--eta", "0.5",
-            "--Lambda", "4", "--stop-time", "60", "--output-interval", "0.5"]
+    args = [
+        "simulate",
+        "--dynamics",
+        "1",
+        "--start-values",
+        "upsilon_0",
+        "3",
+        "--eta",
+        "0.5",
+        "--Lambda",
+        "4",
+        "--stop-time",
+        "60",
+        "--output-interval",
+        "0.5",
+    ]
     runs = both(tmp_path, fmus, *args)
     (a, da), (b, db) = runs["native"], runs["pythonfmu"]
     assert table(da / "out.csv") == table(db / "out.csv")
     assert a.stdout.splitlines()[0] == b.stdout.splitlines()[0]
     assert a.stdout.startswith("orbit at t = 49.0412 tau")
-    assert [x for x in a.stderr.splitlines() if "small-angle" in x] == \
-        [x for x in b.stderr.splitlines() if "small-angle" in x] != []
+    assert (
+        [x for x in a.stderr.splitlines() if "small-angle" in x]
+        == [x for x in b.stderr.splitlines() if "small-angle" in x]
+        != []
+    )
 
 
 def test_simulate_refusal_is_the_same_one_line(tmp_path, fmus):
     """A parameter the FMU refuses at initialisation: exit code 1, one line, the same text."""
     lines = {}
     for name, fmu in fmus.items():
-        proc = tav("simulate", "--fmu", fmu, "--dynamics", "1", "--start-values", "upsilon_0",
-                   "25", "--stop-time", "1", "-o", tmp_path / f"{name}.csv", cwd=tmp_path)
+        proc = tav(
+            "simulate",
+            "--fmu",
+            fmu,
+            "--dynamics",
+            "1",
+            "--start-values",
+            "upsilon_0",
+            "25",
+            "--stop-time",
+            "1",
+            "-o",
+            tmp_path / f"{name}.csv",
+            cwd=tmp_path,
+        )
         assert proc.returncode == 1 and len(proc.stderr.splitlines()) == 1, proc.stderr
         lines[name] = proc.stderr
     assert lines["native"] == lines["pythonfmu"]
@@ -102,12 +139,24 @@ def test_sweep_gives_the_pythonfmu_fmu_s_rows(tmp_path, fmus):
     same summary rows (but the wall time per point) and the same trajectories."""
     mission = EXAMPLES / "vehicle_across_planets.toml"
     d = {}
-    for name, fmu, mode in (("native", fmus["native"], []),
-                            ("pythonfmu", fmus["pythonfmu"], ["--serial"])):
+    for name, fmu, mode in (
+        ("native", fmus["native"], []),
+        ("pythonfmu", fmus["pythonfmu"], ["--serial"]),
+    ):
         d[name] = tmp_path / name
         d[name].mkdir()
-        proc = tav("sweep", mission, "--fmu", fmu, *mode, "-o", d[name] / "sweep.csv",
-                   "--trajectories", d[name] / "traj.csv", cwd=d[name])
+        proc = tav(
+            "sweep",
+            mission,
+            "--fmu",
+            fmu,
+            *mode,
+            "-o",
+            d[name] / "sweep.csv",
+            "--trajectories",
+            d[name] / "traj.csv",
+            cwd=d[name],
+        )
         assert proc.returncode == 0, proc.stderr
         assert "4 of 4 points" in proc.stdout, proc.stdout
     a = table(d["native"] / "sweep.csv", drop=("seconds",))
@@ -121,9 +170,10 @@ def test_sweep_gives_the_pythonfmu_fmu_s_rows(tmp_path, fmus):
 def test_build_native_checks_its_output_like_the_other_builds(tmp_path):
     """`tav build --native -o` takes a .fmu name (as `tav build` does): anything else is one
     line and exit code 1, with nothing written."""
-    proc = subprocess.run([str(TAV), "build", "--native", "-o", "x.txt"], capture_output=True,
-                          text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [str(TAV), "build", "--native", "-o", "x.txt"], capture_output=True, text=True, cwd=tmp_path
+    )
     assert proc.returncode == 1 and proc.stderr.splitlines() == [
-        "tav build: error: --output 'x.txt': an FMU is written there; give a name ending in "
-        ".fmu"]
+        "tav build: error: --output 'x.txt': an FMU is written there; give a name ending in .fmu"
+    ]
     assert list(tmp_path.iterdir()) == []

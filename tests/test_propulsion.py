@@ -8,6 +8,7 @@ Oracles: the thrust law eta = eta_0/mass_ratio and the cut-off rule of the issue
 communication point where mass_ratio <= burnout_mass_ratio, upsilon >= upsilon_cutoff or
 t >= t_cutoff), evaluated here from the inputs the test feeds.
 """
+
 from __future__ import annotations
 
 import json
@@ -35,12 +36,14 @@ CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 1, 2, 3
 
 # -- 1. Propulsion.fmu: the model description ------------------------------------------------
 
+
 def test_propulsion_fmu_validates(propulsion_fmu):
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(propulsion_fmu)) == []
-    out = subprocess.run([str(BIN / "fmpy"), "validate", str(propulsion_fmu)],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [str(BIN / "fmpy"), "validate", str(propulsion_fmu)], capture_output=True, text=True
+    )
     assert out.returncode == 0 and "No problems found" in out.stdout
 
 
@@ -53,8 +56,11 @@ def test_propulsion_model_description_contract(propulsion_fmu):
     cs = root.find("CoSimulation")
     assert cs.get("modelIdentifier") == "Propulsion"
     svs = {sv.get("name"): sv for sv in root.find("ModelVariables")}
-    contract = {"input": {"mass_ratio", "upsilon"}, "output": {"eta", "cutoff", "cutoff_time"},
-                "parameter": {"eta_0", "burnout_mass_ratio", "upsilon_cutoff", "t_cutoff"}}
+    contract = {
+        "input": {"mass_ratio", "upsilon"},
+        "output": {"eta", "cutoff", "cutoff_time"},
+        "parameter": {"eta_0", "burnout_mass_ratio", "upsilon_cutoff", "t_cutoff"},
+    }
     for causality, expected in contract.items():
         assert {n for n, sv in svs.items() if sv.get("causality") == causality} == expected
     units = {u.get("name") for u in root.find("UnitDefinitions")}
@@ -99,37 +105,73 @@ def _ramp(name, values):
 
 SCENARIOS = {
     # mass burns: 1, 0.96, ..., 0.64 (never reaches the burnout ratio 0.1)
-    "rises": {"params": {"eta_0": ETA_0}, "h": H_P,
-              "points": _ramp("mass_ratio", [1.0 - 0.04 * k for k in range(10)])},
+    "rises": {
+        "params": {"eta_0": ETA_0},
+        "h": H_P,
+        "points": _ramp("mass_ratio", [1.0 - 0.04 * k for k in range(10)]),
+    },
     # mass falls through burnout_mass_ratio = 0.3, exactly onto it at point 4, then a value
     # above it again: the cut-off is latched
-    "burnout": {"params": {"eta_0": ETA_0, "burnout_mass_ratio": 0.3}, "h": H_P,
-                "points": _ramp("mass_ratio", [0.6, 0.5, 0.4, 0.31, 0.3, 0.2, 0.9, 1.0])},
-    "burnout_between": {"params": {"eta_0": ETA_0, "burnout_mass_ratio": 0.33}, "h": H_P,
-                        "points": _ramp("mass_ratio", [0.6, 0.5, 0.4, 0.31, 0.3, 0.9])},
+    "burnout": {
+        "params": {"eta_0": ETA_0, "burnout_mass_ratio": 0.3},
+        "h": H_P,
+        "points": _ramp("mass_ratio", [0.6, 0.5, 0.4, 0.31, 0.3, 0.2, 0.9, 1.0]),
+    },
+    "burnout_between": {
+        "params": {"eta_0": ETA_0, "burnout_mass_ratio": 0.33},
+        "h": H_P,
+        "points": _ramp("mass_ratio", [0.6, 0.5, 0.4, 0.31, 0.3, 0.9]),
+    },
     # upsilon rises through upsilon_cutoff = 7 between points, then falls back
-    "upsilon": {"params": {"eta_0": ETA_0, "upsilon_cutoff": 7.0}, "h": H_P,
-                "points": _ramp("upsilon", [5.0, 6.0, 6.9, 7.05, 7.5, 6.0, 5.0])},
+    "upsilon": {
+        "params": {"eta_0": ETA_0, "upsilon_cutoff": 7.0},
+        "h": H_P,
+        "points": _ramp("upsilon", [5.0, 6.0, 6.9, 7.05, 7.5, 6.0, 5.0]),
+    },
     # t_cutoff = 1.0 on the grid: with t accumulated as t += 0.1 the point is
     # 0.9999999999999999, which must count; t_cutoff = 1.05 between points: the next one
-    "time_on_grid": {"params": {"eta_0": ETA_0, "t_cutoff": 1.0}, "h": H_P,
-                     "points": [[] for _ in range(14)]},
-    "time_between": {"params": {"eta_0": ETA_0, "t_cutoff": 1.05}, "h": H_P,
-                     "points": [[] for _ in range(14)]},
+    "time_on_grid": {
+        "params": {"eta_0": ETA_0, "t_cutoff": 1.0},
+        "h": H_P,
+        "points": [[] for _ in range(14)],
+    },
+    "time_between": {
+        "params": {"eta_0": ETA_0, "t_cutoff": 1.05},
+        "h": H_P,
+        "points": [[] for _ in range(14)],
+    },
     # inputs set twice at one point: the last value counts (the decision is taken at doStep)
-    "last_value_counts": {"params": {"eta_0": ETA_0, "upsilon_cutoff": 7.0}, "h": H_P,
-                          "points": [[("upsilon", 8.0), ("upsilon", 6.0)], [("upsilon", 6.5)]]},
+    "last_value_counts": {
+        "params": {"eta_0": ETA_0, "upsilon_cutoff": 7.0},
+        "h": H_P,
+        "points": [[("upsilon", 8.0), ("upsilon", 6.0)], [("upsilon", 6.5)]],
+    },
     # bad inputs are refused with an error and the last valid value kept; 0 is "no value yet"
-    "bad_inputs": {"params": {"eta_0": ETA_0}, "h": H_P,
-                   "points": [[("mass_ratio", 0.8)], [("mass_ratio", -0.5)], [("mass_ratio", 1.5)],
-                              [("upsilon", -1.0)], [("upsilon", float("nan"))],
-                              [("upsilon", float("inf"))], [("mass_ratio", 0.0)],
-                              [("mass_ratio", 0.5)]]},
+    "bad_inputs": {
+        "params": {"eta_0": ETA_0},
+        "h": H_P,
+        "points": [
+            [("mass_ratio", 0.8)],
+            [("mass_ratio", -0.5)],
+            [("mass_ratio", 1.5)],
+            [("upsilon", -1.0)],
+            [("upsilon", float("nan"))],
+            [("upsilon", float("inf"))],
+            [("mass_ratio", 0.0)],
+            [("mass_ratio", 0.5)],
+        ],
+    },
 }
-BAD_PARAMETERS = [("eta_0", -1.0), ("eta_0", 101.0), ("burnout_mass_ratio", 0.0),
-                  ("burnout_mass_ratio", 1.0), ("upsilon_cutoff", 0.0), ("t_cutoff", float("nan")),
-                  # eta = eta_0/mass_ratio would pass 100 (TAV's input range) before burnout 0.1
-                  ("eta_0", 20.0)]
+BAD_PARAMETERS = [
+    ("eta_0", -1.0),
+    ("eta_0", 101.0),
+    ("burnout_mass_ratio", 0.0),
+    ("burnout_mass_ratio", 1.0),
+    ("upsilon_cutoff", 0.0),
+    ("t_cutoff", float("nan")),
+    # eta = eta_0/mass_ratio would pass 100 (TAV's input range) before burnout 0.1
+    ("eta_0", 20.0),
+]
 for _i, (_name, _value) in enumerate(BAD_PARAMETERS):
     SCENARIOS[f"bad_parameter_{_i}"] = {"params": {_name: _value}, "h": H_P, "points": [[]]}
 
@@ -175,8 +217,9 @@ def _expect_cutoff(points, k_cut, code, t_cut, eta_before):
 
 
 @pytest.mark.parametrize("scenario, k_cut", [("burnout", 4), ("burnout_between", 3)])
-def test_burnout_cuts_off_at_the_first_point_at_or_below_the_burnout_ratio(harness, scenario,
-                                                                           k_cut):
+def test_burnout_cuts_off_at_the_first_point_at_or_below_the_burnout_ratio(
+    harness, scenario, k_cut
+):
     sc = SCENARIOS[scenario]
     m = _inputs_at(sc["points"], "mass_ratio", 1.0)
     burnout = sc["params"]["burnout_mass_ratio"]
@@ -214,8 +257,13 @@ def test_the_last_input_value_at_a_point_counts(harness):
 def test_bad_inputs_are_refused_with_an_error_and_the_last_value_kept(harness):
     pts = harness["bad_inputs"]["points"]
     assert pts[0]["set_status"] == [OK] and pts[0]["eta"] == ETA_0 / 0.8
-    for k, name, value in ((1, "mass_ratio", "-0.5"), (2, "mass_ratio", "1.5"),
-                           (3, "upsilon", "-1.0"), (4, "upsilon", "nan"), (5, "upsilon", "inf")):
+    for k, name, value in (
+        (1, "mass_ratio", "-0.5"),
+        (2, "mass_ratio", "1.5"),
+        (3, "upsilon", "-1.0"),
+        (4, "upsilon", "nan"),
+        (5, "upsilon", "inf"),
+    ):
         assert pts[k]["set_status"] == [ERROR], k
         assert pts[k]["eta"] == ETA_0 / 0.8, k  # mass_ratio 0.8 and upsilon kept
         assert any(name in m and value in m and "valid range" in m for m in pts[k]["set_log"]), k
@@ -269,6 +317,7 @@ def test_time_cutoff_through_fmpy_simulate_fmu(propulsion_fmu, tmp_path):
 # refusal is an error with the reason (never pythonfmu's fmi2Fatal, which loses the instance),
 # and a serialized state that does not fit is refused with the current state kept.
 
+
 @pytest.fixture(scope="module")
 def prop_dir(propulsion_fmu, tmp_path_factory):
     return extracted(propulsion_fmu, tmp_path_factory, "propulsion")
@@ -287,14 +336,22 @@ def test_refused_gets_and_sets_are_errors_and_the_engine_goes_on(prop_dir):
     vr = s.vr
     refused = [
         (lambda: s.fmu.getReal([99]), "fmi2GetReal refused: no variable with value reference 99"),
-        (lambda: s.fmu.getInteger([vr["eta"]]),
-         f"fmi2GetInteger refused: value reference {vr['eta']} (eta) is not an Integer"),
-        (lambda: s.fmu.setReal([vr["eta"]], [1.0]),
-         "fmi2SetReal refused, nothing was set: eta cannot be set: it is an output"),
-        (lambda: s.fmu.setReal([vr["mass_ratio"], vr["eta_0"]], [0.7, 2.0]),
-         "fmi2SetReal refused, nothing was set: eta_0 cannot be set after initialisation"),
-        (lambda: s.fmu.setInteger([vr["cutoff"]], [1]),
-         "fmi2SetInteger refused, nothing was set: cutoff cannot be set: it is an output"),
+        (
+            lambda: s.fmu.getInteger([vr["eta"]]),
+            f"fmi2GetInteger refused: value reference {vr['eta']} (eta) is not an Integer",
+        ),
+        (
+            lambda: s.fmu.setReal([vr["eta"]], [1.0]),
+            "fmi2SetReal refused, nothing was set: eta cannot be set: it is an output",
+        ),
+        (
+            lambda: s.fmu.setReal([vr["mass_ratio"], vr["eta_0"]], [0.7, 2.0]),
+            "fmi2SetReal refused, nothing was set: eta_0 cannot be set after initialisation",
+        ),
+        (
+            lambda: s.fmu.setInteger([vr["cutoff"]], [1]),
+            "fmi2SetInteger refused, nothing was set: cutoff cannot be set: it is an output",
+        ),
     ]
     for call, message in refused:
         assert status_of(call) == ERROR, message
@@ -315,10 +372,13 @@ def test_a_serialized_state_that_does_not_fit_is_refused_and_the_state_kept(prop
     s = _burning(prop_dir)
     good = s.serialize(s.get_state())
     flag, payload = good[:1], json.loads(bytes(good[1:]).decode())
-    bad = [b"\x00not json", b"\x00[1, 2]",
-           flag + json.dumps(dict(payload, latched="x")).encode(),
-           flag + json.dumps(dict(payload, latched=7)).encode(),
-           flag + json.dumps({k: v for k, v in payload.items() if k != "time"}).encode()]
+    bad = [
+        b"\x00not json",
+        b"\x00[1, 2]",
+        flag + json.dumps(dict(payload, latched="x")).encode(),
+        flag + json.dumps(dict(payload, latched=7)).encode(),
+        flag + json.dumps({k: v for k, v in payload.items() if k != "time"}).encode(),
+    ]
     s.set("mass_ratio", 0.1)  # burnout at the next step
     assert s.step(0.1)[0] == OK and s.get("cutoff") == CUTOFF_BURNOUT
     before = s.values(["eta", "cutoff", "cutoff_time", "mass_ratio"])

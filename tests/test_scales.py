@@ -1,4 +1,5 @@
 """Scales, planets and identities, checked against dimensional physics computed here."""
+
 import math
 
 import numpy as np
@@ -9,8 +10,12 @@ from tavmodel import planets, scales
 from tavmodel.scales import Scales
 
 # EQUATIONS.md's planet table: H km, V_H m/s, v_o (rounded as printed)
-TABLE = {"Earth": (8.43, 407, 19.4), "Mars": (10.8, 284, 12.5), "Venus": (15.9, 531, 13.8),
-         "Titan": (21.0, 239, 7.8)}
+TABLE = {
+    "Earth": (8.43, 407, 19.4),
+    "Mars": (10.8, 284, 12.5),
+    "Venus": (15.9, 531, 13.8),
+    "Titan": (21.0, 239, 7.8),
+}
 
 
 @pytest.mark.parametrize("name", TABLE)
@@ -39,34 +44,38 @@ def test_user_defined_planet_and_lookup_errors():
         planets.get(7)
 
 
-@pytest.mark.parametrize("planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN], ids=lambda p: p.name
+)
 def test_identities(planet):
     atm = planet.atmosphere()
     V, h = 3000.0, 25000.0
     p, rho, c = atm.pressure(h), atm.density(h), atm.speed_of_sound(h)
     v = scales.upsilon(V, planet.V_H)
     # q = p v^2 [III.5] equals 1/2 rho V^2
-    assert scales.dynamic_pressure(p, v) == pytest.approx(0.5 * rho * V ** 2, rel=1e-12)
+    assert scales.dynamic_pressure(p, v) == pytest.approx(0.5 * rho * V**2, rel=1e-12)
     # v = sqrt(gamma/2) M [III.7]
     assert v == pytest.approx(scales.upsilon_from_mach(V / c, planet.gamma), rel=1e-12)
     assert scales.mach_from_upsilon(v, planet.gamma) == pytest.approx(V / c, rel=1e-12)
     # drag deceleration in g's [III.8]: q C_D S / (m g) = mu v^2
     beta = 500.0
     mu = scales.mu_ratio(p, planet.g, beta)
-    assert scales.drag_deceleration(mu, v) == pytest.approx(0.5 * rho * V ** 2 / (beta * planet.g),
-                                                            rel=1e-12)
+    assert scales.drag_deceleration(mu, v) == pytest.approx(
+        0.5 * rho * V**2 / (beta * planet.g), rel=1e-12
+    )
     # load factor with L = Lambda D
     Lam = 2.0
-    D_over_W = 0.5 * rho * V ** 2 / (beta * planet.g)
-    assert scales.load_factor(mu, v, Lam) == pytest.approx(math.hypot(D_over_W, Lam * D_over_W),
-                                                           rel=1e-12)
+    D_over_W = 0.5 * rho * V**2 / (beta * planet.g)
+    assert scales.load_factor(mu, v, Lam) == pytest.approx(
+        math.hypot(D_over_W, Lam * D_over_W), rel=1e-12
+    )
     # D = 2 H Delta
     assert 2 * planet.H * scales.Delta(1.0e6, planet.H) == pytest.approx(1.0e6, rel=1e-15)
 
 
-@pytest.mark.parametrize("planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN], ids=lambda p: p.name
+)
 def test_dimensional_round_trip(planet):
     s = Scales(planet, ballistic_coefficient=350.0, m0=9000.0)
     nd = s.to_nondimensional(V=2500.0, h=31000.0, t=120.0, D=4.0e5, m=7000.0)
@@ -95,6 +104,9 @@ def test_V7_V8_round_trip_and_V9():
 def test_V11_limits():
     v_o = 19.43
     # at low speed V.11 tends to V.13; at v = 1 with the i_sp term off it is half of it (V.14)
-    assert eq.theta_V11(1e-4, 0.5, 5.0, v_o, 1e300, 1.0) == pytest.approx(eq.theta_V13(0.5, 5.0),
-                                                                        rel=1e-6)
-    assert eq.theta_V14(1.0, 0.5, 5.0, 1e300) == pytest.approx(eq.theta_V13(0.5, 5.0) / 2, rel=1e-12)
+    assert eq.theta_V11(1e-4, 0.5, 5.0, v_o, 1e300, 1.0) == pytest.approx(
+        eq.theta_V13(0.5, 5.0), rel=1e-6
+    )
+    assert eq.theta_V14(1.0, 0.5, 5.0, 1e300) == pytest.approx(
+        eq.theta_V13(0.5, 5.0) / 2, rel=1e-12
+    )

@@ -14,6 +14,7 @@ checked through fmpy, libcosimpy and a small C master:
 Cases that could crash the interpreter (fatal path, many instances, other
 masters) run in subprocesses.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -49,16 +50,23 @@ PROBE_SCRIPT = PROBE / "shimprobe.py"
 MODEL_ID = "ShimProbe"
 VR_P, VR_U, VR_X = 0, 1, 2
 PYTHONFMU_BINARY = (
-    Path(pythonfmu.__file__).resolve().parent / "resources" / "binaries" / "linux64" / "libpythonfmu-export.so"
+    Path(pythonfmu.__file__).resolve().parent
+    / "resources"
+    / "binaries"
+    / "linux64"
+    / "libpythonfmu-export.so"
 )
 INFO_SETUP = "probe info: setup_experiment called (100%% %d literal)"
 
-pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the shim is linux64 only")
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="the shim is linux64 only"
+)
 
 
 # --------------------------------------------------------------------------
 # fixtures and helpers
 # --------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
@@ -66,9 +74,21 @@ def built(tmp_path_factory):
     out = tmp_path_factory.mktemp("shimprobe_build")
     # build in a subprocess: the builder imports the script as a module
     subprocess.run(
-        [sys.executable, "-m", "pythonfmu", "build", "-f", str(PROBE_SCRIPT), "-d", str(out),
-         "--handle-state", "--serialize-state"],
-        check=True, capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "pythonfmu",
+            "build",
+            "-f",
+            str(PROBE_SCRIPT),
+            "-d",
+            str(out),
+            "--handle-state",
+            "--serialize-state",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
     )
     plain = out / f"{MODEL_ID}.fmu"
     assert plain.is_file()
@@ -140,7 +160,9 @@ def open_slave(fmu_dir, guid, recorder):
     recorder.clear()
 
     def _open(name, logging_on=False):
-        slave = FMU2Slave(guid=guid, unzipDirectory=str(fmu_dir), modelIdentifier=MODEL_ID, instanceName=name)
+        slave = FMU2Slave(
+            guid=guid, unzipDirectory=str(fmu_dir), modelIdentifier=MODEL_ID, instanceName=name
+        )
         cb = recorder.callbacks(name)
         slave.instantiate(callbacks=cb, loggingOn=logging_on)
         opened.append((slave, cb))
@@ -164,13 +186,19 @@ def run_probe(name: str, *args: str, timeout: float = 300) -> subprocess.Complet
     """Run tests/shim_probe/NAME.py ARGS in a child process (a crash must not end the session)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return subprocess.run([sys.executable, str(PROBE / f"{name}.py"), *args], capture_output=True,
-                          text=True, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, str(PROBE / f"{name}.py"), *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
 
 
 # --------------------------------------------------------------------------
 # packaging (tavtools.shim)
 # --------------------------------------------------------------------------
+
 
 def test_install_shim_layout(built):
     plain, shimmed, _ = built
@@ -237,28 +265,38 @@ def test_the_shim_and_the_native_build_find_one_compiler_alike(tmp_path, monkeyp
     src.write_text("int tav_one(void) { return 1; }\n")
     assert compile_library(tmp_path, ["one.c"], tmp_path / "one.so").is_file()
     monkeypatch.setenv("CC", "/nonexistent/tav-cc")
-    for build, flag in [(lambda: compile_shim(tmp_path / "y.so"), "-ldl"),
-                        (lambda: compile_library(tmp_path, ["one.c"], tmp_path / "y.so"), "-lm")]:
-        with pytest.raises(RuntimeError, match=r"compiler '/nonexistent/tav-cc' \(from \$CC\) "
-                                               r"not found \(command: /nonexistent/tav-cc -std=c99 "
-                                               rf".*{flag}\); install gcc or set \$CC"):
+    for build, flag in [
+        (lambda: compile_shim(tmp_path / "y.so"), "-ldl"),
+        (lambda: compile_library(tmp_path, ["one.c"], tmp_path / "y.so"), "-lm"),
+    ]:
+        with pytest.raises(
+            RuntimeError,
+            match=r"compiler '/nonexistent/tav-cc' \(from \$CC\) "
+            r"not found \(command: /nonexistent/tav-cc -std=c99 "
+            rf".*{flag}\); install gcc or set \$CC",
+        ):
             build()
     monkeypatch.delenv("CC")
     monkeypatch.setenv("PATH", str(tmp_path / "empty"))
-    with pytest.raises(RuntimeError, match=r"no C compiler found \(\$CC is unset; none of cc, "
-                                           r"gcc, clang is on PATH\) \(command: cc -std=c99"):
+    with pytest.raises(
+        RuntimeError,
+        match=r"no C compiler found \(\$CC is unset; none of cc, "
+        r"gcc, clang is on PATH\) \(command: cc -std=c99",
+    ):
         compile_library(tmp_path, ["one.c"], tmp_path / "z.so")
 
 
 def test_shim_exports_full_fmi2_cs_api(fmu_dir):
     lib = ctypes.CDLL(str(fmu_dir / "binaries" / "linux64" / f"{MODEL_ID}.so"))
-    names = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
-        fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset
-        fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean
-        fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize
-        fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative
-        fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep fmi2GetStatus
-        fmi2GetRealStatus fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus""".split()
+    names = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate
+        fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode
+        fmi2ExitInitializationMode fmi2Terminate fmi2Reset fmi2GetReal fmi2GetInteger
+        fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean
+        fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate
+        fmi2SerializedFMUstateSize fmi2SerializeFMUstate fmi2DeSerializeFMUstate
+        fmi2GetDirectionalDerivative fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives
+        fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus fmi2GetIntegerStatus
+        fmi2GetBooleanStatus fmi2GetStringStatus""".split()
     for name in names:
         assert hasattr(lib, name), name
     lib.fmi2GetTypesPlatform.restype = ctypes.c_char_p
@@ -271,7 +309,12 @@ def test_null_component_returns_error(fmu_dir):
     lib = ctypes.CDLL(str(fmu_dir / "binaries" / "linux64" / f"{MODEL_ID}.so"))
     lib.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
     lib.fmi2GetReal.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p]
-    lib.fmi2SetDebugLogging.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_size_t, ctypes.c_void_p]
+    lib.fmi2SetDebugLogging.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_size_t,
+        ctypes.c_void_p,
+    ]
     lib.fmi2Terminate.argtypes = [ctypes.c_void_p]
     lib.fmi2FreeInstance.argtypes = [ctypes.c_void_p]
     lib.fmi2FreeInstance.restype = None
@@ -289,6 +332,7 @@ def test_validate_fmu_finds_no_problems(shimmed_fmu):
 # --------------------------------------------------------------------------
 # status contract through fmpy
 # --------------------------------------------------------------------------
+
 
 def test_refused_input_returns_error_and_keeps_value(open_slave, recorder):
     slave = initialized(open_slave("refuse_u", logging_on=False))
@@ -406,8 +450,15 @@ def test_get_set_and_serialize_fmu_state(open_slave):
 
 
 def test_simulate_fmu_runs_the_shimmed_fmu(shimmed_fmu):
-    result = fmpy.simulate_fmu(str(shimmed_fmu), start_time=0.0, stop_time=1.0, step_size=0.1,
-                               output_interval=0.1, start_values={"u": 2.0}, output=["x"])
+    result = fmpy.simulate_fmu(
+        str(shimmed_fmu),
+        start_time=0.0,
+        stop_time=1.0,
+        step_size=0.1,
+        output_interval=0.1,
+        start_values={"u": 2.0},
+        output=["x"],
+    )
     assert result["time"][-1] == pytest.approx(1.0)
     assert result["x"][-1] == pytest.approx(2.0)
 
@@ -416,19 +467,36 @@ def test_simulate_fmu_runs_the_shimmed_fmu(shimmed_fmu):
 # subprocess cases: fatal path, many instances, other masters
 # --------------------------------------------------------------------------
 
+
 def test_fatal_makes_instance_unusable_without_crashing(fmu_dir):
     proc = run_probe("fatal_master", str(fmu_dir), MODEL_ID)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[-1] == "END"
-    results = [line for line in lines if re.match(r"(STEP13|GETREAL|SETREAL|DOSTEP|TERMINATE|HEALTHY) ", line)]
-    expected_round = ["STEP13 4", "GETREAL 3", "SETREAL 3", "DOSTEP 4", "TERMINATE 3", "HEALTHY 1.0"]
+    results = [
+        line
+        for line in lines
+        if re.match(r"(STEP13|GETREAL|SETREAL|DOSTEP|TERMINATE|HEALTHY) ", line)
+    ]
+    expected_round = [
+        "STEP13 4",
+        "GETREAL 3",
+        "SETREAL 3",
+        "DOSTEP 4",
+        "TERMINATE 3",
+        "HEALTHY 1.0",
+    ]
     assert results == expected_round * 5
     # the Python exception is reported as fatal, later calls as errors
     assert sum("[FATAL]" in line and "Fatal py exception" in line for line in lines) == 5
     assert "RuntimeError('probe: u == 13 raises on purpose')" in proc.stdout
-    assert sum("instance is unusable after a fatal error" in line and line.startswith("[ERROR]")
-               for line in lines) == 5 * 4
+    assert (
+        sum(
+            "instance is unusable after a fatal error" in line and line.startswith("[ERROR]")
+            for line in lines
+        )
+        == 5 * 4
+    )
 
 
 def test_failed_inner_instantiate_returns_null(fmu_dir, tmp_path):
@@ -457,7 +525,7 @@ def test_libcosimpy_runs_the_shimmed_fmu(shimmed_fmu):
     proc = run_probe("cosim_master", str(shimmed_fmu))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     line = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")][-1]
-    result = json.loads(line[len("RESULT "):])
+    result = json.loads(line[len("RESULT ") :])
     assert result["ok"] is True
     p, u, x = result["values"]
     assert (p, u) == (1.0, 2.0)
@@ -470,23 +538,43 @@ def c_master(tmp_path_factory):
     if shutil.which(cc) is None:
         pytest.skip(f"no C compiler ({cc})")
     d = tmp_path_factory.mktemp("cmaster")
-    subprocess.run([cc, "-std=c99", "-O2", "-o", str(d / "master"), str(PROBE / "c_master.c"),
-                    "-ldl"],
-                   check=True, capture_output=True, text=True)
+    subprocess.run(
+        [cc, "-std=c99", "-O2", "-o", str(d / "master"), str(PROBE / "c_master.c"), "-ldl"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     return d / "master"
 
 
 def _c_env(**extra):
-    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "TAV_LIBPYTHON", "PYTHONPATH")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("LD_PRELOAD", "TAV_LIBPYTHON", "PYTHONPATH")
+    }
     # the embedded interpreter finds its standard library from the base installation
-    env["PYTHONHOME"] = sys.base_prefix if sys.base_prefix == sys.base_exec_prefix else \
-        f"{sys.base_prefix}:{sys.base_exec_prefix}"
+    env["PYTHONHOME"] = (
+        sys.base_prefix
+        if sys.base_prefix == sys.base_exec_prefix
+        else f"{sys.base_prefix}:{sys.base_exec_prefix}"
+    )
     env.update(extra)
     return env
 
 
-_C_EXPECTED = ["SETUP 0", "ENTER 0", "EXIT 0", "SETREAL_NEG 3", "SETREAL_OK 0", "DOSTEP 0",
-               "GETREAL 0", "X 1", "TERMINATE 0", "DONE"]
+_C_EXPECTED = [
+    "SETUP 0",
+    "ENTER 0",
+    "EXIT 0",
+    "SETREAL_NEG 3",
+    "SETREAL_OK 0",
+    "DOSTEP 0",
+    "GETREAL 0",
+    "X 1",
+    "TERMINATE 0",
+    "DONE",
+]
 
 
 def _c_results(stdout):
@@ -499,8 +587,13 @@ def test_c_master_finds_libpython(c_master, fmu_dir, guid):
     if find_libpython() is None:
         pytest.skip("interpreter has no shared libpython")
     assert (fmu_dir / "binaries" / "linux64" / LIBPYTHON_TXT).is_file()
-    proc = subprocess.run([str(c_master), str(fmu_dir), MODEL_ID, guid], capture_output=True, text=True,
-                          timeout=120, env=_c_env())
+    proc = subprocess.run(
+        [str(c_master), str(fmu_dir), MODEL_ID, guid],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=_c_env(),
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert _c_results(proc.stdout) == _C_EXPECTED
     assert "LOG cmaster 3 logStatusError u = -1.0 is outside [0, inf)" in proc.stdout.splitlines()
@@ -519,23 +612,40 @@ def test_c_master_without_libpython(c_master, fmu_dir, guid, tmp_path):
     (bare / "binaries" / "linux64" / LIBPYTHON_TXT).unlink()
     compile_shim(bare / "binaries" / "linux64" / f"{MODEL_ID}.so", python_version="3.99")
 
-    proc = subprocess.run([str(c_master), str(bare), MODEL_ID, guid], capture_output=True, text=True,
-                          timeout=120, env=_c_env())
+    proc = subprocess.run(
+        [str(c_master), str(bare), MODEL_ID, guid],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=_c_env(),
+    )
     assert proc.returncode == 3, proc.stdout + proc.stderr
     assert "INSTANTIATE_NULL" in proc.stdout
-    assert ("libpython not found: this FMU needs the shared library of CPython 3.99 "
-            "(libpython3.99.so.1.0, built with --enable-shared)") in proc.stdout
+    assert (
+        "libpython not found: this FMU needs the shared library of CPython 3.99 "
+        "(libpython3.99.so.1.0, built with --enable-shared)"
+    ) in proc.stdout
     assert "[dynamic loader: libpython3.99.so.1.0: " in proc.stdout
 
-    proc = subprocess.run([str(c_master), str(bare), MODEL_ID, guid], capture_output=True, text=True,
-                          timeout=120, env=_c_env(TAV_LIBPYTHON=str(libpython)))
+    proc = subprocess.run(
+        [str(c_master), str(bare), MODEL_ID, guid],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=_c_env(TAV_LIBPYTHON=str(libpython)),
+    )
     assert proc.returncode == 3, proc.stdout + proc.stderr
     version = ".".join(map(str, sys.version_info[:3]))
     assert f"[TAV_LIBPYTHON={libpython}: is CPython {version}, not 3.99]" in proc.stdout
 
     this = f"{sys.version_info.major}.{sys.version_info.minor}"
     compile_shim(bare / "binaries" / "linux64" / f"{MODEL_ID}.so", python_version=this)
-    proc = subprocess.run([str(c_master), str(bare), MODEL_ID, guid], capture_output=True, text=True,
-                          timeout=120, env=_c_env(TAV_LIBPYTHON=str(libpython)))
+    proc = subprocess.run(
+        [str(c_master), str(bare), MODEL_ID, guid],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=_c_env(TAV_LIBPYTHON=str(libpython)),
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert _c_results(proc.stdout) == _C_EXPECTED

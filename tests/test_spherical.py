@@ -7,6 +7,7 @@ against and lift normal to the air-relative velocity, thrust along it), integrat
 DOP853. Nothing of tavmodel enters it but the atmosphere's density. The level-4 functions are
 integrated in their non-dimensional form and mapped back to SI through the planet's scales.
 """
+
 import math
 
 import numpy as np
@@ -22,6 +23,7 @@ RTOL = 1e-11
 
 
 # ---- the independent oracle -------------------------------------------------------------------
+
 
 def _frame(planet, direction):
     # the planet's rate (0: not turning) and the flight's sense (+1 counterclockwise)
@@ -57,6 +59,7 @@ def cartesian_rhs(planet, Lambda, beta0, direction=0, eta=0.0, I_sp=300.0, densi
         ax = -g * R * R * X / r**3 + (thrust - drag) * ex + Lambda * drag * nx
         ay = -g * R * R * Y / r**3 + (thrust - drag) * ey + Lambda * drag * ny
         return [VX, VY, ax, ay, -eta * g * m / (G0 * I_sp)]
+
     return f
 
 
@@ -82,20 +85,40 @@ def planet_relative(planet, t, y, direction=0):
     return V, gamma, r - planet.R, D if np.ndim(t) else D[0], m
 
 
-def cartesian(planet, V0, h0, gamma0, Lambda, beta0, t_end, direction=0, eta=0.0, I_sp=300.0,
-              density=None, n_out=41):
+def cartesian(
+    planet,
+    V0,
+    h0,
+    gamma0,
+    Lambda,
+    beta0,
+    t_end,
+    direction=0,
+    eta=0.0,
+    I_sp=300.0,
+    density=None,
+    n_out=41,
+):
     """The inertial flight (cartesian_rhs) integrated by scipy's DOP853: times and, at each,
     the planet-relative speed, flight-path angle, altitude, ground range and mass."""
     f = cartesian_rhs(planet, Lambda, beta0, direction, eta, I_sp, density)
     t = np.linspace(0.0, t_end, n_out)
-    sol = solve_ivp(f, (0.0, t_end), cartesian_start(planet, V0, h0, gamma0, direction),
-                    method="DOP853", rtol=RTOL, atol=1e-9, t_eval=t)
+    sol = solve_ivp(
+        f,
+        (0.0, t_end),
+        cartesian_start(planet, V0, h0, gamma0, direction),
+        method="DOP853",
+        rtol=RTOL,
+        atol=1e-9,
+        t_eval=t,
+    )
     assert sol.success
     return (t, *planet_relative(planet, t, sol.y, direction))
 
 
-def level4(planet, V0, h0, gamma0, Lambda, beta0, t, direction=0, eta=0.0, I_sp=300.0,
-           density=None):
+def level4(
+    planet, V0, h0, gamma0, Lambda, beta0, t, direction=0, eta=0.0, I_sp=300.0, density=None
+):
     """The same flight from tavmodel.spherical, in tau, mapped back to SI."""
     H, V_H, t_H, v_o = planet.H, planet.V_H, planet.t_H, planet.upsilon_o
     omega = sp.omega_number(planet.rotation_rate, t_H, direction)
@@ -109,10 +132,18 @@ def level4(planet, V0, h0, gamma0, Lambda, beta0, t, direction=0, eta=0.0, I_sp=
 
         def mu_at(zeta, lnm):
             return density(zeta * H) * k * math.exp(-lnm)
+
     f = sp.point_mass_rhs(eta, Lambda, v_o, omega, I_sp / t_H, planet.g / G0, mu_at)
     y0 = [V0 / V_H, gamma0, h0 / H, 0.0, 0.0]
-    sol = solve_ivp(lambda tau, y: f(y), (0.0, t[-1] / t_H), y0, method="DOP853", rtol=RTOL,
-                    atol=1e-12, t_eval=t / t_H)
+    sol = solve_ivp(
+        lambda tau, y: f(y),
+        (0.0, t[-1] / t_H),
+        y0,
+        method="DOP853",
+        rtol=RTOL,
+        atol=1e-12,
+        t_eval=t / t_H,
+    )
     assert sol.success
     v, theta, zeta, Delta, lnm = sol.y
     return v * V_H, theta, zeta * H, 2.0 * H * Delta, np.exp(lnm)
@@ -121,8 +152,9 @@ def level4(planet, V0, h0, gamma0, Lambda, beta0, t, direction=0, eta=0.0, I_sp=
 def rates_at(v, theta, mu, eta, Lam, r_R, omega, v_o):
     """[dv, dtheta, dzeta, dDelta]/dtau of tavmodel.spherical at the radius r_R (the altitude
     zeta = 2 v_o^2 (r/R - 1): r/R = 1 exactly at zeta = 0)."""
-    return sp.point_mass_rates(v, theta, 2.0 * v_o * v_o * (r_R - 1.0), mu, eta, Lam, v_o, omega,
-                               0.0)[:4]
+    return sp.point_mass_rates(
+        v, theta, 2.0 * v_o * v_o * (r_R - 1.0), mu, eta, Lam, v_o, omega, 0.0
+    )[:4]
 
 
 def assert_same_flight(a, b, what):
@@ -153,24 +185,30 @@ IDS = ["earth-glide", "earth-boost", "mars-glide", "venus-glide", "titan-glide"]
 def test_against_inertial_cartesian(planet, V0, h0, gamma0, Lam, beta, t_end, eta, direction):
     args = (planet, V0, h0, gamma0, Lam, beta)
     ref = cartesian(*args, t_end, direction=direction, eta=eta)
-    assert_same_flight(ref, level4(*args, ref[0], direction=direction, eta=eta),
-                       f"{planet.name} direction {direction}")
+    assert_same_flight(
+        ref,
+        level4(*args, ref[0], direction=direction, eta=eta),
+        f"{planet.name} direction {direction}",
+    )
 
 
 @pytest.mark.parametrize("direction", [0, 1, -1], ids=["still", "east", "west"])
-@pytest.mark.parametrize("planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN], ids=lambda p: p.name
+)
 def test_standard_atmosphere_against_inertial_cartesian(planet, direction):
     # the density of the standard atmosphere replaces the exponential in both: mu follows it
     atm = planet.standard_atmosphere()
     V0, h0 = 0.5 * planet.upsilon_o * planet.V_H, 6.0 * planet.H
     args = (planet, V0, h0, -0.01, 0.7, 300.0)
     ref = cartesian(*args, 150.0, direction=direction, density=atm.density)
-    assert_same_flight(ref, level4(*args, ref[0], direction=direction, density=atm.density),
-                       planet.name)
+    assert_same_flight(
+        ref, level4(*args, ref[0], direction=direction, density=atm.density), planet.name
+    )
 
 
 # ---- the level-3 limit ----------------------------------------------------------------------
+
 
 def test_reduces_exactly_to_dynamics_3_at_r_equal_R():
     # r/R = 1 and omega = 0: IV.4, IV.5 with centrifugal relief, dDelta = v cos(theta) and, with
@@ -182,12 +220,14 @@ def test_reduces_exactly_to_dynamics_3_at_r_equal_R():
             rng.uniform(1, 20, 200), rng.uniform(0.1, 3, 200)):  # fmt: skip
         dv, dth, dzeta, dD = rates_at(v, theta, mu, eta, Lam, 1.0, 0.0, v_o)
         assert dv == eq.dv_dtau_IV4(v, theta, mu, eta)
-        assert dth == pytest.approx(eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o), rel=1e-14,
-                                    abs=1e-15)
+        assert dth == pytest.approx(
+            eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o), rel=1e-14, abs=1e-15
+        )
         assert dD == eq.dDelta_dtau(v, theta)
         dlnmu = -dzeta - eq.dlnm_dtau_IV8(eta, i_sp, g)
-        assert dlnmu == pytest.approx(eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g), rel=1e-14,
-                                      abs=1e-15)
+        assert dlnmu == pytest.approx(
+            eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g), rel=1e-14, abs=1e-15
+        )
 
 
 def test_departure_is_first_order_in_h_over_R():
@@ -211,10 +251,17 @@ def _level3_flight(y0, tau_end, Lam, v_o, mu_ground):
     def f(tau, y):
         v, theta, zeta = y[0], y[1], y[2]
         mu = mu_ground * math.exp(-zeta)
-        return [eq.dv_dtau_IV4(v, theta, mu, 0.0), eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o),
-                2.0 * v * math.sin(theta), eq.dDelta_dtau(v, theta), 0.0]
-    return solve_ivp(f, (0, tau_end), y0, method="DOP853", rtol=RTOL, atol=1e-13,
-                     dense_output=True).sol
+        return [
+            eq.dv_dtau_IV4(v, theta, mu, 0.0),
+            eq.dtheta_dtau_IV5(v, theta, mu, Lam, v_o),
+            2.0 * v * math.sin(theta),
+            eq.dDelta_dtau(v, theta),
+            0.0,
+        ]
+
+    return solve_ivp(
+        f, (0, tau_end), y0, method="DOP853", rtol=RTOL, atol=1e-13, dense_output=True
+    ).sol
 
 
 def test_R_to_infinity_is_dynamics_3():
@@ -231,8 +278,8 @@ def test_R_to_infinity_is_dynamics_3():
         def f(tau, y):
             mu = mu_ground * math.exp(-y[2])
             return sp.point_mass_rates(y[0], y[1], y[2] / k, mu, 0.0, Lam, v_o, 0.0, 0.0)
-        got = solve_ivp(f, (0, taus[-1]), y0, method="DOP853", rtol=RTOL, atol=1e-13,
-                        t_eval=taus).y
+
+        got = solve_ivp(f, (0, taus[-1]), y0, method="DOP853", rtol=RTOL, atol=1e-13, t_eval=taus).y
         errors.append(np.max(np.abs(got[0] - ref[0]) / ref[0]))
     # O(h/R): each factor 10 in R divides the departure by 10 (to 5 %)
     for e_small, e_big in zip(errors[1:], errors[:-1]):
@@ -242,16 +289,20 @@ def test_R_to_infinity_is_dynamics_3():
 
 # ---- rotation, circular orbit ---------------------------------------------------------------
 
+
 def test_coriolis_and_transport_terms():
     # omega only adds 2 omega v to v dtheta/dtau and omega^2 v_o^2 r/R (the transport
     # acceleration Omega^2 r in g's) to both relief terms
     v, theta, mu, Lam, v_o, r_R, w = 12.0, 0.1, 1e-2, 1.5, 19.4, 1.01, 3e-3
     still = rates_at(v, theta, mu, 0.0, Lam, r_R, 0.0, v_o)[1]
     turning = rates_at(v, theta, mu, 0.0, Lam, r_R, w, v_o)[1]
-    assert turning - still == pytest.approx(2 * w + w * w * v_o**2 * r_R * math.cos(theta) / v,
-                                            rel=1e-9)
-    dv = (rates_at(v, theta, mu, 0.0, Lam, r_R, w, v_o)[0]
-          - rates_at(v, theta, mu, 0.0, Lam, r_R, 0.0, v_o)[0])
+    assert turning - still == pytest.approx(
+        2 * w + w * w * v_o**2 * r_R * math.cos(theta) / v, rel=1e-9
+    )
+    dv = (
+        rates_at(v, theta, mu, 0.0, Lam, r_R, w, v_o)[0]
+        - rates_at(v, theta, mu, 0.0, Lam, r_R, 0.0, v_o)[0]
+    )
     assert dv == pytest.approx(w * w * v_o**2 * r_R * math.sin(theta), rel=1e-9)
     # Earth: Omega^2 R / g = 3.46e-3 (the equator's centripetal acceleration, 0.034 m/s^2)
     e = planets.EARTH
@@ -278,6 +329,7 @@ def test_circular_orbit_is_an_equilibrium(direction):
 
 # ---- physical cross-check: what the paper's assumptions cost a lifting glide ---------------
 
+
 def glide_to(planet, V0, h0, Lambda, beta, level, direction=0, density=None, V_end=1000.0):
     """Glide from V0 at h0 (theta0 = 0) to V_end: {t [s], range [m], decel (peak drag in
     surface g's), h_end [m]}. Level 3 integrates IV.4, IV.5, IV.9 (dynamics 3, flat range);
@@ -285,18 +337,24 @@ def glide_to(planet, V0, h0, Lambda, beta, level, direction=0, density=None, V_e
     H, V_H, t_H, v_o = planet.H, planet.V_H, planet.t_H, planet.upsilon_o
     mu_ground = planet.p0 / (planet.g * beta)
     if level == 3:
+
         def f(tau, y):
             v, theta, zeta = y[0], y[1], y[2]
             mu = mu_ground * math.exp(-zeta)
-            return [eq.dv_dtau_IV4(v, theta, mu, 0.0),
-                    eq.dtheta_dtau_IV5(v, theta, mu, Lambda, v_o),
-                    2.0 * v * math.sin(theta), eq.dDelta_dtau(v, theta), 0.0]
+            return [
+                eq.dv_dtau_IV4(v, theta, mu, 0.0),
+                eq.dtheta_dtau_IV5(v, theta, mu, Lambda, v_o),
+                2.0 * v * math.sin(theta),
+                eq.dDelta_dtau(v, theta),
+                0.0,
+            ]
 
         def mu_of(zeta):
             return mu_ground * np.exp(-zeta)
     else:
         omega = sp.omega_number(planet.rotation_rate, t_H, direction)
         if density is None:
+
             def mu_at(zeta, lnm):
                 return sp.mu_isothermal(zeta, lnm, mu_ground)
         else:
@@ -304,6 +362,7 @@ def glide_to(planet, V0, h0, Lambda, beta, level, direction=0, density=None, V_e
 
             def mu_at(zeta, lnm):
                 return density(zeta * H) * k * math.exp(-lnm)
+
         rhs = sp.point_mass_rhs(0.0, Lambda, v_o, omega, 1.0, planet.g / G0, mu_at)
 
         def f(tau, y):
@@ -314,15 +373,28 @@ def glide_to(planet, V0, h0, Lambda, beta, level, direction=0, density=None, V_e
 
     def slow(tau, y):
         return y[0] - V_end / V_H
+
     slow.terminal = True
-    sol = solve_ivp(f, (0.0, 1e4), [V0 / V_H, 0.0, h0 / H, 0.0, 0.0], method="DOP853",
-                    rtol=1e-10, atol=1e-12, events=slow, dense_output=True)
+    sol = solve_ivp(
+        f,
+        (0.0, 1e4),
+        [V0 / V_H, 0.0, h0 / H, 0.0, 0.0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12,
+        events=slow,
+        dense_output=True,
+    )
     tau_end = sol.t_events[0][0]
     taus = np.linspace(0.0, tau_end, 6001)
     v, _, zeta, _, _ = sol.sol(taus)
     decel = mu_of(zeta) * v * v
-    return {"t": tau_end * t_H, "range": 2 * H * sol.sol(tau_end)[3], "decel": decel.max(),
-            "h_end": sol.sol(tau_end)[2] * H}
+    return {
+        "t": tau_end * t_H,
+        "range": 2 * H * sol.sol(tau_end)[3],
+        "decel": decel.max(),
+        "h_end": sol.sol(tau_end)[2] * H,
+    }
 
 
 def difference(a, b):
@@ -338,8 +410,9 @@ def test_earth_glide_level_3_against_level_4():
     # sooner-arrival must sit in that band (widened to 1.5-3.5 % for the centrifugal term), the
     # range deficit below it by about h/R (the surface is shorter than the flight path).
     e = planets.EARTH
-    d = difference(glide_to(e, 6000.0, 80e3, 0.5, 300.0, 3),
-                   glide_to(e, 6000.0, 80e3, 0.5, 300.0, 4))
+    d = difference(
+        glide_to(e, 6000.0, 80e3, 0.5, 300.0, 3), glide_to(e, 6000.0, 80e3, 0.5, 300.0, 4)
+    )
     assert -0.035 < d["t"] < -0.015
     assert -0.03 < d["range"] < -0.008
     assert 0.0 < d["decel"] < 0.03
@@ -350,8 +423,9 @@ def test_mars_glide_level_3_against_level_4():
     # L/D 0.5, 300 kg/m^2): 5.1 % sooner, 4.1 % less range; Mars' larger H/R (3.2e-3 against
     # 1.3e-3) makes the same altitudes in scale heights cost twice as much as on Earth.
     m = planets.MARS
-    d = difference(glide_to(m, 3400.0, 50e3, 0.5, 300.0, 3),
-                   glide_to(m, 3400.0, 50e3, 0.5, 300.0, 4))
+    d = difference(
+        glide_to(m, 3400.0, 50e3, 0.5, 300.0, 3), glide_to(m, 3400.0, 50e3, 0.5, 300.0, 4)
+    )
     assert -0.07 < d["t"] < -0.03
     assert -0.07 < d["range"] < -0.025
 
@@ -391,11 +465,17 @@ def test_runtime_imports_only_the_standard_library():
     import subprocess
     import sys
     from pathlib import Path
+
     root = Path(__file__).resolve().parents[1]
     code = ("import sys; import tavmodel.spherical, tavmodel.planets as p; "
             "[b.standard_atmosphere().density(1e4) for b in p.BY_INDEX.values()]; "
             "bad = [m for m in ('numpy', 'scipy') if m in sys.modules]; "
             "sys.exit('imported: %s' % bad if bad else 0)")  # fmt: skip
-    result = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True,
-                            text=True, env={"PYTHONPATH": str(root)})
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        env={"PYTHONPATH": str(root)},
+    )
     assert result.returncode == 0, result.stderr + result.stdout

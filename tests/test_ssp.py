@@ -24,6 +24,7 @@ or a program of tests/programs/. pythonfmu imports the FMU's bundled modules in 
 process, where this test's imports (tavmodel) would shadow them, and a crash must not end the
 session.
 """
+
 from __future__ import annotations
 
 import json
@@ -38,8 +39,19 @@ import numpy as np
 import pytest
 
 from tavmodel import closed_forms as cf
-from tools_harness import (CLOSED_FORM_REL as REL, PNG, PROGRAMS, V_O, assert_rel, max_rel, ok,
-                           one_line_error, read_csv, run_program, tav)
+from tools_harness import CLOSED_FORM_REL as REL
+from tools_harness import (
+    PNG,
+    PROGRAMS,
+    V_O,
+    assert_rel,
+    max_rel,
+    ok,
+    one_line_error,
+    read_csv,
+    run_program,
+    tav,
+)
 
 # the system of the closed-form checks: TAV planet 0, dynamics 1, mass flow negligible
 # (i_sp = 1e12: mass_ratio = exp(-eta tau / i_sp) = 1 - O(1e-11), so eta = eta_0 to 1e-11)
@@ -48,9 +60,18 @@ H, STOP = 0.0625, 10.0
 N = round(STOP / H)
 T_CUT = 5.0  # on the grid: 80 steps
 V_CUT = 7.0  # reached between grid points (checked below)
-COMMON = ["TAV.planet=0", "TAV.dynamics=1", f"TAV.upsilon_0={V0}", f"TAV.Lambda={LAM}",
-          f"TAV.upsilon_o={V_O}", "TAV.i_sp=1e12", f"Propulsion.eta_0={ETA0}",
-          "Propulsion.burnout_mass_ratio=0.5", f"--stop-time={STOP}", f"--step-size={H}"]
+COMMON = [
+    "TAV.planet=0",
+    "TAV.dynamics=1",
+    f"TAV.upsilon_0={V0}",
+    f"TAV.Lambda={LAM}",
+    f"TAV.upsilon_o={V_O}",
+    "TAV.i_sp=1e12",
+    f"Propulsion.eta_0={ETA0}",
+    "Propulsion.burnout_mass_ratio=0.5",
+    f"--stop-time={STOP}",
+    f"--step-size={H}",
+]
 VARIANTS = {
     "time": COMMON + [f"Propulsion.t_cutoff={T_CUT}", "Propulsion.upsilon_cutoff=1e300"],
     "upsilon": COMMON + ["Propulsion.t_cutoff=1e300", f"Propulsion.upsilon_cutoff={V_CUT}"],
@@ -59,6 +80,7 @@ CUTOFF_BURNOUT, CUTOFF_UPSILON, CUTOFF_TIME = 1, 2, 3
 
 
 # -- helpers ------------------------------------------------------------------------------------
+
 
 def build_args(items):
     out = []
@@ -80,8 +102,10 @@ def piecewise(t, segments):
         d[m] = d_s + cf.distance(t[m] - t0, v_s, LAM, eta, V_O)
         if math.isfinite(t1):
             dt = np.array([t1 - t0])
-            v_s, d_s = (float(cf.upsilon(dt, v_s, LAM, eta, V_O)[0]),
-                        d_s + float(cf.distance(dt, v_s, LAM, eta, V_O)[0]))
+            v_s, d_s = (
+                float(cf.upsilon(dt, v_s, LAM, eta, V_O)[0]),
+                d_s + float(cf.distance(dt, v_s, LAM, eta, V_O)[0]),
+            )
     return v, d
 
 
@@ -101,13 +125,25 @@ def first_grid_point_at_or_after(t):
 
 # -- fixtures -----------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def work(tav_fmu, tmp_path_factory):
     """A private TAV.fmu copy, and Propulsion.fmu built by `tav ssp build` (it is missing)."""
     d = tmp_path_factory.mktemp("ssp")
     shutil.copyfile(tav_fmu, d / "TAV.fmu")
-    ok(tav("ssp", "build", "--tav", d / "TAV.fmu", "--propulsion", d / "Propulsion.fmu",
-           "-o", d / "BoostGlide.ssp", cwd=d))
+    ok(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            d / "TAV.fmu",
+            "--propulsion",
+            d / "Propulsion.fmu",
+            "-o",
+            d / "BoostGlide.ssp",
+            cwd=d,
+        )
+    )
     return d
 
 
@@ -116,8 +152,20 @@ def packages(work):
     paths = {}
     for name, items in VARIANTS.items():
         path = work / f"{name}.ssp"
-        ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion",
-               work / "Propulsion.fmu", "-o", path, *build_args(items), cwd=work))
+        ok(
+            tav(
+                "ssp",
+                "build",
+                "--tav",
+                work / "TAV.fmu",
+                "--propulsion",
+                work / "Propulsion.fmu",
+                "-o",
+                path,
+                *build_args(items),
+                cwd=work,
+            )
+        )
         paths[name] = path
     return paths
 
@@ -136,6 +184,7 @@ def runs(packages, work):
 
 # -- 3. the SSP package -------------------------------------------------------------------------
 
+
 def test_package_layout(work):
     ssp = work / "BoostGlide.ssp"
     with zipfile.ZipFile(ssp) as z:
@@ -143,25 +192,41 @@ def test_package_layout(work):
         raw = z.read("SystemStructure.ssd")
         tav_bytes, prop_bytes = z.read("resources/TAV.fmu"), z.read("resources/Propulsion.fmu")
         ssv = {c: ET.fromstring(z.read(f"resources/{c}.ssv")) for c in ("TAV", "Propulsion")}
-    assert {"SystemStructure.ssd", "resources/TAV.fmu", "resources/Propulsion.fmu",
-            "resources/TAV.ssv", "resources/Propulsion.ssv"} <= names
+    assert {
+        "SystemStructure.ssd",
+        "resources/TAV.fmu",
+        "resources/Propulsion.fmu",
+        "resources/TAV.ssv",
+        "resources/Propulsion.ssv",
+    } <= names
     assert tav_bytes == (work / "TAV.fmu").read_bytes()
     assert prop_bytes == (work / "Propulsion.fmu").read_bytes()
     # libcosim reads the prefixes literally
-    for prefix in (b"<ssd:SystemStructureDescription", b"<ssd:Component", b"<ssc:Real",
-                   b"<ssd:Connection ", b"<osp:FixedStepAlgorithm"):
+    for prefix in (
+        b"<ssd:SystemStructureDescription",
+        b"<ssd:Component",
+        b"<ssc:Real",
+        b"<ssd:Connection ",
+        b"<osp:FixedStepAlgorithm",
+    ):
         assert prefix in raw
-    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-          "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+    ns = {
+        "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+        "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+        "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+        "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    }
     root = ET.fromstring(raw)
     assert root.get("version") == "1.0"
-    conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"),
-              c.get("endConnector")) for c in root.iter(f"{{{ns['ssd']}}}Connection")}
-    assert conns == {("Propulsion", "eta", "TAV", "eta"),
-                     ("TAV", "mass_ratio", "Propulsion", "mass_ratio"),
-                     ("TAV", "upsilon", "Propulsion", "upsilon")}
+    conns = {
+        (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        for c in root.iter(f"{{{ns['ssd']}}}Connection")
+    }
+    assert conns == {
+        ("Propulsion", "eta", "TAV", "eta"),
+        ("TAV", "mass_ratio", "Propulsion", "mass_ratio"),
+        ("TAV", "upsilon", "Propulsion", "upsilon"),
+    }
     de = root.find("ssd:DefaultExperiment", ns)
     step = de.find("ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", ns)
     h = float(step.get("baseStepSize"))
@@ -253,8 +318,18 @@ def test_burning_mass_raises_eta_through_the_system(work):
     burnout = ssv["Propulsion.burnout_mass_ratio"]
     for importer in ("libcosim", "fmpy"):
         out = work / f"default_{importer}"
-        ok(tav("ssp", "run", work / "BoostGlide.ssp", "--importer", importer, "--output-dir", out,
-               cwd=work))
+        ok(
+            tav(
+                "ssp",
+                "run",
+                work / "BoostGlide.ssp",
+                "--importer",
+                importer,
+                "--output-dir",
+                out,
+                cwd=work,
+            )
+        )
         r = read_csv(out / f"BoostGlide_{importer}.csv")
         m, eta_used = r["TAV.mass_ratio"], r["TAV.eta"]
         m_prev = np.concatenate([[1.0], m[:-1]])
@@ -266,16 +341,17 @@ def test_burning_mass_raises_eta_through_the_system(work):
         # fmpy's placeholder 0 of the first step is ignored, the start value 1 kept)
         eta = r["Propulsion.eta"][burning]
         assert_rel(eta, eta_0 / m_prev[burning], 1e-12, "eta = eta_0/mass_ratio")
-        assert np.all(np.diff(eta) >= 0) and eta[-1] > eta[0] / burnout ** 0.5
+        assert np.all(np.diff(eta) >= 0) and eta[-1] > eta[0] / burnout**0.5
         k = int(np.argmax(m <= burnout))  # TAV's first communication point at burnout
         assert r["Propulsion.cutoff_time"][~burning][0] == r["time"][k]
         # the decision reaches TAV one step later: one more step of burn, then none; so the
         # mass ends below the burnout ratio by at most two steps' burn at the highest eta
-        assert m[k + 1] < m[k] and np.all(m[k + 1:] == m[k + 1])
+        assert m[k + 1] < m[k] and np.all(m[k + 1 :] == m[k + 1])
         assert m[k + 1] >= burnout * math.exp(-2 * eta_0 / burnout * h / i_sp)
 
 
 # -- 4. the command line ------------------------------------------------------------------------
+
 
 def test_tav_ssp_build_and_run_end_to_end(tmp_path):
     """A user's session in an empty directory: build (the FMUs are missing), run both importers."""
@@ -284,8 +360,18 @@ def test_tav_ssp_build_and_run_end_to_end(tmp_path):
         assert (tmp_path / f).is_file(), f
     assert "wrote build/BoostGlide.ssp" in proc.stdout
     for importer in ("libcosim", "fmpy"):
-        proc = ok(tav("ssp", "run", "build/BoostGlide.ssp", "--importer", importer,
-                      "--output-dir", "out", cwd=tmp_path))
+        proc = ok(
+            tav(
+                "ssp",
+                "run",
+                "build/BoostGlide.ssp",
+                "--importer",
+                importer,
+                "--output-dir",
+                "out",
+                cwd=tmp_path,
+            )
+        )
         csv_path = tmp_path / "out" / f"BoostGlide_{importer}.csv"
         png = tmp_path / "out" / f"BoostGlide_{importer}.png"
         assert png.read_bytes()[:8] == PNG
@@ -304,10 +390,14 @@ def test_bad_files_give_a_one_line_error(tmp_path, importer):
     (tmp_path / "text.ssp").write_text("not a zip\n")
     with zipfile.ZipFile(tmp_path / "empty.ssp", "w") as z:
         z.writestr("readme.txt", "no SystemStructure.ssd here")
-    for name, words in (("text.ssp", "not an SSP package"), ("empty.ssp", "SystemStructure.ssd"),
-                        ("missing.ssp", "no such file")):
-        line = _one_line_error(tav("ssp", "run", name, "--importer", importer, "--output-dir",
-                                   "out", cwd=tmp_path))
+    for name, words in (
+        ("text.ssp", "not an SSP package"),
+        ("empty.ssp", "SystemStructure.ssd"),
+        ("missing.ssp", "no such file"),
+    ):
+        line = _one_line_error(
+            tav("ssp", "run", name, "--importer", importer, "--output-dir", "out", cwd=tmp_path)
+        )
         assert name in line and words in line
     assert not (tmp_path / "out").exists()
 
@@ -324,8 +414,9 @@ def test_bad_parameter_in_a_package_gives_a_one_line_error(work, tmp_path, impor
                 assert data.count(b'value="0.8"') == 1  # eta_0, the only 0.8 of the sets
                 data = data.replace(b'value="0.8"', b'value="-1"')
             out.writestr(info, data)
-    line = _one_line_error(tav("ssp", "run", bad, "--importer", importer, "--output-dir", "out",
-                               cwd=tmp_path))
+    line = _one_line_error(
+        tav("ssp", "run", bad, "--importer", importer, "--output-dir", "out", cwd=tmp_path)
+    )
     assert "eta_0 = -1.0" in line and "valid range" in line
 
 
@@ -346,59 +437,114 @@ def test_a_package_the_ssp_schemas_refuse_is_a_one_line_error(work, tmp_path, im
     """The SSD and every parameter set it binds are checked against the SSP 1.0 schemas before
     either importer sees them; the refusal names the file and the element."""
     ssp = work / "BoostGlide.ssp"
-    _edited(ssp, tmp_path / "ssd.ssp", "SystemStructure.ssd", b"<ssd:Connections>",
-            b"<ssd:Bogus/><ssd:Connections>")
+    _edited(
+        ssp,
+        tmp_path / "ssd.ssp",
+        "SystemStructure.ssd",
+        b"<ssd:Connections>",
+        b"<ssd:Bogus/><ssd:Connections>",
+    )
     _edited(ssp, tmp_path / "ssv.ssp", "resources/Propulsion.ssv", b"<ssv:Real", b"<ssv:Rael")
-    for name, file, element in (("ssd.ssp", "SystemStructure.ssd", "Bogus"),
-                                ("ssv.ssp", "resources/Propulsion.ssv", "Rael")):
-        line = _one_line_error(tav("ssp", "run", name, "--importer", importer, "--output-dir",
-                                   "out", cwd=tmp_path))
+    for name, file, element in (
+        ("ssd.ssp", "SystemStructure.ssd", "Bogus"),
+        ("ssv.ssp", "resources/Propulsion.ssv", "Rael"),
+    ):
+        line = _one_line_error(
+            tav("ssp", "run", name, "--importer", importer, "--output-dir", "out", cwd=tmp_path)
+        )
         assert f"{name}: {file} does not follow the SSP 1.0 schema" in line and element in line
     assert not (tmp_path / "out").exists()
 
 
 def test_build_rejects_unknown_parameters(work, tmp_path):
-    line = _one_line_error(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion",
-                               work / "Propulsion.fmu", "-o", tmp_path / "x.ssp", "--set",
-                               "TAV.no_such_parameter=1", cwd=tmp_path))
+    line = _one_line_error(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            work / "TAV.fmu",
+            "--propulsion",
+            work / "Propulsion.fmu",
+            "-o",
+            tmp_path / "x.ssp",
+            "--set",
+            "TAV.no_such_parameter=1",
+            cwd=tmp_path,
+        )
+    )
     assert "no_such_parameter" in line and not (tmp_path / "x.ssp").exists()
 
 
 def test_build_refuses_a_value_outside_the_fmus_range(work, tmp_path):
     """--set is checked against the min and max of the FMU's modelDescription.xml (eta_0 in
     [0, 100], dynamics in [1, 3] there), the variable's declared type's where it has none."""
-    for item, words in (("Propulsion.eta_0=-1", "Propulsion.eta_0 = '-1': outside the FMU's "
-                                                 "range [0.0, 100.0]"),
-                        ("TAV.dynamics=4", "TAV.dynamics = '4': outside the FMU's range [1, 3]"),
-                        ("TAV.upsilon_0=-0.5", "TAV.upsilon_0 = '-0.5': outside the FMU's range "
-                                               "[0.0, inf]")):
-        line = _one_line_error(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion",
-                                   work / "Propulsion.fmu", "-o", tmp_path / "x.ssp", "--set",
-                                   item, cwd=tmp_path))
+    for item, words in (
+        ("Propulsion.eta_0=-1", "Propulsion.eta_0 = '-1': outside the FMU's range [0.0, 100.0]"),
+        ("TAV.dynamics=4", "TAV.dynamics = '4': outside the FMU's range [1, 3]"),
+        ("TAV.upsilon_0=-0.5", "TAV.upsilon_0 = '-0.5': outside the FMU's range [0.0, inf]"),
+    ):
+        line = _one_line_error(
+            tav(
+                "ssp",
+                "build",
+                "--tav",
+                work / "TAV.fmu",
+                "--propulsion",
+                work / "Propulsion.fmu",
+                "-o",
+                tmp_path / "x.ssp",
+                "--set",
+                item,
+                cwd=tmp_path,
+            )
+        )
         assert words in line, line
         assert not (tmp_path / "x.ssp").exists()
-    ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion", work / "Propulsion.fmu",
-           "-o", tmp_path / "x.ssp", "--set", "Propulsion.eta_0=100", cwd=tmp_path))
+    ok(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            work / "TAV.fmu",
+            "--propulsion",
+            work / "Propulsion.fmu",
+            "-o",
+            tmp_path / "x.ssp",
+            "--set",
+            "Propulsion.eta_0=100",
+            cwd=tmp_path,
+        )
+    )
 
 
 def test_orbit_ends_a_libcosim_run_and_fails_an_fmpy_run(work, tmp_path):
     """TAV's Discard at orbit: libcosim stops the run (rows up to the last completed step, exit
     0, a note); fmpy's SSP master raises and keeps no rows (a one-line error)."""
     ssp = tmp_path / "orbit.ssp"
-    ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion", work / "Propulsion.fmu",
-           "-o", ssp,
-           *build_args(COMMON + ["Propulsion.eta_0=3", "Propulsion.upsilon_cutoff=1e300"]),
-           cwd=tmp_path))
+    ok(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            work / "TAV.fmu",
+            "--propulsion",
+            work / "Propulsion.fmu",
+            "-o",
+            ssp,
+            *build_args(COMMON + ["Propulsion.eta_0=3", "Propulsion.upsilon_cutoff=1e300"]),
+            cwd=tmp_path,
+        )
+    )
     t_orbit = float(cf.time_to_orbit(V0, LAM, 3.0, V_O))
     assert t_orbit < STOP
-    proc = ok(tav("ssp", "run", ssp, "--importer", "libcosim", "--output-dir", "out",
-                  cwd=tmp_path))
+    proc = ok(tav("ssp", "run", ssp, "--importer", "libcosim", "--output-dir", "out", cwd=tmp_path))
     assert "stopped at" in proc.stdout
     r = read_csv(tmp_path / "out" / "orbit_libcosim.csv")
     assert r["time"][-1] == math.floor(t_orbit / H) * H  # the last completed step
     assert r["TAV.upsilon"][-1] < V_O
-    line = _one_line_error(tav("ssp", "run", ssp, "--importer", "fmpy", "--output-dir", "out",
-                               cwd=tmp_path))
+    line = _one_line_error(
+        tav("ssp", "run", ssp, "--importer", "fmpy", "--output-dir", "out", cwd=tmp_path)
+    )
     assert "discard" in line
 
 
@@ -435,14 +581,16 @@ def test_the_system_parameter_set_names_every_components_values(work):
 
 
 def test_a_package_whose_system_set_disagrees_is_refused(work, tmp_path):
-    _edited(work / "BoostGlide.ssp", tmp_path / "odd.ssp", "resources/BoostGlide.ssv",
-            b'name="TAV.upsilon_0">\n      <ssv:Real value="5.0"',
-            b'name="TAV.upsilon_0">\n      <ssv:Real value="6.0"')
+    _edited(
+        work / "BoostGlide.ssp",
+        tmp_path / "odd.ssp",
+        "resources/BoostGlide.ssv",
+        b'name="TAV.upsilon_0">\n      <ssv:Real value="5.0"',
+        b'name="TAV.upsilon_0">\n      <ssv:Real value="6.0"',
+    )
     line = _one_line_error(tav("ssp", "run", "odd.ssp", "--output-dir", "out", cwd=tmp_path))
     assert "odd.ssp" in line and "TAV.upsilon_0 = '6.0'" in line and "'5.0'" in line
     assert not (tmp_path / "out").exists()
-
-
 
 
 def test_fmpy_applies_the_system_set_as_its_one_parameter_set(work, tmp_path):
@@ -450,8 +598,18 @@ def test_fmpy_applies_the_system_set_as_its_one_parameter_set(work, tmp_path):
     (fmpy applies one set to the whole system): the run equals `tav ssp run --importer fmpy`,
     which gathers the component bindings, row for row."""
     r = run_program("fmpy_ssp_user", work / "BoostGlide.ssp", cwd=tmp_path)
-    ok(tav("ssp", "run", work / "BoostGlide.ssp", "--importer", "fmpy", "--output-dir", "out",
-           cwd=tmp_path))
+    ok(
+        tav(
+            "ssp",
+            "run",
+            work / "BoostGlide.ssp",
+            "--importer",
+            "fmpy",
+            "--output-dir",
+            "out",
+            cwd=tmp_path,
+        )
+    )
     mine = read_csv(tmp_path / "out" / "BoostGlide_fmpy.csv")
     n = len(mine["time"])
     for name in ("TAV.upsilon", "TAV.mass_ratio"):  # outputs: row k holds t_{k+1}
@@ -459,11 +617,10 @@ def test_fmpy_applies_the_system_set_as_its_one_parameter_set(work, tmp_path):
     assert mine["TAV.upsilon"][0] != 10.0  # not the FMU's default start (upsilon_0 = 10)
 
 
-
-
 def _ecos_available():
-    p = subprocess.run([sys.executable, str(PROGRAMS / "ecos_probe.py")], capture_output=True,
-                       text=True)
+    p = subprocess.run(
+        [sys.executable, str(PROGRAMS / "ecos_probe.py")], capture_output=True, text=True
+    )
     return p.returncode == 0, p.stderr.strip().splitlines()[-1:] or ["?"]
 
 
@@ -479,8 +636,9 @@ def test_ecos_applies_the_named_set_to_every_component(work, tmp_path):
         expected = _ssv_values(ET.fromstring(z.read("resources/BoostGlide.ssv")))
 
     def ecos(pset, n):
-        return run_program("ecos_run", work / "BoostGlide.ssp", pset, n,
-                           json.dumps(list(expected)), cwd=tmp_path)
+        return run_program(
+            "ecos_run", work / "BoostGlide.ssp", pset, n, json.dumps(list(expected)), cwd=tmp_path
+        )
 
     named = ecos("BoostGlide", 256)
     for name, text in expected.items():
@@ -507,8 +665,17 @@ def test_the_native_package_flies_as_the_pythonfmu_one(work, tmp_path, importer)
     pythonfmu package: the two TAV FMUs run the same DOP853 and are bit-identical in
     Co-Simulation (test_native.py), so the whole system is too."""
     variant = VARIANTS["time"]
-    proc = ok(tav("ssp", "build", "--native", "--propulsion", work / "Propulsion.fmu",
-                  *build_args(variant), cwd=tmp_path))
+    proc = ok(
+        tav(
+            "ssp",
+            "build",
+            "--native",
+            "--propulsion",
+            work / "Propulsion.fmu",
+            *build_args(variant),
+            cwd=tmp_path,
+        )
+    )
     assert "built build/native/TAV.fmu" in proc.stdout
     assert "wrote build/native/BoostGlide.ssp" in proc.stdout
     with zipfile.ZipFile(tmp_path / "build" / "native" / "BoostGlide.ssp") as z:
@@ -516,8 +683,20 @@ def test_the_native_package_flies_as_the_pythonfmu_one(work, tmp_path, importer)
             names = fmu.namelist()
     assert "sources/tav_flight.c" in names and not any("pythonfmu" in n for n in names)
     python = work / "py.ssp"
-    ok(tav("ssp", "build", "--tav", work / "TAV.fmu", "--propulsion", work / "Propulsion.fmu",
-           "-o", python, *build_args(variant), cwd=work))
+    ok(
+        tav(
+            "ssp",
+            "build",
+            "--tav",
+            work / "TAV.fmu",
+            "--propulsion",
+            work / "Propulsion.fmu",
+            "-o",
+            python,
+            *build_args(variant),
+            cwd=work,
+        )
+    )
     rows = {}
     for name, path in (("native", tmp_path / "build/native/BoostGlide.ssp"), ("python", python)):
         d = tmp_path / f"out_{name}"

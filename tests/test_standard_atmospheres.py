@@ -12,6 +12,7 @@ Published values are typed from the sources, not from the code:
 The interpolation is checked against scipy's PchipInterpolator on the source tables, an
 implementation nobody here wrote.
 """
+
 import importlib.util
 import math
 from pathlib import Path
@@ -92,8 +93,9 @@ GRAM = {
 }  # fmt: skip
 
 
-@pytest.mark.parametrize("name, z_km, T, p, rho",
-                         [(n, *row) for n, rows in GRAM.items() for row in rows])
+@pytest.mark.parametrize(
+    "name, z_km, T, p, rho", [(n, *row) for n, rows in GRAM.items() for row in rows]
+)
 def test_gram_rows(name, z_km, T, p, rho):
     a = BODIES[name].standard_atmosphere()
     assert a.temperature(z_km * 1e3) == pytest.approx(T, abs=0.005)
@@ -115,6 +117,7 @@ def test_titan_against_huygens():
 
 
 # ---- the interpolation ----------------------------------------------------------------------
+
 
 def test_generated_modules_are_current(body):
     committed = gen.output(body).read_text()
@@ -188,9 +191,11 @@ def test_gas_law(body, atm, z_all):
     R_s = BODIES[body].R_s
     for z in z_all[::20]:
         assert atm.pressure(z) == pytest.approx(
-            atm.gas_factor(z) * atm.density(z) * R_s * atm.temperature(z), rel=1e-12)
+            atm.gas_factor(z) * atm.density(z) * R_s * atm.temperature(z), rel=1e-12
+        )
         assert atm.speed_of_sound(z) == pytest.approx(
-            math.sqrt(BODIES[body].gamma * atm.pressure(z) / atm.density(z)), rel=1e-12)
+            math.sqrt(BODIES[body].gamma * atm.pressure(z) / atm.density(z)), rel=1e-12
+        )
     z, T, p, rho = gen.read_source(body)
     Z = p / (rho * R_s * T)
     assert np.allclose(vec(atm.gas_factor, z), Z, rtol=1e-12)
@@ -207,8 +212,7 @@ def test_titan_and_low_venus_hydrostatic():
         a = planet.standard_atmosphere()
         for z in np.linspace(0.0, top, 97):
             g = planet.g * (planet.R / (planet.R + z)) ** 2
-            assert a.scale_height(z) == pytest.approx(a.pressure(z) / (a.density(z) * g),
-                                                      rel=tol)
+            assert a.scale_height(z) == pytest.approx(a.pressure(z) / (a.density(z) * g), rel=tol)
 
 
 def test_beyond_the_table(atm):
@@ -216,8 +220,9 @@ def test_beyond_the_table(atm):
     for dz in (1.0, 1e3, 5 * H, 50 * H):
         assert atm.temperature(top + dz) == atm.temperature(top)
         assert atm.scale_height(top + dz) == H
-        assert atm.pressure(top + dz) == pytest.approx(atm.pressure(top) * math.exp(-dz / H),
-                                                       rel=1e-12)
+        assert atm.pressure(top + dz) == pytest.approx(
+            atm.pressure(top) * math.exp(-dz / H), rel=1e-12
+        )
     bottom, H0 = atm.h_bottom, atm.H_bottom
     assert atm.h_min == pytest.approx(bottom - H0)
     assert atm.pressure(atm.h_min) == pytest.approx(atm.pressure(bottom) * math.e, rel=1e-12)
@@ -270,6 +275,7 @@ def test_tables_registry():
 
 # ---- rotation ---------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("planet, period_h", [
     (planets.EARTH, 23.9345), (planets.MARS, 24.6229), (planets.VENUS, -5832.6),
     (planets.TITAN, 15.945 * 24)])  # fmt: skip
@@ -290,12 +296,14 @@ def test_rotation_facts():
 @pytest.mark.parametrize("omega", [1e-2, -1e-2, float("nan"), float("inf")])
 def test_bad_rotation_rate(omega):
     with pytest.raises(ValueError) as info:
-        planets.Planet("Exo", g=12.0, R=8.0e6, p0=2.0e5, T=250.0, R_s=300.0, gamma=1.35,
-                       rotation_rate=omega)
+        planets.Planet(
+            "Exo", g=12.0, R=8.0e6, p0=2.0e5, T=250.0, R_s=300.0, gamma=1.35, rotation_rate=omega
+        )
     assert str(info.value).startswith("Exo.rotation_rate = ")
 
 
 def test_bad_standard_key():
     with pytest.raises(ValueError, match="Exo.standard = 'pluto'"):
-        planets.Planet("Exo", g=12.0, R=8.0e6, p0=2.0e5, T=250.0, R_s=300.0, gamma=1.35,
-                       standard="pluto")
+        planets.Planet(
+            "Exo", g=12.0, R=8.0e6, p0=2.0e5, T=250.0, R_s=300.0, gamma=1.35, standard="pluto"
+        )

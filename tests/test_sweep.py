@@ -3,6 +3,7 @@
 real cluster takes), with failing points and the corridor plot.
 
 One cluster serves the whole module (processes, one thread each, as tav sweep starts it)."""
+
 import numpy as np
 import pytest
 
@@ -55,17 +56,22 @@ def mission_file(tmp_path):
 
 def test_grid_points():
     assert sw.grid_points({"a": [1, 2], "b": [3, 4]}) == [
-        {"a": 1, "b": 3}, {"a": 1, "b": 4}, {"a": 2, "b": 3}, {"a": 2, "b": 4}]
-    assert sw.grid_points({"a": [1, 2], "b": [3, 4]}, "zip") == [{"a": 1, "b": 3},
-                                                                  {"a": 2, "b": 4}]
+        {"a": 1, "b": 3},
+        {"a": 1, "b": 4},
+        {"a": 2, "b": 3},
+        {"a": 2, "b": 4},
+    ]
+    assert sw.grid_points({"a": [1, 2], "b": [3, 4]}, "zip") == [{"a": 1, "b": 3}, {"a": 2, "b": 4}]
     with pytest.raises(ValueError, match="a has 2, b has 3"):
         sw.grid_points({"a": [1, 2], "b": [3, 4, 5]}, "zip")
     with pytest.raises(ValueError, match="sweep mode = 'cross'"):
         sw.grid_points({"a": [1]}, "cross")
     with pytest.raises(ValueError, match=r"sweep a = 3 is not a non-empty list"):
         sw.grid_points({"a": 3})
-    assert sw.parse_grid(["V_0=1,2", "planet=Earth,Mars"]) == {"V_0": ["1", "2"],
-                                                              "planet": ["Earth", "Mars"]}
+    assert sw.parse_grid(["V_0=1,2", "planet=Earth,Mars"]) == {
+        "V_0": ["1", "2"],
+        "planet": ["Earth", "Mars"],
+    }
     with pytest.raises(ValueError, match="--grid 'V_0'"):
         sw.parse_grid(["V_0"])
 
@@ -100,9 +106,25 @@ def test_sweep_points_equal_their_serial_runs(tav_fmu, mission_file, client):
 def test_sweep_command_against_a_scheduler(tav_fmu, mission_file, client, tmp_path, capsys):
     out, traj, png = tmp_path / "s.csv", tmp_path / "t.csv", tmp_path / "c.png"
     addr = client.scheduler.address
-    assert tav_main("sweep", mission_file, "--fmu", tav_fmu, "--scheduler", addr,
-                    "--grid", "upsilon_0=6,12,18", "-o", out, "--trajectories", traj,
-                    "--plot", png) == 0
+    assert (
+        tav_main(
+            "sweep",
+            mission_file,
+            "--fmu",
+            tav_fmu,
+            "--scheduler",
+            addr,
+            "--grid",
+            "upsilon_0=6,12,18",
+            "-o",
+            out,
+            "--trajectories",
+            traj,
+            "--plot",
+            png,
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert f"6 points on {addr}" in text
     s = read_csv(out)
@@ -124,38 +146,73 @@ def test_sweep_command_against_a_scheduler(tav_fmu, mission_file, client, tmp_pa
     assert png.read_bytes()[:8] == PNG
 
 
-def test_failing_points_are_reported_and_the_exit_is_non_zero(tav_fmu, mission_file, client,
-                                                              tmp_path, capsys):
+def test_failing_points_are_reported_and_the_exit_is_non_zero(
+    tav_fmu, mission_file, client, tmp_path, capsys
+):
     out = tmp_path / "s.csv"
-    assert tav_main("sweep", mission_file, "--fmu", tav_fmu, "--scheduler",
-                    client.scheduler.address, "--grid", "upsilon_0=5,25", "--grid", "Lambda=3",
-                    "-o", out) == 1
-    one_line_error(capsys.readouterr().err, "upsilon_0 = 25.0",
-                   prefix="tav sweep: error: 1 of 2 points failed (first: point 1, "
-                          "upsilon_0=25, Lambda=3:")
+    assert (
+        tav_main(
+            "sweep",
+            mission_file,
+            "--fmu",
+            tav_fmu,
+            "--scheduler",
+            client.scheduler.address,
+            "--grid",
+            "upsilon_0=5,25",
+            "--grid",
+            "Lambda=3",
+            "-o",
+            out,
+        )
+        == 1
+    )
+    one_line_error(
+        capsys.readouterr().err,
+        "upsilon_0 = 25.0",
+        prefix="tav sweep: error: 1 of 2 points failed (first: point 1, upsilon_0=25, Lambda=3:",
+    )
     s = read_csv(out)
     assert s["status"][0] == "ok" and "upsilon_0 = 25.0" in s["status"][1]
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["--grid", "V0=1,2"], ("'V0'", "did you mean 'V_0'")),
-    (["--grid", "planet=Pluto"], ("planet = 'Pluto'",)),
-    (["--grid", "upsilon_0=a,b"], ("upsilon_0 = 'a'", "not a number")),
-    (["--mode", "zip", "--grid", "upsilon_0=1,2,3"], ("zip sweep lists differ",)),
-    (["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"],
-     ("--scheduler", "tcp://127.0.0.1:1", "cannot connect")),
-])
-def test_sweep_errors_are_one_line_before_anything_runs(tav_fmu, mission_file, capsys, argv,
-                                                         words):
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--grid", "V0=1,2"], ("'V0'", "did you mean 'V_0'")),
+        (["--grid", "planet=Pluto"], ("planet = 'Pluto'",)),
+        (["--grid", "upsilon_0=a,b"], ("upsilon_0 = 'a'", "not a number")),
+        (["--mode", "zip", "--grid", "upsilon_0=1,2,3"], ("zip sweep lists differ",)),
+        (
+            ["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"],
+            ("--scheduler", "tcp://127.0.0.1:1", "cannot connect"),
+        ),
+    ],
+)
+def test_sweep_errors_are_one_line_before_anything_runs(tav_fmu, mission_file, capsys, argv, words):
     assert tav_main("sweep", mission_file, "--fmu", tav_fmu, *argv) == 1
     one_line_error(capsys.readouterr().err, *words, prefix="tav sweep: error:")
 
 
 def test_the_planets_example_through_the_cluster(tav_fmu, client, tmp_path, capsys):
     out, long = tmp_path / "planets.csv", tmp_path / "planets_trajectories.csv"
-    assert tav_main("sweep", EXAMPLES / "vehicle_across_planets.toml", "--fmu", tav_fmu,
-                    "--scheduler", client.scheduler.address, "-o", out, "--trajectories", long,
-                    "--plot", tmp_path / "planets.png") == 0
+    assert (
+        tav_main(
+            "sweep",
+            EXAMPLES / "vehicle_across_planets.toml",
+            "--fmu",
+            tav_fmu,
+            "--scheduler",
+            client.scheduler.address,
+            "-o",
+            out,
+            "--trajectories",
+            long,
+            "--plot",
+            tmp_path / "planets.png",
+        )
+        == 0
+    )
     # the base mission has no planet (0); every point flies in planet mode, so in seconds, and
     # the swept planet is written by its name
     assert comments(long)["units"]["time"] == "s"

@@ -1,5 +1,6 @@
 """The V_H study (tavtools.vh_study, `tav vh`): assumption III.12 along the Earth example,
 against the US 1976 atmosphere (tavmodel.atmosphere) and the FMU's own dynamics (V.6)."""
+
 import numpy as np
 import pytest
 
@@ -15,16 +16,21 @@ from tools_harness import EXAMPLES, PNG, one_line_error, read_csv, tav_main
 
 def test_vh_study_along_the_earth_example(tav_fmu, tmp_path, capsys):
     out, png = tmp_path / "vh.csv", tmp_path / "vh.png"
-    assert tav_main("vh", EXAMPLES / "earth_boost_glide.toml", "--fmu", tav_fmu, "-o", out,
-                    "--plot", png) == 0
+    assert (
+        tav_main(
+            "vh", EXAMPLES / "earth_boost_glide.toml", "--fmu", tav_fmu, "-o", out, "--plot", png
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "III.12" in text and "ratio > 0.1" in text and "fails t =" in text
     s = read_csv(out)
     atm = US1976()
     for i in (0, 500, 2000, len(s["h"]) - 1):
         h = s["h"][i]
-        assert s["V_H"][i] == pytest.approx((2 * atm.gravity(h) * atm.scale_height(h)) ** 0.5,
-                                            rel=1e-12)
+        assert s["V_H"][i] == pytest.approx(
+            (2 * atm.gravity(h) * atm.scale_height(h)) ** 0.5, rel=1e-12
+        )
     assert np.all(np.diff(s["tau"]) > 0)
     assert np.array_equal(s["fails"], (s["ratio"] > 0.1).astype(float))
     # in the standard's isothermal layer (h 11-20 km geopotential) V_H barely changes

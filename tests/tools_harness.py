@@ -3,6 +3,7 @@ and in-process (tavtools.cli.main, for capsys and speed), the test programs of t
 run in a child process, a reader of the tables the commands write that owes nothing to
 tavtools.tables, the tolerances, and crafted archives with a user's folder to check them in.
 """
+
 from __future__ import annotations
 
 import csv
@@ -37,13 +38,15 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 # -- the tav command ----------------------------------------------------------------------------
 
+
 def tav(*args, cwd, timeout=300, tmpdir=None) -> subprocess.CompletedProcess:
     """`tav ARGS` in a child process, as a user runs it; TMPDIR set to tmpdir if given."""
     env = dict(os.environ)
     if tmpdir is not None:
         env["TMPDIR"] = str(tmpdir)
-    return subprocess.run([TAV, *map(str, args)], capture_output=True, text=True, cwd=cwd,
-                          timeout=timeout, env=env)
+    return subprocess.run(
+        [TAV, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout, env=env
+    )
 
 
 def tav_main(*args) -> int:
@@ -79,12 +82,18 @@ def run_program(name: str, *args, cwd, timeout=300) -> dict:
     """Run tests/programs/NAME.py ARGS in a child process (an FMU's Python must not meet this
     process's tavmodel, and a crash must not end the session); returns the JSON of its last
     `RESULT ` line."""
-    proc = subprocess.run([sys.executable, str(PROGRAMS / f"{name}.py"), *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, cwd=cwd)
-    assert proc.returncode == 0, (f"{name}: rc = {proc.returncode}\n{proc.stdout[-3000:]}\n"
-                                  f"{proc.stderr[-3000:]}")
+    proc = subprocess.run(
+        [sys.executable, str(PROGRAMS / f"{name}.py"), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+    )
+    assert proc.returncode == 0, (
+        f"{name}: rc = {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    )
     line = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")][-1]
-    return json.loads(line[len("RESULT "):])
+    return json.loads(line[len("RESULT ") :])
 
 
 def write_mission(folder: Path, text: str, name: str = "mission.toml") -> Path:
@@ -94,6 +103,7 @@ def write_mission(folder: Path, text: str, name: str = "mission.toml") -> Path:
 
 
 # -- tables -------------------------------------------------------------------------------------
+
 
 def read_csv(path) -> dict:
     """{column: numpy array} of a table the commands wrote: the comment lines (#) skipped, a
@@ -132,9 +142,11 @@ def assert_rel(actual, expected, rel, what):
     bad = ~(err <= rel * np.abs(expected))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise AssertionError(f"{what}: {int(bad.sum())} of {bad.size} values off by more than "
-                             f"{rel:g} relative; first at index {i}: {actual.flat[i]!r} vs "
-                             f"{expected.flat[i]!r}; worst {np.nanmax(err / np.abs(expected)):.3g}")
+        raise AssertionError(
+            f"{what}: {int(bad.sum())} of {bad.size} values off by more than "
+            f"{rel:g} relative; first at index {i}: {actual.flat[i]!r} vs "
+            f"{expected.flat[i]!r}; worst {np.nanmax(err / np.abs(expected)):.3g}"
+        )
 
 
 def max_rel(actual, expected) -> float:
@@ -142,6 +154,7 @@ def max_rel(actual, expected) -> float:
 
 
 # -- crafted archives and the user's folder -----------------------------------------------------
+
 
 def user_tree(tmp_path: Path) -> tuple:
     """A user's folder: work/ (the command's cwd), x.txt beside it and in it (where ../x.txt of

@@ -3,6 +3,7 @@
 Run once at development time; the generated module holds plain floats, from which
 tools/gen_dop853_kernels.py writes the runtime's unrolled stages (no numpy or scipy there).
 """
+
 from pathlib import Path
 
 from scipy.integrate._ivp import dop853_coefficients as dc
@@ -30,9 +31,11 @@ lines = [
     f"B = {[(j, float(b)) for j, b in enumerate(dc.B) if b != 0.0]!r}",
     f"E3 = {[(j, float(e)) for j, e in enumerate(dc.E3) if e != 0.0]!r}",
     f"E5 = {[(j, float(e)) for j, e in enumerate(dc.E5) if e != 0.0]!r}",
-    f"C_EXTRA = {[float(x) for x in dc.C[N + 1:]]!r}",
+    f"C_EXTRA = {[float(x) for x in dc.C[N + 1 :]]!r}",
     f"A_EXTRA_ROWS = {rows(dc.A, N + 1, N + 4)!r}",
     f"D = {[[(j, float(d)) for j, d in enumerate(row) if d != 0.0] for row in dc.D]!r}",
     "",
 ]
-Path(__file__).resolve().parent.parent.joinpath("tavmodel", "_dop853_tableau.py").write_text("\n".join(lines))
+Path(__file__).resolve().parent.parent.joinpath("tavmodel", "_dop853_tableau.py").write_text(
+    "\n".join(lines)
+)

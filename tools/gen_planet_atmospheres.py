@@ -12,6 +12,7 @@ table, so pressure is strictly decreasing, its inverse unique, and the local sca
 the GRAM mean profiles are averages, and their p and rho are not hydrostatic to better than
 40 % on Mars at 60-70 km (see docs/fidelity.md).
 """
+
 import textwrap
 from pathlib import Path
 
@@ -39,8 +40,10 @@ SOURCES = {
         "above)"
     ),
 }
-CARRIER = ("values as distributed with the AMAT package's data (Girija et al. 2021, J. Open "
-           "Source Softw. 6(67), 3710), atmdata/<Body>/<body>-gram-avg.dat")
+CARRIER = (
+    "values as distributed with the AMAT package's data (Girija et al. 2021, J. Open "
+    "Source Softw. 6(67), 3710), atmdata/<Body>/<body>-gram-avg.dat"
+)
 
 
 def read_source(body):

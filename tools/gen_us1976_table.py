@@ -15,6 +15,7 @@ corrections that make it reproduce the standard's Table VIII:
 tests/test_atmosphere.py imports standard_above_86km from here, checks it against Table VIII
 and checks that table_rows() reproduces the committed module.
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -128,16 +129,22 @@ def table_rows(standard=None):
         # above it, so the step is folded into 149-150 km and pressure stays monotone.
         iv = int(np.searchsorted(z, x)) + 1 if x == HYDROGEN_ON else i
         if (side == "left" and x in BREAKPOINTS) or i + 2 >= len(z):
+
             def slope(y):
                 return (3 * y[i] - 4 * y[i - 1] + y[i - 2]) / (z[i] - z[i - 2])
         elif side == "right" or i == 0:
+
             def slope(y):
                 return (-3 * y[i] + 4 * y[i + 1] - y[i + 2]) / (z[i + 2] - z[i])
         else:
+
             def slope(y):
                 return (y[i + 1] - y[i - 1]) / (z[i + 1] - z[i - 1])
-        rows.append(f"    ({x!r}, {p[iv]:.10e}, {-1 / slope(lnp):.9g}, {rho[iv]:.10e}, "
-                    f"{-1 / slope(lnr):.9g}),")
+
+        rows.append(
+            f"    ({x!r}, {p[iv]:.10e}, {-1 / slope(lnp):.9g}, {rho[iv]:.10e}, "
+            f"{-1 / slope(lnr):.9g}),"
+        )
     return rows
 
 

@@ -14,6 +14,7 @@ Pages that work in progress adds (PLANNED_PAGES) are already in the nav; while o
 its nav entry is dropped, so the strict build passes before and after it lands without an edit
 of mkdocs.yml. Any other nav entry without its page stays a build error.
 """
+
 import importlib
 import re
 import sys
@@ -38,11 +39,19 @@ FIGURES = "examples/*.png"
 
 MARKER = re.compile(r"^<!-- tav:([a-z0-9-]+) -->[ \t]*$", re.MULTILINE)
 
-CAUSALITIES = (("input", "Inputs"), ("parameter", "Parameters"),
-               ("calculatedParameter", "Calculated parameters"), ("output", "Outputs"))
+CAUSALITIES = (
+    ("input", "Inputs"),
+    ("parameter", "Parameters"),
+    ("calculatedParameter", "Calculated parameters"),
+    ("output", "Outputs"),
+)
 # the variability a causality usually has: the tables name only the exceptions
-USUAL_VARIABILITY = {"input": "continuous", "parameter": "fixed", "calculatedParameter": "fixed",
-                     "output": "continuous"}
+USUAL_VARIABILITY = {
+    "input": "continuous",
+    "parameter": "fixed",
+    "calculatedParameter": "fixed",
+    "output": "continuous",
+}
 
 
 def _md(text):
@@ -74,16 +83,24 @@ def fmu_variables():
         rows = [v for v in interface.VARIABLES if v.causality == causality]
         if not rows:
             continue
-        out += [f"### {title}", "",
-                "| name | type | start | unit | range | description |",
-                "|---|---|---|---|---|---|"]
+        out += [
+            f"### {title}",
+            "",
+            "| name | type | start | unit | range | description |",
+            "|---|---|---|---|---|---|",
+        ]
         for v in rows:
             start = "" if v.start is None else _number(v.start)
             unit = "" if v.unit is None else _md(v.unit)
-            type_ = v.type if v.variability == USUAL_VARIABILITY[causality] else \
-                f"{v.type}, {v.variability}"
-            out.append(f"| `{v.name}`{{ #{v.name} }} | {type_} | {start} | {unit} | "
-                       f"{_range(v)} | {_md(v.description)} |")
+            type_ = (
+                v.type
+                if v.variability == USUAL_VARIABILITY[causality]
+                else f"{v.type}, {v.variability}"
+            )
+            out.append(
+                f"| `{v.name}`{{ #{v.name} }} | {type_} | {start} | {unit} | "
+                f"{_range(v)} | {_md(v.description)} |"
+            )
         out.append("")
     unknown = {v.causality for v in interface.VARIABLES} - {c for c, _ in CAUSALITIES}
     if unknown:
@@ -118,15 +135,28 @@ def _units(exps):
 def planet_table():
     """The presets as tavmodel defines them, with the scales derived from them."""
     presets = sorted(planets.BY_INDEX.items())
-    out = ["| `planet` | body | g (m/s²) | R (km) | p₀ (kPa) | T (K) | R<sub>s</sub> (J/(kg K)) "
-           "| γ |", "|---|---|---|---|---|---|---|---|"]
-    out += [f"| {i} | {p.name} | {p.g:.4g} | {p.R / 1e3:.1f} | {p.p0 / 1e3:.4g} | {p.T:.5g} | "
-            f"{p.R_s:.5g} | {p.gamma:.3g} |" for i, p in presets]
-    out += ["", "and the scales that follow from them:", "",
-            "| body | H (km) | V<sub>H</sub> (m/s) | t<sub>H</sub> (s) | υ<sub>o</sub> "
-            "| g/g<sub>0</sub> |", "|---|---|---|---|---|---|"]
-    out += [f"| {p.name} | {p.H / 1e3:.3g} | {p.V_H:.3g} | {p.t_H:.3g} | {p.upsilon_o:.3g} | "
-            f"{p.g_ratio:.3g} |" for _, p in presets]
+    out = [
+        "| `planet` | body | g (m/s²) | R (km) | p₀ (kPa) | T (K) | R<sub>s</sub> (J/(kg K)) | γ |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    out += [
+        f"| {i} | {p.name} | {p.g:.4g} | {p.R / 1e3:.1f} | {p.p0 / 1e3:.4g} | {p.T:.5g} | "
+        f"{p.R_s:.5g} | {p.gamma:.3g} |"
+        for i, p in presets
+    ]
+    out += [
+        "",
+        "and the scales that follow from them:",
+        "",
+        "| body | H (km) | V<sub>H</sub> (m/s) | t<sub>H</sub> (s) | υ<sub>o</sub> "
+        "| g/g<sub>0</sub> |",
+        "|---|---|---|---|---|---|",
+    ]
+    out += [
+        f"| {p.name} | {p.H / 1e3:.3g} | {p.V_H:.3g} | {p.t_H:.3g} | {p.upsilon_o:.3g} | "
+        f"{p.g_ratio:.3g} |"
+        for _, p in presets
+    ]
     return "\n".join(out) + "\n"
 
 
@@ -144,7 +174,7 @@ def _prune(nav, present):
     kept = []
     for item in nav:
         if isinstance(item, dict):
-            (title, target), = item.items()
+            ((title, target),) = item.items()
             if isinstance(target, list):
                 target = _prune(target, present)
                 if not target:
@@ -189,8 +219,10 @@ def on_page_markdown(markdown, page, config, files):
     def generate(match):
         name = match.group(1)
         if name not in GENERATORS:
-            raise PluginError(f"{page.file.src_path}: unknown generated table '{name}'; "
-                              f"known: {', '.join(sorted(GENERATORS))}")
+            raise PluginError(
+                f"{page.file.src_path}: unknown generated table '{name}'; "
+                f"known: {', '.join(sorted(GENERATORS))}"
+            )
         return GENERATORS[name]()
 
     return MARKER.sub(generate, markdown)

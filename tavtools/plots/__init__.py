@@ -10,6 +10,7 @@ or gids, so tests can check what is drawn; `save` writes it.
     fidelity    fidelity_figure: one mission at every level (tav fidelity)
     ssp         ssp_figure: an SSP run (tav ssp run)
 """
+
 from .common import TITLE_CHARACTERS, pyplot, save, shade_thrust, short_title, time_axis
 from .corridor import corridor_figure
 from .fidelity import fidelity_figure
@@ -18,6 +19,20 @@ from .ssp import ssp_figure
 from .trajectory import mission_figure, split_points, start_state, trajectory_figure
 from .vh import vh_figure
 
-__all__ = ["TITLE_CHARACTERS", "contour_figure", "corridor_figure", "fidelity_figure", "mission_figure", "pyplot",
-           "save", "shade_thrust", "short_title", "split_points", "ssp_figure", "start_state",
-           "time_axis", "trajectory_figure", "vh_figure"]
+__all__ = [
+    "TITLE_CHARACTERS",
+    "contour_figure",
+    "corridor_figure",
+    "fidelity_figure",
+    "mission_figure",
+    "pyplot",
+    "save",
+    "shade_thrust",
+    "short_title",
+    "split_points",
+    "ssp_figure",
+    "start_state",
+    "time_axis",
+    "trajectory_figure",
+    "vh_figure",
+]

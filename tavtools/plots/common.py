@@ -1,5 +1,6 @@
 """What every figure of the `tav` commands shares: the Agg backend, one-line titles, the
 shading of a thrust phase, the time axis of a trajectory table and saving a figure."""
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -1,6 +1,7 @@
 """The upsilon-mu corridor: the equilibrium line V.8 for several L/D and planets, the band
 where equilibrium flight is doubtful, and trajectories overlaid (`tav plot --kind corridor`,
 `tav sweep --plot`)."""
+
 from __future__ import annotations
 
 from typing import Any, Optional, Sequence
@@ -19,8 +20,16 @@ UPSILON_LARGE = 3.0  # below it upsilon is not large beside 1 (equilibrium doubt
 #: colours of the corridor: cool ones for the V.8 lines (one per L/D), warm and dark ones for
 #: the trajectories, so that a trajectory never takes an equilibrium line's colour
 LINE_COLOURS = ["tab:blue", "tab:green", "tab:purple", "tab:cyan", "tab:olive", "tab:gray"]
-TRAJECTORY_COLOURS = ["tab:red", "tab:orange", "black", "tab:brown", "tab:pink", "gold",
-                      "darkred", "saddlebrown"]
+TRAJECTORY_COLOURS = [
+    "tab:red",
+    "tab:orange",
+    "black",
+    "tab:brown",
+    "tab:pink",
+    "gold",
+    "darkred",
+    "saddlebrown",
+]
 
 
 def _arrows(ax, v, m, colour):
@@ -35,9 +44,13 @@ def _arrows(ax, v, m, colour):
     for f in (0.25, 0.5, 0.75):
         k = min(max(int(np.searchsorted(s, f * s[-1])), 1), len(v) - 1)
         j = min(int(np.searchsorted(s, s[k] - 0.03 * s[-1])), k - 1)
-        ax.annotate("", xy=(v[k], m[k]), xytext=(v[j], m[j]),
-                    arrowprops=dict(arrowstyle="-|>", color=colour, lw=0, mutation_scale=22),
-                    gid="direction")
+        ax.annotate(
+            "",
+            xy=(v[k], m[k]),
+            xytext=(v[j], m[j]),
+            arrowprops=dict(arrowstyle="-|>", color=colour, lw=0, mutation_scale=22),
+            gid="direction",
+        )
 
 
 def _body(p):
@@ -50,9 +63,13 @@ def _body(p):
     return body.name, body.upsilon_o
 
 
-def corridor_figure(planets: Sequence[Any] = ("Earth", "Mars", "Venus", "Titan"),
-                    Lambda: Sequence[float] = (1, 2, 4, 8), trajectories: Sequence[tuple] = (),
-                    mu_range: tuple = (1e-5, 1e2), title: Optional[str] = None) -> Any:
+def corridor_figure(
+    planets: Sequence[Any] = ("Earth", "Mars", "Venus", "Titan"),
+    Lambda: Sequence[float] = (1, 2, 4, 8),
+    trajectories: Sequence[tuple] = (),
+    mu_range: tuple = (1e-5, 1e2),
+    title: Optional[str] = None,
+) -> Any:
     """The upsilon-mu plane: the equilibrium line V.8, v = (Lambda mu + 1/v_o^2)^(-1/2), for
     each Lambda (colour) and planet (line style), the band upsilon < 3 where equilibrium flight
     is doubtful, and trajectories (label, table) overlaid. mu is log-scaled and inverted, so
@@ -82,8 +99,10 @@ def corridor_figure(planets: Sequence[Any] = ("Earth", "Mars", "Venus", "Titan")
     band = ax.axvspan(0, UPSILON_LARGE, color="0.85", alpha=0.5, lw=0, zorder=0)
     band.set_gid("upsilon < 3")
     handles = [Line2D([], [], color=colours[L], lw=2, label=f"V.8, L/D = {L:g}") for L in Lambdas]
-    handles += [Line2D([], [], color="0.3", ls=styles[name], label=f"{name} (v_o = {v_o:.1f})")
-                for name, v_o in bodies]
+    handles += [
+        Line2D([], [], color="0.3", ls=styles[name], label=f"{name} (v_o = {v_o:.1f})")
+        for name, v_o in bodies
+    ]
     band.set_label("upsilon < 3: equilibrium doubtful")
     handles.append(band)
     trajectories = list(trajectories)
@@ -92,8 +111,9 @@ def corridor_figure(planets: Sequence[Any] = ("Earth", "Mars", "Venus", "Titan")
         v, m = np.asarray(c["upsilon"], float), np.asarray(c["mu"], float)
         keep = m > 0
         colour = TRAJECTORY_COLOURS[i % len(TRAJECTORY_COLOURS)]
-        (line,) = ax.plot(v[keep], m[keep], color=colour, lw=2.0, alpha=0.9,
-                          label=short_title(label, 40))
+        (line,) = ax.plot(
+            v[keep], m[keep], color=colour, lw=2.0, alpha=0.9, label=short_title(label, 40)
+        )
         line.set_gid(f"trajectory {label}")
         if keep.any():
             ax.plot(v[keep][:1], m[keep][:1], "o", color=colour, ms=6, zorder=5, gid="start")
@@ -104,8 +124,17 @@ def corridor_figure(planets: Sequence[Any] = ("Earth", "Mars", "Venus", "Titan")
     if trajectories:
         handles.append(Line2D([], [], color="0.2", marker="o", ls="none", label="start"))
         handles.append(Line2D([], [], color="0.2", marker="s", ls="none", label="end"))
-        handles.append(Line2D([], [], color="0.2", marker=r"$\rightarrow$", ms=12, ls="none",
-                              label="direction of flight"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color="0.2",
+                marker=r"$\rightarrow$",
+                ms=12,
+                ls="none",
+                label="direction of flight",
+            )
+        )
     ax.set_xlim(0, 1.03 * vmax)
     ax.set_ylim(mu_range[1], mu_range[0])
     ax.set_yscale("log")

@@ -1,5 +1,6 @@
 """The figure of `tav fidelity` (tavtools.fidelity): every level's altitude against velocity and
 against range, and one panel of each level's differences from the reference."""
+
 from __future__ import annotations
 
 from typing import Any, Optional, Sequence
@@ -9,8 +10,12 @@ import numpy as np
 from .common import pyplot, short_title
 
 #: the differences shown, as the table names them
-BARS = (("time", "time"), ("range", "range"), ("peak_deceleration", "peak decel."),
-        ("peak_q", "peak q"))
+BARS = (
+    ("time", "time"),
+    ("range", "range"),
+    ("peak_deceleration", "peak decel."),
+    ("peak_q", "peak q"),
+)
 
 
 def fidelity_figure(rows: Sequence[Any], ref: Optional[Any], title: Optional[str] = None) -> Any:
@@ -30,10 +35,13 @@ def fidelity_figure(rows: Sequence[Any], ref: Optional[Any], title: Optional[str
     for i, r in enumerate(flown):
         c = r.curves
         label = r.setting.label + (" (reference)" if r is ref else "")
-        style = dict(color="k", lw=2.2, zorder=5) if r is ref else dict(
-            color=f"C{i % 10}", lw=1.2, ls="-" if r.setting.dynamics == 4 else "--")
+        style = (
+            dict(color="k", lw=2.2, zorder=5)
+            if r is ref
+            else dict(color=f"C{i % 10}", lw=1.2, ls="-" if r.setting.dynamics == 4 else "--")
+        )
         for ax, x in ((ax_hv, c["V"] / 1e3), (ax_hd, c["D"] / 1e3)):
-            line, = ax.plot(x, c["h"] / 1e3, label=label, **style)
+            (line,) = ax.plot(x, c["h"] / 1e3, label=label, **style)
             line.set_gid(label)
     ax_hv.set_xlabel("V [km/s]")
     ax_hd.set_xlabel("range D [km]")

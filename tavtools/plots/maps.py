@@ -1,5 +1,6 @@
 """Contours of a closed-form map (tavtools.maps) over two of its grid axes, one panel per
 body, with the region where the equilibrium assumptions break hatched (`tav map --plot`)."""
+
 from __future__ import annotations
 
 from typing import Any, Optional
@@ -14,8 +15,13 @@ from .common import pyplot, short_title
 PLOT_SCALE = {"D_orbit": 1e-3, "D_glide": 1e-3, "theta_0": 180.0 / np.pi}
 
 
-def contour_figure(m: Map, quantity: Optional[str] = None, x: str = "upsilon_0",
-                   y: str = "Lambda", title: Optional[str] = None) -> Any:
+def contour_figure(
+    m: Map,
+    quantity: Optional[str] = None,
+    x: str = "upsilon_0",
+    y: str = "Lambda",
+    title: Optional[str] = None,
+) -> Any:
     """Filled contours of one quantity over two grid axes, one panel per body, with a common
     colour scale; hatched where the equilibrium assumptions break, blank where the limit is never
     reached (inf) or v0 >= v_o. The axis not drawn must have a single value."""
@@ -33,8 +39,10 @@ def contour_figure(m: Map, quantity: Optional[str] = None, x: str = "upsilon_0",
         raise ValueError(f"x and y are both {x!r}")
     (rest,) = [a for a in GRID_AXES if a not in (x, y)]
     if len(m.axis(rest)) != 1:
-        raise ValueError(f"{rest} has {len(m.axis(rest))} values: a contour plot over {x} and {y} "
-                         f"needs a single {rest}")
+        raise ValueError(
+            f"{rest} has {len(m.axis(rest))} values: a contour plot over {x} and {y} "
+            f"needs a single {rest}"
+        )
     for a in (x, y):
         if len(m.axis(a)) < 2:
             raise ValueError(f"{a} has a single value: a contour plot needs at least 2 along {a}")
@@ -45,15 +53,24 @@ def contour_figure(m: Map, quantity: Optional[str] = None, x: str = "upsilon_0",
         return arr if order[0] < order[1] else arr.T
 
     scale = PLOT_SCALE.get(quantity, 1.0)
-    Z = [np.where(np.isfinite(plane(quantity, p)), plane(quantity, p) * scale, np.nan)
-         for p in range(len(m.bodies))]
+    Z = [
+        np.where(np.isfinite(plane(quantity, p)), plane(quantity, p) * scale, np.nan)
+        for p in range(len(m.bodies))
+    ]
     finite = np.concatenate([z[np.isfinite(z)] for z in Z]) if Z else np.array([])
     label = QUANTITIES[quantity][0]
     n = len(m.bodies)
     ncol = 2 if n == 4 else min(n, 3)
     nrow = int(np.ceil(n / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol + 1.6, 3.3 * nrow + 1.0),
-                             squeeze=False, sharex=True, sharey=True, layout="constrained")
+    fig, axes = plt.subplots(
+        nrow,
+        ncol,
+        figsize=(4.2 * ncol + 1.6, 3.3 * nrow + 1.0),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
+        layout="constrained",
+    )
     norm, levels = None, 14
     decades = None
     if finite.size and finite.min() > 0 and finite.max() / finite.min() > 100:
@@ -92,13 +109,21 @@ def contour_figure(m: Map, quantity: Optional[str] = None, x: str = "upsilon_0",
         if decades is not None:
             cb.set_ticks(decades)
     fixed = f"{rest} = {m.axis(rest)[0]:g}"
-    hatch = Patch(facecolor="none", edgecolor="k", hatch="///",
-                  label=f"equilibrium doubtful: |theta| > {m.theta_limit:g} rad "
-                        f"({np.degrees(m.theta_limit):.2g} deg) or "
-                        f"upsilon < {m.upsilon_limit:g}")
+    hatch = Patch(
+        facecolor="none",
+        edgecolor="k",
+        hatch="///",
+        label=f"equilibrium doubtful: |theta| > {m.theta_limit:g} rad "
+        f"({np.degrees(m.theta_limit):.2g} deg) or "
+        f"upsilon < {m.upsilon_limit:g}",
+    )
     vo = plt.Line2D([], [], color="k", ls=":", lw=1, label="v_o (blank beyond: v0 >= v_o)")
-    fig.legend(handles=[hatch, vo], loc="outside lower center", fontsize="small", ncols=2,
-               frameon=False)
-    fig.suptitle(short_title(title) if title else
-                 f"{label}, {fixed}\n(closed forms VI, VII; blank: never reached)")
+    fig.legend(
+        handles=[hatch, vo], loc="outside lower center", fontsize="small", ncols=2, frameon=False
+    )
+    fig.suptitle(
+        short_title(title)
+        if title
+        else f"{label}, {fixed}\n(closed forms VI, VII; blank: never reached)"
+    )
     return fig

@@ -1,4 +1,5 @@
 """The figure of an SSP run (`tav ssp run`): one panel per recorded connector worth one."""
+
 from __future__ import annotations
 
 import math
@@ -26,8 +27,9 @@ def panels(columns: Sequence[str], rows: Sequence[Sequence[float]], system: Syst
     return out
 
 
-def ssp_figure(columns: Sequence[str], rows: Sequence[Sequence[float]], title: str,
-               system: System) -> Any:
+def ssp_figure(
+    columns: Sequence[str], rows: Sequence[Sequence[float]], title: str, system: System
+) -> Any:
     """One panel per column worth one (panels), titled with its unit; theta in deg."""
     plt = pyplot()
     u = table_units(system)
@@ -35,8 +37,7 @@ def ssp_figure(columns: Sequence[str], rows: Sequence[Sequence[float]], title: s
     t = [row[0] for row in rows]
     ncol = 3
     nrow = max(1, math.ceil(len(shown) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(12, 2.4 * nrow + 0.8), sharex=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(12, 2.4 * nrow + 0.8), sharex=True, squeeze=False)
     for i, ax in enumerate(axes.flat):
         if i >= len(shown):
             ax.set_visible(False)
@@ -47,8 +48,11 @@ def ssp_figure(columns: Sequence[str], rows: Sequence[Sequence[float]], title: s
             values, unit = list(np.degrees(values)), "deg"
         elif unit == "1" and name.endswith("time"):
             unit = "tau"  # a time in the master's unit, non-dimensional with TAV planet 0
-        ax.plot(t, values, drawstyle="steps-post"
-                if name.endswith(("eta", "cutoff", "event")) else "default")
+        ax.plot(
+            t,
+            values,
+            drawstyle="steps-post" if name.endswith(("eta", "cutoff", "event")) else "default",
+        )
         ax.set_title(f"{name} [{unit}]" if unit and unit != "code" else name, fontsize=9)
         ax.set_gid(name)
         ax.grid(True, alpha=0.3)

@@ -7,6 +7,7 @@ results: `time`, `tau`, `upsilon`, `mu`, `theta`, `Delta`, and in planet mode `V
 start of the last step; the FMU's `tau` output and `event_time` hold the exact time, and the
 time axis uses them.
 """
+
 from __future__ import annotations
 
 from typing import Any, Optional, Sequence
@@ -89,13 +90,18 @@ def start_state(result: np.ndarray, mission: Mission) -> str:
     planet = PLANET_NAME[mission.planet]
     burn = [s for s in mission.schedule if "eta" in s]
     cut = next((s["t"] for s in burn if s["eta"] == 0.0), None)
-    inputs = (f"eta = {burn[0]['eta']:g}" + (f" until t = {cut:g} s, then 0" if cut else "")
-              if burn else "eta = 0")
+    inputs = (
+        f"eta = {burn[0]['eta']:g}" + (f" until t = {cut:g} s, then 0" if cut else "")
+        if burn
+        else "eta = 0"
+    )
     lam = next((s["Lambda"] for s in mission.schedule if "Lambda" in s), None)
-    return (f"start: {planet}, dynamics {mission.parameters.get('dynamics')}, "
-            f"V = {r0['V']:.0f} m/s, h = {r0['h'] / 1e3:.1f} km (equilibrium altitude), "
-            f"theta = {np.degrees(r0['theta']):.2f} deg, m/m0 = {r0['mass_ratio']:.2f}; "
-            f"{inputs}" + (f", L/D = {lam:g}" if lam is not None else ""))
+    return (
+        f"start: {planet}, dynamics {mission.parameters.get('dynamics')}, "
+        f"V = {r0['V']:.0f} m/s, h = {r0['h'] / 1e3:.1f} km (equilibrium altitude), "
+        f"theta = {np.degrees(r0['theta']):.2f} deg, m/m0 = {r0['mass_ratio']:.2f}; "
+        f"{inputs}" + (f", L/D = {lam:g}" if lam is not None else "")
+    )
 
 
 def mission_figure(result: np.ndarray, mission: Mission) -> Any:
@@ -117,9 +123,14 @@ def mission_figure(result: np.ndarray, mission: Mission) -> Any:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small", loc="upper right")
     right = [fig.add_subplot(grid[i, 1]) for i in range(3)]
-    for a, (name, label, scale) in zip(right, [("V", "V [km/s]", 1e-3),
-                                               ("theta", "theta [deg]", 180 / np.pi),
-                                               ("mass_ratio", "m/m0", 1.0)]):
+    for a, (name, label, scale) in zip(
+        right,
+        [
+            ("V", "V [km/s]", 1e-3),
+            ("theta", "theta [deg]", 180 / np.pi),
+            ("mass_ratio", "m/m0", 1.0),
+        ],
+    ):
         a.plot(t, result[name] * scale, color="C0")
         a.set_ylabel(label)
         a.grid(True, alpha=0.3)
@@ -128,7 +139,8 @@ def mission_figure(result: np.ndarray, mission: Mission) -> Any:
     for a in right[:-1]:
         a.sharex(right[-1])
         a.tick_params(labelbottom=False)
-    fig.suptitle(short_title(mission.title) + "\n" + start_state(result, mission),
-                 fontsize="medium")
+    fig.suptitle(
+        short_title(mission.title) + "\n" + start_state(result, mission), fontsize="medium"
+    )
     fig.tight_layout()
     return fig

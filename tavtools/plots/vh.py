@@ -1,5 +1,6 @@
 """The V_H study's figure (tavtools.vh_study, `tav vh --plot`): the flight, V_H from US 1976,
 the two log-derivatives and their ratio with the stretches where assumption III.12 fails."""
+
 from __future__ import annotations
 
 from typing import Any, Optional
@@ -27,14 +28,19 @@ def vh_figure(s: dict, title: Optional[str] = None) -> Any:
     ax1b.set_ylabel("V [km/s]")
     ax1.legend(handles=ax1.get_lines() + ax1b.get_lines(), fontsize="small", loc="upper right")
     ax2.plot(t, s["V_H"], color="C2", label="V_H = sqrt(2 g(h) H(h)), US 1976")
-    ax2.axhline(_planets.EARTH.V_H, color="0.4", ls="--",
-                label=f"isothermal model: V_H = {_planets.EARTH.V_H:.0f} m/s")
+    ax2.axhline(
+        _planets.EARTH.V_H,
+        color="0.4",
+        ls="--",
+        label=f"isothermal model: V_H = {_planets.EARTH.V_H:.0f} m/s",
+    )
     ax2.set_ylabel("V_H [m/s]")
     ax2.legend(fontsize="small")
     floor = 1e-5
     ax3.semilogy(t, np.maximum(np.abs(s["dlnV_dtau"]), floor), label="|d ln V / d tau|")
-    ax3.semilogy(t, np.maximum(np.abs(s["dlnVH_dtau"]), floor),
-                 label="|d ln V_H / d tau| (US 1976)")
+    ax3.semilogy(
+        t, np.maximum(np.abs(s["dlnVH_dtau"]), floor), label="|d ln V_H / d tau| (US 1976)"
+    )
     ax3.set_ylim(bottom=floor / 2)
     ax3.set_ylabel("log-derivative per tau")
     ax3.legend(fontsize="small")
@@ -49,7 +55,8 @@ def vh_figure(s: dict, title: Optional[str] = None) -> Any:
     ax4.legend(fontsize="small", loc="lower left")
     for ax in (ax1, ax2, ax3, ax4):
         ax.grid(True, alpha=0.3)
-    fig.suptitle(short_title(title or "Assumption III.12: V_H varies slowly beside V "
-                                      "(Earth, US 1976)"))
+    fig.suptitle(
+        short_title(title or "Assumption III.12: V_H varies slowly beside V (Earth, US 1976)")
+    )
     fig.tight_layout()
     return fig

@@ -1,4 +1,5 @@
 """The exceptions of an SSP package and its runs."""
+
 from __future__ import annotations
 
 from .. import interrupt

@@ -2,6 +2,7 @@
 process. It ignores ParameterBindings: the .ssv values are read here and passed through its
 parameter_set argument. Its rows are stamped with the start time of the step they end: they are
 re-stamped with the communication point they hold."""
+
 from __future__ import annotations
 
 import contextlib
@@ -12,7 +13,8 @@ import tempfile
 from pathlib import Path
 from typing import Optional, Union
 
-from .. import interrupt, progress as _progress
+from .. import interrupt
+from .. import progress as _progress
 from ..limits import Limits
 from .errors import PartialSystemRun, SspError
 from .reader import experiment, read_system
@@ -24,9 +26,14 @@ class _Stop(Exception):
     pass
 
 
-def run_fmpy(ssp: PathLike, stop_time: Optional[float] = None, step_size: Optional[float] = None,
-             limits: Optional[Limits] = None, progress: Optional[bool] = False,
-             label: Optional[PathLike] = None) -> tuple:
+def run_fmpy(
+    ssp: PathLike,
+    stop_time: Optional[float] = None,
+    step_size: Optional[float] = None,
+    limits: Optional[Limits] = None,
+    progress: Optional[bool] = False,
+    label: Optional[PathLike] = None,
+) -> tuple:
     """Run with fmpy.ssp.simulation.simulate_ssp; returns (columns, rows), rows[k][0] = t_{k+1}.
     ssp: a checked copy (checked_copy). fmpy's own temporary folders go into a folder of ours
     (fmpy leaves them behind when its master raises). Each component's step is observed (the
@@ -42,13 +49,20 @@ def run_fmpy(ssp: PathLike, stop_time: Optional[float] = None, step_size: Option
     for comp, c in system.components.items():
         for name, kind, _ in c.connectors:
             if kind == "input" and (comp, name) not in ends:
-                raise SspError(f"{label}: input connector {comp}.{name} is not connected (fmpy's "
-                               f"SSP master needs a connection for every input connector)")
+                raise SspError(
+                    f"{label}: input connector {comp}.{name} is not connected (fmpy's "
+                    f"SSP master needs a connection for every input connector)"
+                )
     # fmpy ignores ParameterBindings: give it the .ssv values as one parameter set whose names
     # carry the component path, which its parameter_set argument applies before initialisation
-    pset = ParameterSet(name="ssv", parameters=[
-        Parameter(name=f"{comp}.{name}", type=type_, value=value)
-        for comp, c in system.components.items() for name, type_, value in c.parameters])
+    pset = ParameterSet(
+        name="ssv",
+        parameters=[
+            Parameter(name=f"{comp}.{name}", type=type_, value=value)
+            for comp, c in system.components.items()
+            for name, type_, value in c.parameters
+        ],
+    )
     columns = system.recorded()
     keys = [f"{comp}.{name}" for comp, name, _ in columns]
     last = list(system.components)[-1]
@@ -63,8 +77,9 @@ def run_fmpy(ssp: PathLike, stop_time: Optional[float] = None, step_size: Option
         original(component, time, step)
         seen[component.name] = {c.name: c.value for c in component.connectors}
         if component.name == last and len(observed) < n:
-            observed.append([start + (len(observed) + 1) * h] +
-                            [seen[comp][name] for comp, name, _ in columns])
+            observed.append(
+                [start + (len(observed) + 1) * h] + [seen[comp][name] for comp, name, _ in columns]
+            )
             if bar is not None:
                 bar.update(1)
 
@@ -74,8 +89,9 @@ def run_fmpy(ssp: PathLike, stop_time: Optional[float] = None, step_size: Option
     fss.do_step = do_step
     try:
         with contextlib.redirect_stdout(log), interrupt.deferred():
-            result = fss.simulate_ssp(str(ssp), start_time=start, stop_time=stop, step_size=h,
-                                      parameter_set=pset)
+            result = fss.simulate_ssp(
+                str(ssp), start_time=start, stop_time=stop, step_size=h, parameter_set=pset
+            )
     except _Stop:
         for c in components.values():  # fmpy's master has no clean-up of its own
             with contextlib.suppress(Exception):
@@ -84,11 +100,13 @@ def run_fmpy(ssp: PathLike, stop_time: Optional[float] = None, step_size: Option
         raise PartialSystemRun(interrupt.requested(), keys, observed) from None
     except Exception as e:
         errors = [x for x in log.getvalue().splitlines() if x.startswith("[ERROR]")]
-        why = f": {errors[0][len('[ERROR]'):].strip()}" if errors else ""
+        why = f": {errors[0][len('[ERROR]') :].strip()}" if errors else ""
         if "discard" in str(e).lower():
-            why += (" (a component ended the run, e.g. TAV reached orbit, rest or the ground; "
-                    "fmpy's SSP master then raises and drops every result: use --importer "
-                    "libcosim or an earlier --stop-time)")
+            why += (
+                " (a component ended the run, e.g. TAV reached orbit, rest or the ground; "
+                "fmpy's SSP master then raises and drops every result: use --importer "
+                "libcosim or an earlier --stop-time)"
+            )
         raise SspError(f"fmpy failed: {str(e).rstrip('.')}{why}") from None
     finally:
         fss.do_step = original

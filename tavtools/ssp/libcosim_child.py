@@ -9,6 +9,7 @@ stops after the current chunk, writing the samples so far: {"ok", "t_ns", "colum
 "step", "values"}], "stopped"}. It imports only the standard library and libcosimpy (the FMUs'
 Python must find their own bundled modules, never an already imported tavmodel).
 """
+
 import json
 import signal
 import sys
@@ -53,8 +54,11 @@ def main(ssp, spec_path, out_path):
     columns = []
     for idx, vr, type_ in refs:
         # from step 1: libcosimpy trims its sample arrays by counting step numbers equal to 0
-        get = (series.time_series_real_samples if type_ == "Real"
-               else series.time_series_integer_samples)
+        get = (
+            series.time_series_real_samples
+            if type_ == "Real"
+            else series.time_series_integer_samples
+        )
         times, steps, values = get(idx, vr, 1, n) if t_ns // step_ns > 0 else ([], [], [])
         columns.append({"t_ns": list(times), "step": list(steps), "values": list(values)})
     with open(out_path, "w") as f:

@@ -3,6 +3,7 @@ child process (libcosim_child.py): a crash of the C++ master must not take the c
 and the FMUs' Python (pythonfmu) runs in that process. The child steps in chunks (about 1 % of
 the run each) and reports each; a SIGINT/SIGTERM stops it after its current chunk (libcosim's
 C++ loop cannot be interrupted inside one), keeping the samples so far."""
+
 from __future__ import annotations
 
 import json
@@ -14,7 +15,8 @@ import tempfile
 from pathlib import Path
 from typing import Optional, Union
 
-from .. import interrupt, progress as _progress
+from .. import interrupt
+from .. import progress as _progress
 from ..limits import Limits
 from .errors import PartialSystemRun, SspError
 from .reader import SSD_NAME, experiment, read_system
@@ -24,9 +26,14 @@ PathLike = Union[str, Path]
 CHILD = Path(__file__).resolve().with_name("libcosim_child.py")
 
 
-def run_libcosim(ssp: PathLike, stop_time: Optional[float] = None,
-                 step_size: Optional[float] = None, limits: Optional[Limits] = None,
-                 progress: Optional[bool] = False, label: Optional[PathLike] = None) -> tuple:
+def run_libcosim(
+    ssp: PathLike,
+    stop_time: Optional[float] = None,
+    step_size: Optional[float] = None,
+    limits: Optional[Limits] = None,
+    progress: Optional[bool] = False,
+    label: Optional[PathLike] = None,
+) -> tuple:
     """Run with libcosim (libcosimpy) in a child process; returns (columns, rows, note), rows[k][0]
     = t_{k+1}, note a message when the run ended before the stop time (else None). ssp: a checked
     copy (checked_copy). A SIGINT/SIGTERM stops the child after its current chunk of steps and
@@ -34,28 +41,36 @@ def run_libcosim(ssp: PathLike, stop_time: Optional[float] = None,
     label = label or ssp
     system = read_system(Path(ssp), label, limits)
     if not system.literal_prefixes:
-        raise SspError(f"{label}: libcosim needs the literal prefixes ssd:, ssc:, ssv: in "
-                       f"{SSD_NAME}")
+        raise SspError(
+            f"{label}: libcosim needs the literal prefixes ssd:, ssc:, ssv: in {SSD_NAME}"
+        )
     start, stop, h, n = experiment(system, stop_time, step_size, limits)
     if start != 0.0:
         raise SspError(f"startTime = {start!r}: this runner supports startTime 0 only")
     step_ns, stop_ns = round(h * 1e9), round(stop * 1e9)
     if step_ns * n != stop_ns or abs(step_ns - h * 1e9) > 1e-6:
-        raise SspError(f"the step size {h!r} and stop time {stop!r} must be whole numbers of "
-                       f"nanoseconds (libcosim counts time in integer ns)")
+        raise SspError(
+            f"the step size {h!r} and stop time {stop!r} must be whole numbers of "
+            f"nanoseconds (libcosim counts time in integer ns)"
+        )
     columns = system.recorded()
     keys = [f"{comp}.{name}" for comp, name, _ in columns]
     with tempfile.TemporaryDirectory(prefix="tav_libcosim_") as tmp:
         tmp = Path(tmp)
         spec, out, err = tmp / "spec.json", tmp / "out.json", tmp / "stderr.txt"
-        spec.write_text(json.dumps({"step_ns": step_ns, "stop_ns": stop_ns, "n": n,
-                                    "columns": columns}))
+        spec.write_text(
+            json.dumps({"step_ns": step_ns, "stop_ns": stop_ns, "n": n, "columns": columns})
+        )
         stopped = None
         bar = _progress.bar(n, "step", progress)
         with open(err, "w") as err_f:
-            proc = subprocess.Popen([sys.executable, str(CHILD),
-                                     str(Path(ssp).resolve()), str(spec), str(out)],
-                                    stdout=subprocess.PIPE, stderr=err_f, text=True, cwd=tmp)
+            proc = subprocess.Popen(
+                [sys.executable, str(CHILD), str(Path(ssp).resolve()), str(spec), str(out)],
+                stdout=subprocess.PIPE,
+                stderr=err_f,
+                text=True,
+                cwd=tmp,
+            )
             lines = []
             try:
                 try:
@@ -85,16 +100,19 @@ def run_libcosim(ssp: PathLike, stop_time: Optional[float] = None,
             if proc.returncode < 0:
                 why = f"{why} (libcosim was killed by signal {-proc.returncode})"
             raise SspError(f"libcosim failed: {why}")
-        res = json.loads(out.read_text()) if out.exists() else {"columns": [], "ok": False,
-                                                                 "t_ns": 0}
+        res = (
+            json.loads(out.read_text()) if out.exists() else {"columns": [], "ok": False, "t_ns": 0}
+        )
     rows = _libcosim_rows(res)
     if stopped is not None:
         raise PartialSystemRun(stopped.signum, keys, rows)
     note = None
     if not res["ok"] or res["t_ns"] != stop_ns:
-        note = (f"libcosim stopped at t = {res['t_ns'] / 1e9!r} before the stop time "
-                f"{stop!r}: a component ended the run (a Discard ends a libcosim run, e.g. TAV "
-                f"reaching orbit or rest); the rows end at the last completed step")
+        note = (
+            f"libcosim stopped at t = {res['t_ns'] / 1e9!r} before the stop time "
+            f"{stop!r}: a component ended the run (a Discard ends a libcosim run, e.g. TAV "
+            f"reaching orbit or rest); the rows end at the last completed step"
+        )
     return keys, rows, note
 
 
@@ -121,5 +139,6 @@ def _libcosim_rows(res):
     for col in res["columns"]:
         if col["step"] != list(range(1, m + 1)) or len(col["values"]) != m:
             raise SspError("libcosim's observer returned inconsistent samples")
-    return [[first["t_ns"][k] / 1e9] + [col["values"][k] for col in res["columns"]]
-            for k in range(m)]
+    return [
+        [first["t_ns"][k] / 1e9] + [col["values"][k] for col in res["columns"]] for k in range(m)
+    ]

@@ -9,6 +9,7 @@ components, connectors, connections and parameter values, and the checked bytes 
 leaves out: the type of each connector, the DefaultExperiment and the OSP FixedStepAlgorithm's
 step size.
 """
+
 from __future__ import annotations
 
 import io
@@ -70,19 +71,24 @@ class System:
     def recorded(self) -> list:
         """The recorded columns: every Real or Integer input/output connector, in SSD order:
         [(component, connector, type)]."""
-        return [(comp, name, type_) for comp, c in self.components.items()
-                for name, kind, type_ in c.connectors
-                if kind in ("input", "output") and type_ in ("Real", "Integer")]
+        return [
+            (comp, name, type_)
+            for comp, c in self.components.items()
+            for name, kind, type_ in c.connectors
+            if kind in ("input", "output") and type_ in ("Real", "Integer")
+        ]
 
     def kinds(self, columns: list) -> list:
         """The kind (input, output) of each recorded column."""
-        kinds = {(comp, name): kind for comp, c in self.components.items()
-                 for name, kind, _ in c.connectors}
+        kinds = {
+            (comp, name): kind
+            for comp, c in self.components.items()
+            for name, kind, _ in c.connectors
+        }
         return [kinds[(comp, name)] for comp, name, _ in columns]
 
 
-def fmu_variables(fmu: Union[PathLike, bytes], label: str,
-                  limits: Optional[Limits] = None) -> dict:
+def fmu_variables(fmu: Union[PathLike, bytes], label: str, limits: Optional[Limits] = None) -> dict:
     """{name: (type, causality, unit, (min, max))} from an FMU's modelDescription.xml (a file,
     or the bytes of an FMU inside a package), the FMU checked as an untrusted archive first;
     min and max are text, or None where the variable and its declared type give none."""
@@ -112,9 +118,12 @@ def fmu_variables(fmu: Union[PathLike, bytes], label: str,
             raise SspError(f"{label}: variable {sv.get('name')!r} has no type element")
         t = sv[0]
         declared = bounds.get(t.get("declaredType"), (None, None))
-        out[sv.get("name")] = (t.tag, sv.get("causality", "local"),
-                               t.get("unit") or units.get(t.get("declaredType")),
-                               (t.get("min", declared[0]), t.get("max", declared[1])))
+        out[sv.get("name")] = (
+            t.tag,
+            sv.get("causality", "local"),
+            t.get("unit") or units.get(t.get("declaredType")),
+            (t.get("min", declared[0]), t.get("max", declared[1])),
+        )
     return out
 
 
@@ -125,8 +134,9 @@ def _number(text: Optional[str], what: str, label: PathLike) -> float:
         raise SspError(f"{label}: {SSD_NAME}: {what} = {text!r} is not a number") from None
 
 
-def read_system(ssp: PathLike, label: Optional[PathLike] = None,
-                limits: Optional[Limits] = None) -> System:
+def read_system(
+    ssp: PathLike, label: Optional[PathLike] = None, limits: Optional[Limits] = None
+) -> System:
     """The system of an SSP 1.0 package, checked; raises SspError. The archive is checked
     (tavtools.archives) before anything reads it; give the importers a checked_copy."""
     ssp = Path(ssp)
@@ -170,24 +180,40 @@ def read_system(ssp: PathLike, label: Optional[PathLike] = None,
                 types[name, con.get("name")] = typed[0].tag.split("}")[1] if typed else None
         _check_bindings(element, names, read, label, "the system")
         start, stop, step = _experiment_of(root, label)
-        fmus = {archives.entry_name(c.get("source")): read(c.get("source"))
-                for c in element.findall("ssd:Elements/ssd:Component", NS)}
+        fmus = {
+            archives.entry_name(c.get("source")): read(c.get("source"))
+            for c in element.findall("ssd:Elements/ssd:Component", NS)
+        }
     ssd = _fmpy_ssd(ssp, label)
     components = {}
     for e in ssd.system.elements:
         if not hasattr(e, "source"):  # a signal dictionary reference or a sub-system
             continue
-        units = {n: u for n, (_, _, u, _) in fmu_variables(fmus[archives.entry_name(e.source)],
-                                                        f"{label}: {e.source}", limits).items()}
+        units = {
+            n: u
+            for n, (_, _, u, _) in fmu_variables(
+                fmus[archives.entry_name(e.source)], f"{label}: {e.source}", limits
+            ).items()
+        }
         components[e.name] = Component(
-            source=e.source, connectors=[(c.name, c.kind, types.get((e.name, c.name)))
-                                         for c in e.connectors],
-            parameters=_values(e), units=units)
-    system = System(name=ssd.system.name, components=components,
-                    connections=[(c.startElement, c.startConnector, c.endElement, c.endConnector)
-                                 for c in ssd.system.connections],
-                    system_parameters=_values(ssd.system), start_time=start, stop_time=stop,
-                    step_size=step, literal_prefixes=b"<ssd:SystemStructureDescription" in raw)
+            source=e.source,
+            connectors=[(c.name, c.kind, types.get((e.name, c.name))) for c in e.connectors],
+            parameters=_values(e),
+            units=units,
+        )
+    system = System(
+        name=ssd.system.name,
+        components=components,
+        connections=[
+            (c.startElement, c.startConnector, c.endElement, c.endConnector)
+            for c in ssd.system.connections
+        ],
+        system_parameters=_values(ssd.system),
+        start_time=start,
+        stop_time=stop,
+        step_size=step,
+        literal_prefixes=b"<ssd:SystemStructureDescription" in raw,
+    )
     _agree(system, label)
     if not system.components:
         raise SspError(f"{label}: the system has no components")
@@ -208,8 +234,9 @@ def _parse(data: bytes, name: str, label: PathLike, schema: str) -> ET.Element:
         validate_tree(etree.fromstring(data), schema)
     except Exception as e:  # fmpy raises a bare Exception holding the schema's error log
         errors = [x.strip() for x in str(e).splitlines()[1:] if x.strip()]
-        raise SspError(f"{label}: {name} does not follow the SSP 1.0 schema "
-                       f"({errors[0] if errors else e})") from None
+        raise SspError(
+            f"{label}: {name} does not follow the SSP 1.0 schema ({errors[0] if errors else e})"
+        ) from None
     return root
 
 
@@ -253,18 +280,25 @@ def _fmpy_ssd(ssp: Path, label: PathLike):
 
 def _values(element) -> list:
     """[(name, type, value text)] of the parameter sets an fmpy element binds."""
-    return [(p.name, p.type, p.value) for binding in element.parameterBindings
-            for pset in binding.parameterValues for p in pset.parameters]
+    return [
+        (p.name, p.type, p.value)
+        for binding in element.parameterBindings
+        for pset in binding.parameterValues
+        for p in pset.parameters
+    ]
 
 
 def _agree(system: System, label: PathLike) -> None:
     """The system-level set and the component bindings must give the same values."""
-    bound = {f"{comp}.{n}": (t, v) for comp, c in system.components.items()
-             for n, t, v in c.parameters}
+    bound = {
+        f"{comp}.{n}": (t, v) for comp, c in system.components.items() for n, t, v in c.parameters
+    }
     for name, type_, value in system.system_parameters:
         if name in bound and bound[name] != (type_, value):
-            raise SspError(f"{label}: the system parameter set gives {name} = {value!r} but "
-                           f"the component's binding {bound[name][1]!r}")
+            raise SspError(
+                f"{label}: the system parameter set gives {name} = {value!r} but "
+                f"the component's binding {bound[name][1]!r}"
+            )
 
 
 def checked_copy(ssp: PathLike, folder: PathLike, limits: Optional[Limits] = None) -> Path:
@@ -297,8 +331,12 @@ def checked_copy(ssp: PathLike, folder: PathLike, limits: Optional[Limits] = Non
         raise SspError(str(e)) from None
 
 
-def experiment(system: System, stop_time: Optional[float] = None,
-               step_size: Optional[float] = None, limits: Optional[Limits] = None) -> tuple:
+def experiment(
+    system: System,
+    stop_time: Optional[float] = None,
+    step_size: Optional[float] = None,
+    limits: Optional[Limits] = None,
+) -> tuple:
     """(start, stop, step size, number of steps) of a run: the SSD's default experiment unless
     stop_time / step_size are given; checked against the bound `steps`."""
     start = system.start_time
@@ -307,17 +345,23 @@ def experiment(system: System, stop_time: Optional[float] = None,
     if stop is None:
         raise SspError("no stop time: the SSD's DefaultExperiment has none; give --stop-time")
     if h is None:
-        raise SspError("no step size: the SSD has no osp:FixedStepAlgorithm baseStepSize "
-                       "annotation; give --step-size")
+        raise SspError(
+            "no step size: the SSD has no osp:FixedStepAlgorithm baseStepSize "
+            "annotation; give --step-size"
+        )
     if not (math.isfinite(h) and math.isfinite(stop) and h > 0 and stop > start):
-        raise SspError(f"need stop time > start time ({stop!r} > {start!r}) and a finite step "
-                       f"size > 0 ({h!r})")
-    (limits or Limits()).check("steps", (stop - start) / h,
-                               "communication steps ((stop - start) / step size)")
+        raise SspError(
+            f"need stop time > start time ({stop!r} > {start!r}) and a finite step size > 0 ({h!r})"
+        )
+    (limits or Limits()).check(
+        "steps", (stop - start) / h, "communication steps ((stop - start) / step size)"
+    )
     n = round((stop - start) / h)
     if abs(n * h - (stop - start)) > 1e-9 * h:
-        raise SspError(f"the stop time {stop!r} is not a whole number of steps {h!r} after "
-                       f"the start time {start!r}")
+        raise SspError(
+            f"the stop time {stop!r} is not a whole number of steps {h!r} after "
+            f"the start time {start!r}"
+        )
     return start, stop, h, n
 
 
@@ -325,12 +369,14 @@ def table_units(system: System) -> dict:
     """{column: unit} of a run's table: each connector's unit from its FMU's modelDescription
     (tavtools.tables' convention); time in the components' time unit (tau with TAV planet 0)."""
     out = {}
-    planet = {n: v for n, _, v in (system.components["TAV"].parameters
-                                   if "TAV" in system.components else [])}
+    planet = {
+        n: v
+        for n, _, v in (system.components["TAV"].parameters if "TAV" in system.components else [])
+    }
     out["time"] = "1" if planet.get("planet", "0") == "0" else "s"
     for comp, c in system.components.items():
         for name, _, type_ in c.connectors:
-            out[f"{comp}.{name}"] = c.units.get(name) or ("code" if type_ == "Integer" else
-                                                          out["time"] if "time" in name
-                                                          else None)
+            out[f"{comp}.{name}"] = c.units.get(name) or (
+                "code" if type_ == "Integer" else out["time"] if "time" in name else None
+            )
     return out

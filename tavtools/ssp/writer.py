@@ -1,6 +1,7 @@
 """The BoostGlide SSP 1.0 package (TAV.fmu + Propulsion.fmu): its definition and build_ssp,
 which writes it (`tav ssp build`). The FMUs are checked as untrusted archives before they are
 read or packed."""
+
 from __future__ import annotations
 
 import math
@@ -36,24 +37,50 @@ EXPERIMENT = {"startTime": 0.0, "stopTime": 16.0, "stepSize": 0.0625}
 #: (fmpy's master feeds every input connector from a connection); outputs that are not
 #: connected are there to be recorded.
 COMPONENTS = {
-    "TAV": ("TAV.fmu", [("eta", "input"), ("upsilon", "output"), ("mass_ratio", "output"),
-                        ("Delta", "output"), ("mu", "output"), ("theta", "output"),
-                        ("load_factor", "output"), ("tau", "output"), ("event", "output")]),
-    "Propulsion": ("Propulsion.fmu", [("mass_ratio", "input"), ("upsilon", "input"),
-                                      ("eta", "output"), ("cutoff", "output"),
-                                      ("cutoff_time", "output")]),
+    "TAV": (
+        "TAV.fmu",
+        [
+            ("eta", "input"),
+            ("upsilon", "output"),
+            ("mass_ratio", "output"),
+            ("Delta", "output"),
+            ("mu", "output"),
+            ("theta", "output"),
+            ("load_factor", "output"),
+            ("tau", "output"),
+            ("event", "output"),
+        ],
+    ),
+    "Propulsion": (
+        "Propulsion.fmu",
+        [
+            ("mass_ratio", "input"),
+            ("upsilon", "input"),
+            ("eta", "output"),
+            ("cutoff", "output"),
+            ("cutoff_time", "output"),
+        ],
+    ),
 }
-CONNECTIONS = [("Propulsion", "eta", "TAV", "eta"),
-               ("TAV", "mass_ratio", "Propulsion", "mass_ratio"),
-               ("TAV", "upsilon", "Propulsion", "upsilon")]
+CONNECTIONS = [
+    ("Propulsion", "eta", "TAV", "eta"),
+    ("TAV", "mass_ratio", "Propulsion", "mass_ratio"),
+    ("TAV", "upsilon", "Propulsion", "upsilon"),
+]
 
 #: the parameter values (.ssv): a non-dimensional boost from upsilon 5 at L/D = 2 with a
 #: constant-thrust engine (eta_0 = 0.8, i_sp = 10: eta rises as mass burns) that burns out when
 #: 40 % of the mass is gone (tau ~ 5; or cuts off at the target speed upsilon = 15, if reached
 #: first), then a glide
 PARAMETERS = {
-    "TAV": {"planet": 0, "dynamics": 1, "upsilon_0": 5.0, "upsilon_o": 19.4, "i_sp": 10.0,
-            "Lambda": 2.0},
+    "TAV": {
+        "planet": 0,
+        "dynamics": 1,
+        "upsilon_0": 5.0,
+        "upsilon_o": 19.4,
+        "i_sp": 10.0,
+        "Lambda": 2.0,
+    },
     "Propulsion": {"eta_0": 0.8, "burnout_mass_ratio": 0.6, "upsilon_cutoff": 15.0},
 }
 
@@ -71,8 +98,10 @@ def _format_value(type_, value, bounds=(None, None)):
             raise SspError(f"value {value!r} is not an integer")
         lo, hi = bounds
         if not (lo is None or float(lo) <= x) or not (hi is None or x <= float(hi)):
-            raise SspError(f"outside the FMU's range "
-                           f"[{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]")
+            raise SspError(
+                f"outside the FMU's range "
+                f"[{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]"
+            )
         return repr(x) if type_ == "Real" else str(int(x))
     if type_ == "Boolean":
         return "true" if str(value).lower() in ("1", "true") else "false"
@@ -112,19 +141,33 @@ def _system_ssv(values: dict, variables: dict) -> ET.Element:
 
 
 def _ssd(experiment: dict, variables: dict) -> ET.Element:
-    root = ET.Element(q("ssd", "SystemStructureDescription"),
-                      {"version": "1.0", "name": SYSTEM_NAME,
-                       "description": "TAV.fmu boost to a glide, thrust from Propulsion.fmu",
-                       "generationTool": "tavmodel (tav ssp build)"})
+    root = ET.Element(
+        q("ssd", "SystemStructureDescription"),
+        {
+            "version": "1.0",
+            "name": SYSTEM_NAME,
+            "description": "TAV.fmu boost to a glide, thrust from Propulsion.fmu",
+            "generationTool": "tavmodel (tav ssp build)",
+        },
+    )
     system = ET.SubElement(root, q("ssd", "System"), {"name": SYSTEM_NAME})
     bindings = ET.SubElement(system, q("ssd", "ParameterBindings"))
-    ET.SubElement(bindings, q("ssd", "ParameterBinding"),
-                  {"source": SYSTEM_SSV, "type": "application/x-ssp-parameter-set"})
+    ET.SubElement(
+        bindings,
+        q("ssd", "ParameterBinding"),
+        {"source": SYSTEM_SSV, "type": "application/x-ssp-parameter-set"},
+    )
     elements = ET.SubElement(system, q("ssd", "Elements"))
     for comp, (fmu_name, connectors) in COMPONENTS.items():
-        c = ET.SubElement(elements, q("ssd", "Component"),
-                          {"name": comp, "source": f"resources/{fmu_name}",
-                           "type": "application/x-fmu-sharedlibrary"})
+        c = ET.SubElement(
+            elements,
+            q("ssd", "Component"),
+            {
+                "name": comp,
+                "source": f"resources/{fmu_name}",
+                "type": "application/x-fmu-sharedlibrary",
+            },
+        )
         cs = ET.SubElement(c, q("ssd", "Connectors"))
         for name, kind in connectors:
             if name not in variables[comp]:
@@ -135,22 +178,34 @@ def _ssd(experiment: dict, variables: dict) -> ET.Element:
             con = ET.SubElement(cs, q("ssd", "Connector"), {"name": name, "kind": kind})
             ET.SubElement(con, q("ssc", type_))
         bindings = ET.SubElement(c, q("ssd", "ParameterBindings"))
-        ET.SubElement(bindings, q("ssd", "ParameterBinding"),
-                      {"source": f"resources/{comp}.ssv",
-                       "type": "application/x-ssp-parameter-set"})
+        ET.SubElement(
+            bindings,
+            q("ssd", "ParameterBinding"),
+            {"source": f"resources/{comp}.ssv", "type": "application/x-ssp-parameter-set"},
+        )
     connections = ET.SubElement(system, q("ssd", "Connections"))
     for a, ac, b, bc in CONNECTIONS:
-        ET.SubElement(connections, q("ssd", "Connection"),
-                      {"startElement": a, "startConnector": ac, "endElement": b,
-                       "endConnector": bc})
-    de = ET.SubElement(root, q("ssd", "DefaultExperiment"),
-                       {"startTime": repr(float(experiment["startTime"])),
-                        "stopTime": repr(float(experiment["stopTime"]))})
+        ET.SubElement(
+            connections,
+            q("ssd", "Connection"),
+            {"startElement": a, "startConnector": ac, "endElement": b, "endConnector": bc},
+        )
+    de = ET.SubElement(
+        root,
+        q("ssd", "DefaultExperiment"),
+        {
+            "startTime": repr(float(experiment["startTime"])),
+            "stopTime": repr(float(experiment["stopTime"])),
+        },
+    )
     annotations = ET.SubElement(de, q("ssd", "Annotations"))
     annotation = ET.SubElement(annotations, q("ssc", "Annotation"), {"type": OSP_ANNOTATION})
     algorithm = ET.SubElement(annotation, q("osp", "Algorithm"))
-    ET.SubElement(algorithm, q("osp", "FixedStepAlgorithm"),
-                  {"baseStepSize": repr(float(experiment["stepSize"]))})
+    ET.SubElement(
+        algorithm,
+        q("osp", "FixedStepAlgorithm"),
+        {"baseStepSize": repr(float(experiment["stepSize"]))},
+    )
     return root
 
 
@@ -165,13 +220,20 @@ def _check_experiment(experiment):
         raise SspError(f"experiment {experiment}: need startTime < stopTime and stepSize > 0")
     for name, x in (("startTime", start), ("stopTime", stop), ("stepSize", h)):
         if round(x * 1e9) != x * 1e9:
-            raise SspError(f"{name} = {x!r} is not a whole number of nanoseconds (libcosim "
-                           f"counts time in integer ns)")
+            raise SspError(
+                f"{name} = {x!r} is not a whole number of nanoseconds (libcosim "
+                f"counts time in integer ns)"
+            )
 
 
-def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
-              propulsion_fmu: PathLike = DEFAULT_PROPULSION, parameters: Optional[dict] = None,
-              experiment: Optional[dict] = None, limits: Optional[Limits] = None) -> Path:
+def build_ssp(
+    dest: PathLike = DEFAULT_SSP,
+    tav_fmu: PathLike = DEFAULT_TAV,
+    propulsion_fmu: PathLike = DEFAULT_PROPULSION,
+    parameters: Optional[dict] = None,
+    experiment: Optional[dict] = None,
+    limits: Optional[Limits] = None,
+) -> Path:
     """Write the BoostGlide SSP package to dest (atomically) and return its path. The FMUs are
     checked as untrusted archives before they are packed.
 
@@ -191,8 +253,10 @@ def build_ssp(dest: PathLike = DEFAULT_SSP, tav_fmu: PathLike = DEFAULT_TAV,
             fmus[comp] = archives.read_bounded(path, f"FMU {path}", limits)
         except archives.ArchiveError as e:
             raise SspError(str(e)) from None
-    variables = {comp: fmu_variables(blob, f"FMU {path}", limits)
-                 for (comp, blob), path in zip(fmus.items(), (tav_fmu, propulsion_fmu))}
+    variables = {
+        comp: fmu_variables(blob, f"FMU {path}", limits)
+        for (comp, blob), path in zip(fmus.items(), (tav_fmu, propulsion_fmu))
+    }
     entries = {SSD_NAME: _xml_bytes(_ssd(exp, variables))}
     for comp in COMPONENTS:
         entries[f"resources/{comp}.ssv"] = _xml_bytes(_ssv(comp, values[comp], variables[comp]))

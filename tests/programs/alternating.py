@@ -7,6 +7,7 @@ WHICH: "alternate" (every instance, one step each in turn) or the index of a sol
 instance whose step does not succeed, or asks to terminate, is not stepped again. Prints
 RESULT {index: rows [status, outputs...]}.
 """
+
 import json
 import sys
 from pathlib import Path
@@ -14,8 +15,12 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from fmu_harness import OK, Instance, result  # noqa: E402
 
-fmu_dir, cfgs, hs, which = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3]), \
-    sys.argv[4]
+fmu_dir, cfgs, hs, which = (
+    sys.argv[1],
+    json.loads(sys.argv[2]),
+    json.loads(sys.argv[3]),
+    sys.argv[4],
+)
 chosen = list(range(len(cfgs))) if which == "alternate" else [int(which)]
 inst = {}
 for i in chosen:

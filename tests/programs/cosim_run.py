@@ -7,6 +7,7 @@ a second simulate_until asks for 10 more steps (after a stop the time must not m
 Prints RESULT {"ok", "ok2", "state", "t_ns", "t_ns_after", "samples": {name: {"t_ns", "step",
 "values"}}, "last": {name: value}, "last_event"}.
 """
+
 import json
 import sys
 
@@ -49,8 +50,14 @@ for name in reals:
     # drops one real sample whenever step 0 is among them
     times, steps, values = series.time_series_real_samples(idx, var[name].valueReference, 1, n)
     samples[name] = {"t_ns": list(times), "step": list(steps), "values": list(values)}
-res = {"ok": bool(ok), "ok2": ok2, "state": int(status.state), "t_ns": t1, "t_ns_after": t2,
-       "samples": samples,
-       "last": dict(zip(reals, last.last_real_values(idx, [var[x].valueReference for x in reals]))),
-       "last_event": last.last_integer_values(idx, [var["event"].valueReference])[0]}
+res = {
+    "ok": bool(ok),
+    "ok2": ok2,
+    "state": int(status.state),
+    "t_ns": t1,
+    "t_ns_after": t2,
+    "samples": samples,
+    "last": dict(zip(reals, last.last_real_values(idx, [var[x].valueReference for x in reals]))),
+    "last_event": last.last_integer_values(idx, [var["event"].valueReference])[0],
+}
 print("RESULT " + json.dumps(res), flush=True)

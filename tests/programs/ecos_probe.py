@@ -1,4 +1,5 @@
 """Exit 0 when ecospy loads here (with oneTBB's libtbb.so.12 from the environment's lib/)."""
+
 import ctypes
 import glob
 import os

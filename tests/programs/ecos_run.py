@@ -7,6 +7,7 @@ PARAMETER_SET: the name of the set Ecos applies to the whole system ("" for none
 {"values": {name: value}, "rows": [[time, TAV.upsilon, TAV.mass_ratio, TAV.eta,
 Propulsion.eta]] after each step}.
 """
+
 import ctypes
 import glob
 import json
@@ -27,10 +28,15 @@ for name in json.loads(sys.argv[4]):
     get = sim.get_integer if var in ("planet", "dynamics") else sim.get_real
     values[name] = get(f"{comp}::{var}")
 rows = []
-for k in range(n):
+for _ in range(n):
     sim.step(1)
-    rows.append([sim.get_time()] + [sim.get_real(v) for v in ("TAV::upsilon", "TAV::mass_ratio",
-                                                               "TAV::eta", "Propulsion::eta")])
+    rows.append(
+        [sim.get_time()]
+        + [
+            sim.get_real(v)
+            for v in ("TAV::upsilon", "TAV::mass_ratio", "TAV::eta", "Propulsion::eta")
+        ]
+    )
 sim.terminate()
 sim.free()
 print("RESULT " + json.dumps({"values": values, "rows": rows}))

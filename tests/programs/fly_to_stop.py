@@ -7,6 +7,7 @@ Prints RESULT {"status": of the last step, "t": the master's time then, "outputs
 value}, "terminated": fmi2Terminated (FMI 2.0) or terminateSimulation (FMI 3.0),
 "last_successful_time": fmi2LastSuccessfulTime or lastSuccessfulTime}.
 """
+
 import json
 import sys
 from pathlib import Path
@@ -31,5 +32,12 @@ else:
     last = s.fmu.getRealStatus(fmi2LastSuccessfulTime)
 out = dict(zip(s.outputs_names, s.outputs()))
 s.close()
-result({"status": status, "t": s.t, "outputs": out, "terminated": terminated,
-        "last_successful_time": last})
+result(
+    {
+        "status": status,
+        "t": s.t,
+        "outputs": out,
+        "terminated": terminated,
+        "last_successful_time": last,
+    }
+)

@@ -5,6 +5,7 @@ set as the one parameter_set fmpy applies to the whole system.
 
 Prints one line `RESULT {json}`: TAV.upsilon and TAV.mass_ratio at every row.
 """
+
 import json
 import sys
 

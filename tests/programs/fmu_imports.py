@@ -8,6 +8,7 @@ RESOURCES: the FMU's extracted resources/ folder; KIND: tav2 (build/TAV.fmu), ta
 stepped (TAV: a point-mass flight, 50 steps) through its Python methods, as the wrapper calls
 them. Prints RESULT {"modules": [sorted top-level names], "steps": [...]}.
 """
+
 import json
 import sys
 
@@ -46,6 +47,14 @@ else:
         s.set_real([0], [1.0 - 0.1 * i])
         steps.append(s.do_step(0.1 * i, 0.1))
 names = {m.split(".")[0] for m in sys.modules}
-print("RESULT " + json.dumps({
-    "modules": sorted(n for n in names - set(sys.stdlib_module_names) if not n.startswith("_")),
-    "steps": steps}))
+print(
+    "RESULT "
+    + json.dumps(
+        {
+            "modules": sorted(
+                n for n in names - set(sys.stdlib_module_names) if not n.startswith("_")
+            ),
+            "steps": steps,
+        }
+    )
+)

@@ -8,6 +8,7 @@ exception's, else the worst status logged during it. Then: an FMU state taken be
 and restored after it (in place, and serialised into a fresh instance), and 120 instances in
 one process. Prints one line `RESULT {json}`.
 """
+
 import json
 import sys
 from pathlib import Path
@@ -47,8 +48,9 @@ def outputs(s):
 
 
 def slave(name, logging_on=False):
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="Propulsion",
-                  instanceName=name)
+    s = FMU2Slave(
+        guid=md.guid, unzipDirectory=unzipped, modelIdentifier="Propulsion", instanceName=name
+    )
     s.instantiate(loggingOn=logging_on, callbacks=cb)
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
@@ -103,8 +105,12 @@ B.setFMUstate(B.deSerializeFMUstate(blob))
 fresh = outputs(B)
 B.setReal([vr["upsilon"]], [8.0])
 fresh_pending = outputs(B)
-results["state"] = {"after": after, "restored": restored, "fresh": fresh,
-                    "fresh_pending": fresh_pending}
+results["state"] = {
+    "after": after,
+    "restored": restored,
+    "fresh": fresh,
+    "fresh_pending": fresh_pending,
+}
 
 # many instances in one process (the KEEP_ALIVE trick)
 for i in range(120):

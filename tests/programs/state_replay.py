@@ -12,6 +12,7 @@ bytes set into a fresh instance of the same parameters. Prints RESULT {"names": 
 when it was taken, "restored": {replay: outputs right after the restore}, "replays": {replay:
 rows}, "blob_size", "errors": the error messages logged}.
 """
+
 import json
 import sys
 from pathlib import Path
@@ -71,5 +72,15 @@ for s, st in states:
     s.free_state(st)
 a.close()
 b.close()
-result({"names": a.outputs_names, "head": head, "reference": reference, "at_k": at_k,
-        "restored": restored, "replays": replays, "blob_size": len(blob), "errors": errors})
+result(
+    {
+        "names": a.outputs_names,
+        "head": head,
+        "reference": reference,
+        "at_k": at_k,
+        "restored": restored,
+        "replays": replays,
+        "blob_size": len(blob),
+        "errors": errors,
+    }
+)

@@ -8,6 +8,7 @@ takes three steps of 0.5 and frees it. Prints RESULT {"cycles": N, "statuses": e
 seen, "finals": {dynamics: the distinct final outputs}, "names": the outputs, "rss": bytes
 after each cycle}.
 """
+
 import os
 import sys
 from pathlib import Path
@@ -33,5 +34,12 @@ for i in range(n):
     names = s.outputs_names
     s.close()
     sizes.append(rss())
-result({"cycles": n, "statuses": sorted(statuses), "names": names,
-        "finals": {k: [list(v) for v in vs] for k, vs in finals.items()}, "rss": sizes})
+result(
+    {
+        "cycles": n,
+        "statuses": sorted(statuses),
+        "names": names,
+        "finals": {k: [list(v) for v in vs] for k, vs in finals.items()},
+        "rss": sizes,
+    }
+)

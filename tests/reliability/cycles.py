@@ -13,6 +13,7 @@ Prints RESULT {"cycles": N, "rss": [bytes after each cycle], "finals": {dynamics
 final rows]}, "statuses": [every status seen], "inner_copies": number of pythonfmu-export.so
 mappings at the end}.
 """
+
 import json
 import sys
 
@@ -69,15 +70,25 @@ class RawTav:
         self.lib = lib = ctypes.CDLL(so)
         P, D, Int, U = ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_uint
         lib.fmi2Instantiate.restype = P
-        lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, Int, ctypes.c_char_p, ctypes.c_char_p,
-                                        P, Int, Int]
-        for name, args in (("fmi2SetupExperiment", [P, Int, D, D, Int, D]),
-                           ("fmi2EnterInitializationMode", [P]),
-                           ("fmi2ExitInitializationMode", [P]),
-                           ("fmi2DoStep", [P, D, D, Int]), ("fmi2Terminate", [P]),
-                           ("fmi2SetReal", [P, P, ctypes.c_size_t, P]),
-                           ("fmi2SetInteger", [P, P, ctypes.c_size_t, P]),
-                           ("fmi2GetReal", [P, P, ctypes.c_size_t, P])):
+        lib.fmi2Instantiate.argtypes = [
+            ctypes.c_char_p,
+            Int,
+            ctypes.c_char_p,
+            ctypes.c_char_p,
+            P,
+            Int,
+            Int,
+        ]
+        for name, args in (
+            ("fmi2SetupExperiment", [P, Int, D, D, Int, D]),
+            ("fmi2EnterInitializationMode", [P]),
+            ("fmi2ExitInitializationMode", [P]),
+            ("fmi2DoStep", [P, D, D, Int]),
+            ("fmi2Terminate", [P]),
+            ("fmi2SetReal", [P, P, ctypes.c_size_t, P]),
+            ("fmi2SetInteger", [P, P, ctypes.c_size_t, P]),
+            ("fmi2GetReal", [P, P, ctypes.c_size_t, P]),
+        ):
             getattr(lib, name).argtypes = args
             getattr(lib, name).restype = Int
         lib.fmi2FreeInstance.argtypes = [P]
@@ -102,15 +113,17 @@ def raw_cycle(raw, c, statuses):
     inst = lib.fmi2Instantiate(b"raw", 1, raw.guid, raw.uri, raw.byref(raw.cb), 0, 0)
     statuses.add(OK if inst else "instantiate failed")
     raw.dynamics[1][0] = 1 + c % 3
-    for st in (lib.fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0),
-               lib.fmi2EnterInitializationMode(inst),
-               lib.fmi2SetReal(inst, raw.upsilon_0[0], 1, raw.upsilon_0[1]),
-               lib.fmi2SetReal(inst, raw.Lambda[0], 1, raw.Lambda[1]),
-               lib.fmi2SetInteger(inst, raw.dynamics[0], 1, raw.dynamics[1]),
-               lib.fmi2ExitInitializationMode(inst),
-               *[lib.fmi2DoStep(inst, 0.5 * k, 0.5, 0) for k in range(3)],
-               lib.fmi2GetReal(inst, raw.reals, len(raw.reals), raw.values),
-               lib.fmi2Terminate(inst)):
+    for st in (
+        lib.fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0),
+        lib.fmi2EnterInitializationMode(inst),
+        lib.fmi2SetReal(inst, raw.upsilon_0[0], 1, raw.upsilon_0[1]),
+        lib.fmi2SetReal(inst, raw.Lambda[0], 1, raw.Lambda[1]),
+        lib.fmi2SetInteger(inst, raw.dynamics[0], 1, raw.dynamics[1]),
+        lib.fmi2ExitInitializationMode(inst),
+        *[lib.fmi2DoStep(inst, 0.5 * k, 0.5, 0) for k in range(3)],
+        lib.fmi2GetReal(inst, raw.reals, len(raw.reals), raw.values),
+        lib.fmi2Terminate(inst),
+    ):
         statuses.add(st)
     row = list(raw.values)
     lib.fmi2FreeInstance(inst)
@@ -126,12 +139,17 @@ def libcosim_cycle(files, c, statuses):
     ex = CosimExecution.from_step_size(step_size=500_000_000)
     a = ex.add_local_slave(CosimLocalSlave(fmu_path=tav_fmu, instance_name=f"tav{c}"))
     b = ex.add_local_slave(CosimLocalSlave(fmu_path=prop_fmu, instance_name=f"prop{c}"))
-    for slave, variables, params in ((a, tav_vars, dict(TAV_PARAMS, dynamics=1 + c % 3)),
-                                     (b, prop_vars, PROP_PARAMS)):
+    for slave, variables, params in (
+        (a, tav_vars, dict(TAV_PARAMS, dynamics=1 + c % 3)),
+        (b, prop_vars, PROP_PARAMS),
+    ):
         for name, value in params.items():
             vr = variables[name].valueReference
-            ok = ex.integer_initial_value(slave, vr, value) if isinstance(value, int) \
+            ok = (
+                ex.integer_initial_value(slave, vr, value)
+                if isinstance(value, int)
                 else ex.real_initial_value(slave, vr, value)
+            )
             statuses.add(OK if ok else "initial value refused")
     for out, inp in (("mass_ratio", "mass_ratio"), ("upsilon", "upsilon")):
         ex.connect_real_variables(a, tav_vars[out].valueReference, b, prop_vars[inp].valueReference)
@@ -139,8 +157,9 @@ def libcosim_cycle(files, c, statuses):
     last = CosimObserver.create_last_value()
     ex.add_observer(last)
     statuses.add(OK if ex.step(3) else "step failed")
-    reals = [v.valueReference for v in tav_vars.values() if v.causality == "output"
-             and v.type == "Real"]
+    reals = [
+        v.valueReference for v in tav_vars.values() if v.causality == "output" and v.type == "Real"
+    ]
     row = list(last.last_real_values(a, reals))
     del ex, last
     return row
@@ -158,8 +177,9 @@ def main():
 
         log_output_level(CosimLogLevel.ERROR)
         cycle = libcosim_cycle
-        arg = [(f, {v.name: v for v in read_model_description(f).modelVariables})
-               for f in (tav, prop)]
+        arg = [
+            (f, {v.name: v for v in read_model_description(f).modelVariables}) for f in (tav, prop)
+        ]
     rss, finals, statuses = [], {}, set()
     for c in range(n):
         row = cycle(arg, c, statuses)
@@ -169,9 +189,19 @@ def main():
         rss.append(rss_bytes())
     with open("/proc/self/maps") as f:
         copies = len({line.split(maxsplit=5)[5] for line in f if "pythonfmu-export" in line})
-    print("RESULT " + json.dumps({"cycles": n, "rss": rss, "finals": finals,
-                                  "statuses": sorted(map(str, statuses)),
-                                  "inner_copies": copies}), flush=True)
+    print(
+        "RESULT "
+        + json.dumps(
+            {
+                "cycles": n,
+                "rss": rss,
+                "finals": finals,
+                "statuses": sorted(map(str, statuses)),
+                "inner_copies": copies,
+            }
+        ),
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

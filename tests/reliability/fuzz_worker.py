@@ -35,6 +35,7 @@ the next restore) on a fresh instance without any FMU state and compares statuse
 outputs with == (on their JSON text: exact floats, NaN-safe). It answers {"id", "steps",
 "restores", "mismatches", "nonfinite", "terminated_after_restore", "state_calls"}.
 """
+
 import json
 import os
 import sys
@@ -92,14 +93,14 @@ CORRUPTIONS = ["truncate", "onebyte", "garbage", "flip", "zeros", "extended"]
 def corrupt(blob, how):
     """A serialised state made invalid."""
     if how == "truncate":
-        return blob[:len(blob) // 2]
+        return blob[: len(blob) // 2]
     if how == "onebyte":
         return blob[:1]
     if how == "garbage":
         return b"\xff\xfe not a state"
     if how == "flip":  # one byte in the middle, all its bits
         i = len(blob) // 2
-        return blob[:i] + bytes([blob[i] ^ 0xFF]) + blob[i + 1:]
+        return blob[:i] + bytes([blob[i] ^ 0xFF]) + blob[i + 1 :]
     if how == "zeros":
         return bytes(len(blob))
     return blob + b"\0"  # "extended": one byte too many
@@ -256,10 +257,17 @@ def run_rollback(model, case):
             mismatches.append({"path": p, "restore": True, "got": r, "expected": ref[len(p)]})
         # fmi2Terminated right after a restore, against the reference at the end of that path
         terminated_after_restore.append([term, ref[-1]])
-    return {"id": case["id"], "steps": steps, "restores": len(restores),
-            "mismatches": mismatches[:3], "n_mismatches": len(mismatches),
-            "nonfinite": nonfinite[:3], "terminated_after_restore": terminated_after_restore,
-            "state_calls": state_calls, "bad_restores": bad_restores}
+    return {
+        "id": case["id"],
+        "steps": steps,
+        "restores": len(restores),
+        "mismatches": mismatches[:3],
+        "n_mismatches": len(mismatches),
+        "nonfinite": nonfinite[:3],
+        "terminated_after_restore": terminated_after_restore,
+        "state_calls": state_calls,
+        "bad_restores": bad_restores,
+    }
 
 
 def main():
@@ -274,8 +282,11 @@ def main():
         if case.get("kind") == "abort":  # the parent's self-check of its crash counting
             os.abort()
         try:
-            res = run_rollback(model, case) if case.get("kind") == "rollback" \
+            res = (
+                run_rollback(model, case)
+                if case.get("kind") == "rollback"
                 else run_case(model, case)
+            )
         except Exception:
             res = {"id": case["id"], "harness_error": traceback.format_exc()}
         res["seconds"] = time.perf_counter() - t0

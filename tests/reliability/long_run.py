@@ -9,6 +9,7 @@ RSS (/proc/self/statm) at fixed checkpoints. Prints
 RESULT {"samples": [[i, tau, upsilon, Delta, mass_ratio, event_time], ...], "rss": {i: bytes},
 "statuses": {status: count}, "seconds": s, "us_per_step": us}.
 """
+
 import ctypes
 import json
 import sys
@@ -18,8 +19,14 @@ from rel_harness import Instance, Model, rss_bytes
 
 
 def main():
-    fmu_dir, n, h, params, every, schedule = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), \
-        json.loads(sys.argv[4]), int(sys.argv[5]), json.loads(sys.argv[6])
+    fmu_dir, n, h, params, every, schedule = (
+        sys.argv[1],
+        int(sys.argv[2]),
+        float(sys.argv[3]),
+        json.loads(sys.argv[4]),
+        int(sys.argv[5]),
+        json.loads(sys.argv[6]),
+    )
     model = Model(fmu_dir)
     inst = Instance(model, name="long", logging_on=False)
     inst.setup(0.0)
@@ -33,11 +40,14 @@ def main():
     lib = f.dll
     do_step, set_real, get_real = lib.fmi2DoStep, lib.fmi2SetReal, lib.fmi2GetReal
     do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
-    set_real.argtypes = get_real.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
-                                             ctypes.c_void_p]
+    set_real.argtypes = get_real.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_void_p,
+        ctypes.c_size_t,
+        ctypes.c_void_p,
+    ]
     do_step.restype = set_real.restype = get_real.restype = ctypes.c_int
-    outs = [v.name for v in model.md.modelVariables
-            if v.causality == "output" and v.type == "Real"]
+    outs = [v.name for v in model.md.modelVariables if v.causality == "output" and v.type == "Real"]
     out_vr = (ctypes.c_uint * len(outs))(*[model.vars[x].valueReference for x in outs])
     out_val = (ctypes.c_double * len(outs))()
     eta_vr = (ctypes.c_uint * 1)(model.vars["eta"].valueReference)
@@ -52,8 +62,11 @@ def main():
     for i in range(n):
         if i in schedule:
             eta_val[0] = schedule[i]
-        st = set_real(c, eta_vr, 1, eta_val) | do_step(c, i * h, h, 0) \
+        st = (
+            set_real(c, eta_vr, 1, eta_val)
+            | do_step(c, i * h, h, 0)
             | get_real(c, out_vr, len(outs), out_val)
+        )
         if st:
             statuses[st] = statuses.get(st, 0) + 1
         k = i + 1
@@ -64,9 +77,20 @@ def main():
     seconds = time.perf_counter() - t0
     log = list(inst.log)
     inst.close()
-    print("RESULT " + json.dumps({"samples": samples, "rss": rss, "statuses": statuses,
-                                  "seconds": seconds, "us_per_step": seconds / n * 1e6,
-                                  "log": log[:5]}), flush=True)
+    print(
+        "RESULT "
+        + json.dumps(
+            {
+                "samples": samples,
+                "rss": rss,
+                "statuses": statuses,
+                "seconds": seconds,
+                "us_per_step": seconds / n * 1e6,
+                "log": log[:5],
+            }
+        ),
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ index of one TAV run alone (with Propulsion if it is the coupled one).
 Prints RESULT {"tav": {i: rows}, "prop": rows}: a row per step, [status, values...] in fmpy
 (every non-parameter Real and the Integer outputs), the observed output values in libcosim.
 """
+
 import json
 import sys
 
@@ -61,7 +62,7 @@ def run_fmpy(tav_dir, prop_dir, cfg, chosen):
             prop.set("mass_ratio", m)
             prop.set("upsilon", v)
             tav.set("eta", eta)
-        rot = order[k % len(order):] + order[:k % len(order)]
+        rot = order[k % len(order) :] + order[: k % len(order)]
         for i in rot:
             if i in live:
                 if i == coupled and prop is not None:
@@ -101,8 +102,11 @@ def run_libcosim(tav_fmu, prop_fmu, cfg, chosen):
     def initial(slave, variables, params):
         for name, value in params.items():
             v = variables[name]
-            ok = ex.real_initial_value(slave, v.valueReference, float(value)) if v.type == "Real" \
+            ok = (
+                ex.real_initial_value(slave, v.valueReference, float(value))
+                if v.type == "Real"
                 else ex.integer_initial_value(slave, v.valueReference, int(value))
+            )
             assert ok, name
 
     for i in chosen:
@@ -111,29 +115,46 @@ def run_libcosim(tav_fmu, prop_fmu, cfg, chosen):
         initial(prop_idx, prop_vars, cfg["prop"])
         tv, pv = tav_vars, prop_vars
         for out, inp in (("mass_ratio", "mass_ratio"), ("upsilon", "upsilon")):
-            assert ex.connect_real_variables(idx[coupled], tv[out].valueReference, prop_idx,
-                                             pv[inp].valueReference) == 0
-        assert ex.connect_real_variables(prop_idx, pv["eta"].valueReference, idx[coupled],
-                                         tv["eta"].valueReference) == 0
+            assert (
+                ex.connect_real_variables(
+                    idx[coupled], tv[out].valueReference, prop_idx, pv[inp].valueReference
+                )
+                == 0
+            )
+        assert (
+            ex.connect_real_variables(
+                prop_idx, pv["eta"].valueReference, idx[coupled], tv["eta"].valueReference
+            )
+            == 0
+        )
     last = CosimObserver.create_last_value()
     assert ex.add_observer(last)
-    t_reals = [v.valueReference for v in tav_vars.values()
-               if v.causality in ("output", "input") and v.type == "Real"]
-    t_ints = [v.valueReference for v in tav_vars.values()
-              if v.causality == "output" and v.type == "Integer"]
-    p_reals = [prop_vars[n].valueReference for n in ("eta", "cutoff_time", "mass_ratio",
-                                                     "upsilon")]
+    t_reals = [
+        v.valueReference
+        for v in tav_vars.values()
+        if v.causality in ("output", "input") and v.type == "Real"
+    ]
+    t_ints = [
+        v.valueReference
+        for v in tav_vars.values()
+        if v.causality == "output" and v.type == "Integer"
+    ]
+    p_reals = [prop_vars[n].valueReference for n in ("eta", "cutoff_time", "mass_ratio", "upsilon")]
     p_ints = [prop_vars["cutoff"].valueReference]
     rows = {i: [] for i in chosen}
     prop_rows = []
     for k in range(cfg["n"]):
         assert ex.step(), f"step {k} failed: {ex.status().error_code}"
         for i in chosen:
-            rows[i].append(list(last.last_real_values(idx[i], t_reals))
-                           + list(last.last_integer_values(idx[i], t_ints)))
+            rows[i].append(
+                list(last.last_real_values(idx[i], t_reals))
+                + list(last.last_integer_values(idx[i], t_ints))
+            )
         if prop_idx is not None:
-            prop_rows.append(list(last.last_real_values(prop_idx, p_reals))
-                             + list(last.last_integer_values(prop_idx, p_ints)))
+            prop_rows.append(
+                list(last.last_real_values(prop_idx, p_reals))
+                + list(last.last_integer_values(prop_idx, p_ints))
+            )
     status = ex.status()
     assert status.current_time == cfg["n"] * h_ns, status.current_time
     return {"tav": rows, "prop": prop_rows}

@@ -3,6 +3,7 @@ times), for tests/test_shim.py.
 
     python broken_master.py FMU_DIR MODEL_ID
 """
+
 import sys
 
 from fmpy import read_model_description
@@ -11,8 +12,9 @@ from fmpy.fmi2 import FMU2Slave
 fmu_dir, model_id = sys.argv[1], sys.argv[2]
 guid = read_model_description(fmu_dir + "/modelDescription.xml").guid
 for i in range(3):
-    s = FMU2Slave(guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id,
-                  instanceName=f"broken{i}")
+    s = FMU2Slave(
+        guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id, instanceName=f"broken{i}"
+    )
     try:
         s.instantiate(loggingOn=False)
     except Exception as exc:

@@ -1,7 +1,8 @@
 """The shimmed probe FMU in libcosim, for tests/test_shim.py.
 
-    python cosim_master.py FMU
+python cosim_master.py FMU
 """
+
 import json
 import sys
 

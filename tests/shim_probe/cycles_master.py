@@ -1,7 +1,8 @@
 """N instantiate/free cycles of the shimmed probe FMU in one process, for tests/test_shim.py.
 
-    python cycles_master.py FMU_DIR MODEL_ID N
+python cycles_master.py FMU_DIR MODEL_ID N
 """
+
 import sys
 
 from fmpy import read_model_description

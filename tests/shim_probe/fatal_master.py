@@ -4,6 +4,7 @@ rounds, for tests/test_shim.py.
 
     python fatal_master.py FMU_DIR MODEL_ID
 """
+
 import sys
 
 from fmpy import read_model_description
@@ -13,12 +14,14 @@ from fmpy.fmi2 import FMU2Slave
 fmu_dir, model_id = sys.argv[1], sys.argv[2]
 guid = read_model_description(fmu_dir + "/modelDescription.xml").guid
 
+
 def status(call, *args):
     try:
         call(*args)
     except FMICallException as exc:
         return exc.status
     return 0
+
 
 def new(name):
     s = FMU2Slave(guid=guid, unzipDirectory=fmu_dir, modelIdentifier=model_id, instanceName=name)
@@ -27,6 +30,7 @@ def new(name):
     s.enterInitializationMode()
     s.exitInitializationMode()
     return s
+
 
 for i in range(5):  # repeated: freeing a dead instance must stay safe
     s = new(f"fatal{i}")

@@ -6,6 +6,7 @@ raising; the only exception raised on purpose (u == 13 in do_step) tests the
 fatal path.  All code lives in this one file on purpose (see the pythonfmu
 thin-entry-script trap in the shim tests).
 """
+
 import math
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
@@ -13,7 +14,6 @@ from pythonfmu.enums import Fmi2Status
 
 
 class ShimProbe(Fmi2Slave):
-
     author = "tav"
     description = "Probe slave for the fmi2 status shim"
 
@@ -22,13 +22,20 @@ class ShimProbe(Fmi2Slave):
         self.p = 1.0
         self._u = 0.0
         self.x = 0.0
-        self.register_variable(Real("p", causality=Fmi2Causality.parameter,
-                                    variability=Fmi2Variability.fixed))
-        self.register_variable(Real("u", causality=Fmi2Causality.input,
-                                    getter=lambda: self._u, setter=self._set_u))
-        self.register_variable(Real("x", causality=Fmi2Causality.output,
-                                    initial=Fmi2Initial.exact,
-                                    variability=Fmi2Variability.continuous))
+        self.register_variable(
+            Real("p", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed)
+        )
+        self.register_variable(
+            Real("u", causality=Fmi2Causality.input, getter=lambda: self._u, setter=self._set_u)
+        )
+        self.register_variable(
+            Real(
+                "x",
+                causality=Fmi2Causality.output,
+                initial=Fmi2Initial.exact,
+                variability=Fmi2Variability.continuous,
+            )
+        )
 
     def _set_u(self, value):
         value = float(value)
