@@ -9,7 +9,7 @@ library only: this file is bundled into the FMU.
 """
 from tavfmi.table import ND, Var
 from tavmodel import parameters
-from tavmodel.codes import DYNAMICS_NAMES, EVENTS, PLANETS
+from tavmodel.codes import ATMOSPHERE_NAMES, DYNAMICS_NAMES, EVENTS, PLANETS, ROTATION_NAMES
 
 DESCRIPTION = ("Trans-atmospheric vehicle flight dynamics in the non-dimensional form "
                "(upsilon-number, mu-ratio) of the seed paper")
@@ -33,12 +33,14 @@ VARIABLES = [
     _parameter("dynamics", "Integer", "parameter", "fixed", None,
                "1 = equilibrium, theta neglected beside 1/Lambda (VI.1, VII.1); 2 = equilibrium "
                "with theta from V.11 fed back into V.6; 3 = point mass (IV.4, IV.5 with "
-               "centrifugal relief, IV.9 with the sign fix)"),
+               "centrifugal relief, IV.9 with the sign fix); 4 = point mass over a spherical "
+               "planet, planet mode only (gravity g0 (R/r)^2, centrifugal V^2/r, ground range "
+               "along the surface, with the parameters rotation and atmosphere)"),
     _parameter("upsilon_0", "Real", "parameter", "fixed", ND,
                "initial upsilon-number V/V_H (planet = 0; planet mode uses V_0); 0 < upsilon_0 "
                "< upsilon_o"),
     _parameter("theta_0", "Real", "parameter", "fixed", "rad",
-               "initial flight-path angle (dynamics 3; in 1 and 2 theta is V.11)"),
+               "initial flight-path angle (dynamics 3 and 4; in 1 and 2 theta is V.11)"),
     _parameter("mu_0", "Real", "parameter", "fixed", ND,
                "initial mu-ratio (dynamics 3, planet = 0; planet mode uses h_0; in 1 and 2 mu is "
                "V.7)"),
@@ -61,7 +63,7 @@ VARIABLES = [
                "ballistic coefficient m0/(C_D S) at the initial mass (planet mode)"),
     _parameter("V_0", "Real", "parameter", "fixed", "m/s", "initial airspeed (planet mode)"),
     _parameter("h_0", "Real", "parameter", "fixed", "m",
-               "initial altitude (planet mode, dynamics 3; in 1 and 2 h follows from V.7)"),
+               "initial altitude (planet mode, dynamics 3 and 4; in 1 and 2 h follows from V.7)"),
     _parameter("I_sp", "Real", "parameter", "fixed", "s", "specific impulse (planet mode)"),
     _parameter("V_rest", "Real", "parameter", "fixed", "m/s",
                "a glide counts as at rest when V falls to this (planet mode)"),
@@ -86,9 +88,10 @@ VARIABLES = [
     Var("tau", "Real", "output", "continuous", None, ND, "non-dimensional time t/t_H", None, None),
     Var("V", "Real", "output", "continuous", None, "m/s", "airspeed (planet mode)", None, None),
     Var("h", "Real", "output", "continuous", None, "m",
-        "altitude in the planet's isothermal atmosphere (planet mode)", None, None),
-    Var("D", "Real", "output", "continuous", None, "m", "distance flown (planet mode)", None,
-        None),
+        "altitude in the planet's isothermal atmosphere (planet mode; dynamics 4: geometric "
+        "altitude above the mean radius)", None, None),
+    Var("D", "Real", "output", "continuous", None, "m",
+        "distance flown (planet mode; dynamics 4: ground range along the surface)", None, None),
     Var("q", "Real", "output", "continuous", None, "Pa",
         "dynamic pressure p upsilon^2 (planet mode)", None, None),
     Var("Mach", "Real", "output", "continuous", None, ND, "Mach number upsilon sqrt(2/gamma)",
@@ -98,6 +101,15 @@ VARIABLES = [
     Var("event_time", "Real", "output", "discrete", None, None,
         "exact time of the stop, in the FMU's time unit (tau, or s in planet mode); -1 while "
         "flying", None, None),
+    # -- the parameters of dynamics 4, after every other variable: no value reference moves --
+    _parameter("rotation", "Integer", "parameter", "fixed", None,
+               "dynamics 4 in planet mode only (dynamics 1-3 take only 0): 0 = non-rotating "
+               "planet; 1 = rotating planet (its sidereal rate), the flight due east along the "
+               "equator; 2 = rotating planet, the flight due west along the equator"),
+    _parameter("atmosphere", "Integer", "parameter", "fixed", None,
+               "dynamics 4 in planet mode only (dynamics 1-3 take only 0): 0 = the planet's "
+               "isothermal atmosphere, as in dynamics 1-3; 1 = its standard atmosphere (US 1976 "
+               "for Earth, reference atmospheres for Mars, Venus and Titan)"),
 ]
 
 UNITS = {  # unit name -> SI base unit exponents, for UnitDefinitions
@@ -116,31 +128,39 @@ UNITS = {  # unit name -> SI base unit exponents, for UnitDefinitions
 DEFAULT_EXPERIMENT = {"startTime": 0.0, "stopTime": 15.0, "stepSize": 0.1}
 
 #: the FMI 3.0 enumerations of the coded Integers: variable name -> (type name, [(item name,
-#: value, description)]); the items' descriptions of `dynamics` are its table description's
+#: value, description)]); the items' descriptions of `dynamics`, `rotation` and `atmosphere`
+#: are their table descriptions
 ENUMERATIONS = {}  # filled below, from the table
 
 
 def _coded_items(text):
-    """{code: description} from a table description written as 'N = text; M = text'."""
+    """{code: description} from a table description written as 'N = text; M = text' (what
+    precedes the first code is not an item's)."""
     items = {}
     for part in text.split(";"):
         code, sep, rest = part.strip().partition(" = ")
-        if sep and code.strip().isdigit():
+        code = code.rpartition(" ")[2]
+        if sep and code.isdigit():
             items[int(code)] = rest.strip()
     return items
 
 
+def _coded(name, names):
+    items = _coded_items(next(v.description for v in VARIABLES if v.name == name))
+    return [(item, code, items.get(code, "")) for code, item in names.items()]
+
+
 def _enumerations():
-    dyn = _coded_items(next(v.description for v in VARIABLES if v.name == "dynamics"))
-    dynamics = [(name, code, dyn.get(code, "")) for code, name in DYNAMICS_NAMES.items()]
     planet = [("nondimensional", 0, "non-dimensional mode: time tau, the non-dimensional "
                                     "parameters apply")]
     planet += [(name, code, f"{name} (time in s, dimensional parameters)")
                for code, name in sorted(PLANETS.items())]
     event = [(name, code, "flying" if code == 0 else f"the flight stopped: {name}")
              for code, name in sorted(EVENTS.items())]
-    return {"dynamics": ("DynamicsType", dynamics), "planet": ("PlanetType", planet),
-            "event": ("EventType", event)}
+    return {"dynamics": ("DynamicsType", _coded("dynamics", DYNAMICS_NAMES)),
+            "planet": ("PlanetType", planet), "event": ("EventType", event),
+            "rotation": ("RotationType", _coded("rotation", ROTATION_NAMES)),
+            "atmosphere": ("AtmosphereType", _coded("atmosphere", ATMOSPHERE_NAMES))}
 
 
 ENUMERATIONS.update(_enumerations())

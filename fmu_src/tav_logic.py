@@ -19,9 +19,9 @@ from tavfmi import snapshot
 from tavfmi.table import names
 from tavmodel import parameters as P
 from tavmodel import planets
-from tavmodel.codes import EVENT_CODES, NONDIMENSIONAL
+from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
-from tavmodel.planet_flight import PlanetFlight
+from tavmodel.planet_flight import PlanetFlight, check_level_settings
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
@@ -131,6 +131,11 @@ class TavLogic:
         P.planet.check(self.planet)
         P.dynamics.check(self.dynamics)
         if self.planet == NONDIMENSIONAL:
+            if self.dynamics == SPHERICAL:
+                raise ValueError(f"dynamics = {self.dynamics!r} needs a planet: level 4 flies "
+                                 f"over a spherical planet, in planet mode only (planet = 1-4); "
+                                 f"the valid dynamics at planet = 0 are {list(DYNAMICS)}")
+            check_level_settings(self.dynamics, self.rotation, self.atmosphere)
             self.planet_mode = False
             self.t_scale = 1.0
             self.V_H = self.t_H = self.H = 0.0

@@ -13,16 +13,16 @@ EQUILIBRIUM_SIMPLE = 1
 EQUILIBRIUM = 2
 #: Point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix.
 POINT_MASS = 3
-#: Point mass over a spherical, optionally rotating planet (tavmodel.spherical): the library's
-#: Flight flies it; the FMUs do not yet (it joins them with its FMU parameters).
+#: Point mass over a spherical, optionally rotating planet (tavmodel.spherical), planet mode
+#: only in the FMUs (the native FMU does not fly it yet).
 SPHERICAL = 4
-#: The dynamics codes the FMUs fly, in order.
+#: The dynamics codes of the paper's model, in order (the native FMU flies these).
 DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
-#: The dynamics codes Flight flies.
+#: The dynamics codes Flight, PlanetFlight and the Python FMUs fly.
 LEVELS = DYNAMICS + (SPHERICAL,)
 #: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
 DYNAMICS_NAMES = {EQUILIBRIUM_SIMPLE: "equilibrium", EQUILIBRIUM: "equilibrium_theta",
-                  POINT_MASS: "point_mass"}
+                  POINT_MASS: "point_mass", SPHERICAL: "spherical"}
 
 #: The `planet` code of the non-dimensional mode (time in tau, no planet).
 NONDIMENSIONAL = 0
@@ -33,9 +33,15 @@ PLANET_MODES = (NONDIMENSIONAL, *PLANETS)
 
 #: Why a flight stopped (the FMU's `event` output; "none" while flying).
 EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+#: Short names of the `rotation` codes (dynamics 4; tavmodel.spherical.ROTATIONS: the sign of
+#: the planet's rate along the flight): the FMI 3.0 enumeration's item names.
+ROTATION_NAMES = {0: "none", 1: "east", 2: "west"}
+#: Short names of the `atmosphere` codes (dynamics 4): the FMI 3.0 enumeration's item names.
+ATMOSPHERE_NAMES = {0: "isothermal", 1: "standard"}
+
 #: The code of each stop reason, the inverse of EVENTS.
 EVENT_CODES = {name: code for code, name in EVENTS.items()}
 
-__all__ = ["DYNAMICS", "DYNAMICS_NAMES", "EQUILIBRIUM", "EQUILIBRIUM_SIMPLE", "EVENTS",
+__all__ = ["ATMOSPHERE_NAMES", "DYNAMICS", "DYNAMICS_NAMES", "EQUILIBRIUM", "EQUILIBRIUM_SIMPLE", "EVENTS",
            "EVENT_CODES", "LEVELS", "NONDIMENSIONAL", "PLANETS", "PLANET_MODES", "POINT_MASS",
-           "SPHERICAL"]
+           "ROTATION_NAMES", "SPHERICAL"]

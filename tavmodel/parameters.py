@@ -98,8 +98,8 @@ eta = Parameter("eta", 0.0, 0.0, 100.0)
 Lambda = Parameter("Lambda", 2.0, 1e-6, 100.0)
 
 # -- the parameters of every mode ---------------------------------------------------------------
-#: The dynamics (tavmodel.codes).
-dynamics = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.DYNAMICS)
+#: The dynamics (tavmodel.codes.LEVELS; dynamics 4 in planet mode only).
+dynamics = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.LEVELS)
 #: Initial flight-path angle [rad] (dynamics 3): beyond the vertical there is no angle.
 theta_0 = Parameter("theta_0", 0.0, -math.pi / 2, math.pi / 2)
 #: Relative tolerance of the DOP853 integrator.
@@ -142,9 +142,6 @@ V_rest = Parameter("V_rest", 4.0, 0.0, math.inf, low_open=True, high_open=True, 
                    bound="< V_0, and V_rest/V_H >= 1e-6 (upsilon_rest)")
 
 # -- planet mode at dynamics 4 (tavmodel.spherical) ---------------------------------------------
-#: The dynamics PlanetFlight and Flight fly: the FMUs' `dynamics` and level 4 (codes.SPHERICAL).
-#: A Parameter of its own, named "dynamics", until the FMUs fly level 4 too.
-levels = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.LEVELS)
 #: The planet's rotation (dynamics 4): 0 non-rotating, 1 the flight due east along the equator,
 #: 2 due west, at the planet's sidereal rate (tavmodel.spherical.ROTATIONS).
 rotation = _code("rotation", 0, (0, 1, 2))
@@ -157,10 +154,8 @@ _ETA, _LAMBDA = eta, Lambda
 #: Every parameter and input by name.
 PARAMETERS = {p.name: p for p in (eta, Lambda, dynamics, upsilon_0, theta_0, mu_0, upsilon_o, i_sp,
                                   g_ratio, rtol, upsilon_rest, gamma, planet,
-                                  ballistic_coefficient, V_0, h_0, I_sp, V_rest)}
-#: The parameters of planet mode at dynamics 4 (PlanetFlight's rotation and atmosphere), which
-#: the FMUs do not have yet: they join PARAMETERS (every FMU variable) with the FMU parameters.
-LEVEL4_PARAMETERS = {p.name: p for p in (rotation, atmosphere)}
+                                  ballistic_coefficient, V_0, h_0, I_sp, V_rest, rotation,
+                                  atmosphere)}
 
 
 def check_inputs(eta: float, Lambda: float) -> None:
@@ -177,5 +172,4 @@ def check_inputs(eta: float, Lambda: float) -> None:
     _LAMBDA.check(Lambda)
 
 
-__all__ = ["LEVEL4_PARAMETERS", "PARAMETERS", "Parameter", "check_inputs", "levels",
-           *PARAMETERS, *LEVEL4_PARAMETERS]
+__all__ = ["PARAMETERS", "Parameter", "check_inputs", *PARAMETERS]

@@ -30,6 +30,30 @@ from .scales import Scales, dynamic_pressure, i_sp, mach_from_upsilon, upsilon
 P_FLOOR = 1e-300
 
 
+#: The refusal of a level-4 setting at dynamics 1-3 (the native FMU's generator writes it as
+#: a C format: name, then value, dynamics, dynamics and default as integers).
+LEVEL4_ONLY = ("{name} = {value} is valid only at dynamics 4 (dynamics = {dynamics} flies a "
+               "non-rotating planet in its isothermal atmosphere); the valid value at dynamics "
+               "{dynamics} is {default}")
+
+
+def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
+    """Raise ValueError unless dynamics, rotation and atmosphere are valid codes and rotation
+    and atmosphere are their defaults (0) at dynamics 1-3.
+
+    Levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they would
+    ignore is refused (an importer sets every parameter; silence would mislead). The FMUs'
+    non-dimensional mode checks the same (it flies levels 1-3 only)."""
+    P.dynamics.check(dynamics)
+    P.rotation.check(rotation)
+    P.atmosphere.check(atmosphere)
+    if dynamics != SPHERICAL:
+        for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
+            if value != p.default:
+                raise ValueError(LEVEL4_ONLY.format(name=p.name, value=value, dynamics=dynamics,
+                                                    default=p.default))
+
+
 class PlanetFlight:
     """A flight over a planet from a dimensional start, in seconds.
 
@@ -108,10 +132,7 @@ class PlanetFlight:
     #: The arguments besides the planet, named as the FMU's variables (its planet mode passes
     #: these); a new argument goes here too.
     PARAMETERS = ("dynamics", "ballistic_coefficient", "V_0", "h_0", "theta_0", "I_sp", "V_rest",
-                  "eta", "Lambda", "rtol")
-    #: The arguments of dynamics 4 (tavmodel.parameters.LEVEL4_PARAMETERS): they join PARAMETERS
-    #: when the FMUs have them.
-    LEVEL4_PARAMETERS = ("rotation", "atmosphere")
+                  "eta", "Lambda", "rtol", "rotation", "atmosphere")
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
 
@@ -124,18 +145,7 @@ class PlanetFlight:
                  rotation: int = P.rotation.default,
                  atmosphere: int = P.atmosphere.default) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
-        P.levels.check(dynamics)
-        P.rotation.check(rotation)
-        P.atmosphere.check(atmosphere)
-        if dynamics != SPHERICAL:
-            # levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they
-            # would ignore is refused (an importer sets every parameter; silence would mislead)
-            for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
-                if value != p.default:
-                    raise ValueError(f"{p.name} = {value!r} is valid only at dynamics 4 (dynamics "
-                                     f"= {dynamics!r} flies a non-rotating planet in its "
-                                     f"isothermal atmosphere); the valid value at dynamics "
-                                     f"{dynamics!r} is {p.default!r}")
+        check_level_settings(dynamics, rotation, atmosphere)
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
         s = Scales(body, ballistic_coefficient)
@@ -285,4 +295,4 @@ class PlanetFlight:
         self._set_outputs()
 
 
-__all__ = ["P_FLOOR", "PlanetFlight"]
+__all__ = ["LEVEL4_ONLY", "P_FLOOR", "PlanetFlight", "check_level_settings"]

@@ -16,10 +16,9 @@ stop), the altitude at the end (levels 1-3 the altitude of the pressure in the i
 atmosphere, level 4 geometric), and the differences from the reference (percent; the end
 altitude in m).
 
-The mission is checked against the ranges of tavmodel.parameters (those the FMU declares), with
-`rotation` and `atmosphere` besides; the mission's `dynamics` and `atmosphere` choose nothing
-here (every level and atmosphere is flown) and are reported as unused, as are the parameters of
-the non-dimensional mode. Schedule steps act at their own times (between output points too).
+The mission is checked against the ranges of tavmodel.parameters (those the FMU declares); the
+mission's `dynamics` and `atmosphere` choose nothing here (every level and atmosphere is flown)
+and are reported as unused, as are the parameters of the non-dimensional mode. Schedule steps act at their own times (between output points too).
 """
 from __future__ import annotations
 
@@ -33,18 +32,17 @@ import numpy as np
 
 from tavmodel import parameters as P
 from tavmodel import planets
-from tavmodel.codes import SPHERICAL
+from tavmodel.codes import ATMOSPHERE_NAMES, SPHERICAL
 from tavmodel.planet_flight import PlanetFlight
 
 from .limits import Limits
 from .mission import Mission, MissionError, finish, mission_from_dict, read_toml
 
 #: the arguments of PlanetFlight a mission's [parameters] give (besides dynamics and the inputs)
-FLIGHT_ARGUMENTS = tuple(n for n in PlanetFlight.PARAMETERS + PlanetFlight.LEVEL4_PARAMETERS
+FLIGHT_ARGUMENTS = tuple(n for n in PlanetFlight.PARAMETERS
                          if n not in ("dynamics", "eta", "Lambda"))
 INPUTS = ("eta", "Lambda")
 DIRECTIONS = {0: "", 1: ", east", 2: ", west"}
-ATMOSPHERE_NAMES = {0: "isothermal", 1: "standard"}
 #: the table's columns and their units (tavtools.tables); d_* are the differences from the
 #: reference (percent, the end altitude in m)
 UNITS = {"level": "1", "rotation": "code", "atmosphere": "code", "setting": None, "end": None,
@@ -58,16 +56,14 @@ QUANTITIES = ("time", "range", "peak_deceleration", "peak_q", "end_altitude")
 
 def model_description() -> Any:
     """What tavtools.mission checks a mission against: the inputs and parameters of
-    tavmodel.parameters as the FMU declares them (type, causality, start, min, max), with the
-    level-4 `rotation` and `atmosphere` and `dynamics` 1-4."""
+    tavmodel.parameters as the FMU declares them (type, causality, start, min, max)."""
     def var(p, causality):
         lo, hi = p.declared
         return SimpleNamespace(name=p.name, causality=causality, start=p.default,
                                type="Integer" if p.choices is not None else "Real", min=lo,
                                max=hi, unit=p.unit or None, declaredType=None, description="")
 
-    vs = [var(P.levels if name == "dynamics" else p, "input" if name in INPUTS else "parameter")
-          for name, p in {**P.PARAMETERS, **P.LEVEL4_PARAMETERS}.items()]
+    vs = [var(p, "input" if name in INPUTS else "parameter") for name, p in P.PARAMETERS.items()]
     return SimpleNamespace(modelName="tavmodel.PlanetFlight", modelVariables=vs,
                            defaultExperiment=None)
 

@@ -84,11 +84,16 @@ def _planet(**kw):
     return PlanetFlight("Earth", **dict(dict(dynamics=3, V_0=4000.0), **kw))
 
 
+def _level4(**kw):
+    return _planet(**dict(dict(dynamics=4), **kw))
+
+
 #: how the library is given each parameter (every one but the FMU's mode code)
-MAKERS = {name: _nondimensional for name in ("eta", "Lambda", "dynamics", "theta_0", "mu_0",
-                                             "upsilon_o", "i_sp", "g_ratio", "rtol")}
-MAKERS.update({name: _planet for name in ("ballistic_coefficient", "h_0", "V_0", "I_sp",
-                                          "V_rest")})
+MAKERS = {name: _nondimensional for name in ("eta", "Lambda", "theta_0", "mu_0", "upsilon_o",
+                                             "i_sp", "g_ratio", "rtol")}
+MAKERS.update({name: _planet for name in ("dynamics", "ballistic_coefficient", "h_0", "V_0",
+                                          "I_sp", "V_rest")})
+MAKERS.update({name: _level4 for name in ("rotation", "atmosphere")})
 
 
 def _step_out(x, direction):
@@ -101,11 +106,11 @@ def test_the_model_refuses_just_outside_its_range_and_takes_its_closed_ends(name
     ulp outside an end is refused with the parameter's name, a closed end itself is taken."""
     p, make = P.PARAMETERS[name], MAKERS[name]
     if p.choices is not None:
-        # Flight also flies dynamics 4 (codes.LEVELS), which the FMUs do not declare yet
-        choices = codes.LEVELS if name == "dynamics" else p.choices
-        for bad in (min(choices) - 1, max(choices) + 1):
+        for bad in (min(p.choices) - 1, max(p.choices) + 1):
             with pytest.raises(ValueError, match=f"{name} = {bad}"):
                 make(**{name: bad})
+        for good in p.choices:
+            make(**{name: good})
         return
     ends = [(p.low, -1, p.low_open)]
     if math.isfinite(p.high):
@@ -135,6 +140,9 @@ def test_codes_enumerations_and_version(declared):
     assert items["DynamicsType"] == codes.DYNAMICS_NAMES
     assert items["PlanetType"] == {codes.NONDIMENSIONAL: "nondimensional", **codes.PLANETS}
     assert items["EventType"] == codes.EVENTS
+    assert items["RotationType"] == codes.ROTATION_NAMES
+    assert items["AtmosphereType"] == codes.ATMOSPHERE_NAMES
+    assert sorted(items["DynamicsType"]) == sorted(P.dynamics.choices) == list(codes.LEVELS)
 
 
 def test_the_planet_codes_are_the_planets():

@@ -13,6 +13,7 @@
 
 #include "tav_checks.h"
 #include "tav_equations.h"
+#include "tav_levels.h"
 
 #define V(name) (L->d.value[VR_##name])
 #define R(buf, x) (tav_repr((buf), sizeof(buf), (x)), (buf))
@@ -94,8 +95,7 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     const long planet = (long)V(planet), dynamics = (long)V(dynamics);
     if (!tav_check_one_of(err, size, "planet", planet, TAV_PLANET_CHOICES,
                           sizeof TAV_PLANET_CHOICES / sizeof TAV_PLANET_CHOICES[0])
-        || !tav_check_one_of(err, size, "dynamics", dynamics, TAV_DYNAMICS_CHOICES,
-                             sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])) {
+        || !tav_check_levels(err, size, dynamics, (long)V(rotation), (long)V(atmosphere))) {
         return -1;
     }
     TavFlightArgs a = {dynamics, 0, 0, 0, 0, V(eta), V(Lambda), V(theta_0), 0, V(rtol), 0, 0, 0};
