@@ -314,7 +314,7 @@ BAD_PARAMETERS = [
     ("upsilon_0", 0.0), ("upsilon_0", -2.0), ("upsilon_0", 19.4), ("upsilon_0", math.nan),
     ("upsilon_o", 0.5), ("upsilon_o", math.inf), ("i_sp", 0.0), ("i_sp", -1.0), ("mu_0", 0.0),
     ("theta_0", 2.0), ("rtol", 0.0), ("rtol", 0.5), ("g_ratio", 0.0), ("upsilon_rest", 0.0),
-    ("upsilon_rest", 12.0), ("dynamics", 0), ("dynamics", 4), ("planet", 5), ("planet", -1),
+    ("upsilon_rest", 12.0), ("dynamics", 0), ("dynamics", 5), ("planet", 5), ("planet", -1),
     ("Lambda", 0.0), ("eta", -1.0), ("gamma", 1.0),
 ]
 NEEDS_DYNAMICS_3 = ("mu_0", "theta_0")  # parameters that only dynamics 3 reads

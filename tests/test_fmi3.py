@@ -66,9 +66,11 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
     enum_types = {t.get("name"): {int(i.get("value")): i.get("name") for i in t}
                   for t in root.find("TypeDefinitions") if t.tag == "EnumerationType"}
     expected_items = {
-        "dynamics": {1: "equilibrium", 2: "equilibrium_theta", 3: "point_mass"},
+        "dynamics": {1: "equilibrium", 2: "equilibrium_theta", 3: "point_mass", 4: "spherical"},
         "planet": {0: "nondimensional", **{i: p.name for i, p in planets.BY_INDEX.items()}},
         "event": dict(interface.EVENTS),
+        "rotation": {0: "none", 1: "east", 2: "west"},
+        "atmosphere": {0: "isothermal", 1: "standard"},
     }
     assert expected_items["planet"] == {0: "nondimensional", 1: "Earth", 2: "Mars", 3: "Venus",
                                         4: "Titan"}

@@ -26,7 +26,7 @@ import fmu_oracles as oracles
 from fmu_harness import extracted
 from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_close, status_of
 from tavmodel import closed_forms as cf
-from tavmodel import planets
+from tavmodel import codes, planets
 
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -138,7 +138,9 @@ def test_interface_is_the_pythonfmu_fmu_s_and_the_table_s(native, python_fmu, fm
             bound = getattr(v, key if key != "start" else "start")
             assert _num(a[5].get(key)) == (None if bound is None else float(bound)), (v.name, key)
     if fmi == 3:
-        assert nat["time"][:4] == py["time"][:4] == (35, "Float64", "independent", "continuous")
+        # after the table (36 since rotation and atmosphere joined it, 34 before)
+        assert nat["time"][:4] == py["time"][:4] == (len(interface.VARIABLES), "Float64",
+                                                     "independent", "continuous")
         types = lambda r: ET.tostring(r.find("TypeDefinitions"))  # noqa: E731
         assert types(root) == types(ref) or \
             [(t.get("name"), [(i.get("name"), i.get("value")) for i in t])
@@ -169,7 +171,7 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
     index = {sv.get("name"): i for i, sv in enumerate(svs, start=1)}
     by_vr = {int(sv.get("valueReference")): sv.get("name") for sv in svs}
     states = ["x_upsilon", "x_theta", "x_ln_mu", "x_Delta", "x_ln_mass_ratio"]
-    first = len(interface.VARIABLES) + 1  # after the table (and FMI 3.0's time, vr 35)
+    first = len(interface.VARIABLES) + 1  # after the table (and FMI 3.0's time)
     assert [nat[s][0] for s in states] == list(range(first, first + 5))
     for s in states:
         typed = svs[index[s] - 1]
@@ -506,7 +508,51 @@ def test_refusals_answer_error_with_the_pythonfmu_fmu_s_message(native_dir, pyth
     st_n, msgs_n = _errors_after(native_dir, pre, call)
     st_p, msgs_p = _errors_after(python_dir, pre, call)
     assert st_n == st_p == ERROR
+    if case[0].startswith("param-dynamics="):  # the native FMU names its own choices, 1-3
+        msgs_p = [m.replace(f"{list(codes.LEVELS)}", f"{list(codes.DYNAMICS)}") for m in msgs_p]
     assert msgs_n and msgs_n == msgs_p, (msgs_n, msgs_p)
+
+
+#: the level-4 settings: refused alike by both FMUs (planet = 0 is the non-dimensional mode)
+LEVEL_REFUSALS = [dict(planet=1, dynamics=3, rotation=1), dict(planet=1, dynamics=2, atmosphere=1),
+                  dict(planet=0, dynamics=1, rotation=2), dict(planet=1, dynamics=3, rotation=3),
+                  dict(planet=1, dynamics=1, atmosphere=2)]
+
+
+@pytest.mark.parametrize("params", LEVEL_REFUSALS, ids=str)
+def test_level4_settings_at_dynamics_1_to_3_are_refused_with_the_pythonfmu_message(
+        native_dir, python_dir, params):
+    msgs = []
+    for fmu_dir in (native_dir, python_dir):
+        s = Instance(fmu_dir, **params)
+        assert s.exit() == ERROR
+        msgs.append(s.errors())
+        s.close()
+    name = "rotation" if "rotation" in params else "atmosphere"
+    assert len(msgs[0]) == 1 and f"{name} = {params[name]} " in msgs[0][0], msgs
+    assert msgs[0] == msgs[1]
+
+
+@pytest.mark.parametrize("planet", [0, 1, 3])
+def test_dynamics_4_is_refused_natively_where_the_pythonfmu_fmu_flies_it(native_dir, python_dir,
+                                                                        planet):
+    """The native FMU does not fly level 4 yet: fmi2Error/fmi3Error at initialisation, the log
+    naming dynamics, its value and where it is flown; the instance survives (a reset flies
+    the defaults). The pythonfmu FMU flies it in planet mode (and refuses it at planet = 0)."""
+    params = dict(planet=planet, dynamics=4, V_0=5000.0, h_0=70000.0)
+    s = Instance(native_dir, **params)
+    assert s.exit() == ERROR
+    (msg,) = s.errors()
+    assert msg == ("initialisation failed: dynamics = 4 is not in the native FMU yet; use the "
+                   "pythonfmu build/TAV.fmu (tav build), which flies it; the valid dynamics "
+                   "here are [1, 2, 3]"), msg
+    assert s.step(1.0)[0] == ERROR and s.errors()[-1] == msg
+    assert all(math.isfinite(x) for x in s.outputs())
+    assert status_of(s.fmu.reset) == OK
+    s.close()
+    p = Instance(python_dir, **params)
+    assert p.exit() == (ERROR if planet == 0 else OK), p.errors()
+    p.close()
 
 
 @pytest.mark.parametrize("name, value", oracles.BAD_INPUTS)
