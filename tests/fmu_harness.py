@@ -224,6 +224,18 @@ class Instance:
             self.t += h
         return status, None
 
+    def reset(self, start_time=0.0):
+        """fmi2Reset/fmi3Reset, then back into initialisation mode at start_time; returns the
+        status of the reset."""
+        status = status_of(self.fmu.reset)
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=start_time)
+        else:
+            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.enterInitializationMode()
+        self.t = start_time
+        return status
+
     # -- FMU state (either version's spelling) -------------------------------------------------
     def get_state(self):
         return self.fmu.getFMUState() if self.fmi3 else self.fmu.getFMUstate()

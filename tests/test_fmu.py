@@ -207,13 +207,7 @@ def test_bad_parameter_fails_initialisation_with_error(fmu_dir, fmi, name, value
     assert s.step(0.1)[0] == ERROR
     assert s.errors()[-1] == msg
     assert all(math.isfinite(x) for x in s.outputs())
-    assert status_of(s.fmu.reset) == OK
-    if fmi == 2:
-        s.fmu.setupExperiment(startTime=0.0)
-        s.fmu.enterInitializationMode()
-    else:
-        s.fmu.enterInitializationMode(startTime=0.0)
-    s.t = 0.0
+    assert s.reset() == OK
     assert s.exit() == OK
     assert s.step(0.5)[0] == OK
     assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.5, 10.0, 2.0, 0.0, V_O)),

@@ -166,20 +166,14 @@ REFUSALS = [  # (parameters, what the one error line says)
 
 
 @pytest.mark.parametrize("params, text", REFUSALS, ids=[str(p) for p, _ in REFUSALS])
-def test_level4_refusals_fail_initialisation_and_keep_the_instance(fmu_dir, fmi, params, text):
+def test_level4_refusals_fail_initialisation_and_keep_the_instance(fmu_dir, params, text):
     s = Instance(fmu_dir, **params)
     assert s.exit() == ERROR
     (msg,) = s.errors()
     assert msg.startswith("initialisation failed: ") and text in msg, msg
     assert s.step(1.0)[0] == ERROR and s.errors()[-1] == msg
     assert all(math.isfinite(x) for x in s.outputs())
-    assert status_of(s.fmu.reset) == OK  # the instance survives and flies the defaults
-    if fmi == 2:
-        s.fmu.setupExperiment(startTime=0.0)
-        s.fmu.enterInitializationMode()
-    else:
-        s.fmu.enterInitializationMode(startTime=0.0)
-    s.t = 0.0
+    assert s.reset() == OK  # the instance survives and flies the defaults
     assert s.exit() == OK and s.step(0.5)[0] == OK
     s.close()
 
