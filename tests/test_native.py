@@ -138,7 +138,7 @@ def test_interface_is_the_pythonfmu_fmu_s_and_the_table_s(native, python_fmu, fm
             bound = getattr(v, key if key != "start" else "start")
             assert _num(a[5].get(key)) == (None if bound is None else float(bound)), (v.name, key)
     if fmi == 3:
-        # after the table (36 since rotation and atmosphere joined it, 34 before)
+        # after the table (37 since rotation and atmosphere joined it, 35 before)
         assert nat["time"][:4] == py["time"][:4] == (len(interface.VARIABLES), "Float64",
                                                      "independent", "continuous")
         types = lambda r: ET.tostring(r.find("TypeDefinitions"))  # noqa: E731

@@ -271,7 +271,7 @@ def log_uniform(lo, hi):
 VALID = {
     "eta": st.one_of(st.floats(0.0, 2.0), st.floats(0.0, 100.0), st.just(0.0)),
     "Lambda": st.one_of(st.floats(0.3, 10.0), log_uniform(1e-3, 100.0)),
-    "dynamics": st.sampled_from([1, 2, 3]),
+    "dynamics": st.sampled_from([1, 2, 3, 4]),  # 4 in planet mode (see valid_init)
     "planet": st.integers(0, 4),
     "upsilon_0": st.floats(0.5, 19.0),
     "theta_0": st.floats(-0.3, 0.3),
@@ -287,8 +287,10 @@ VALID = {
     "h_0": st.floats(0.0, 120000.0),
     "I_sp": st.floats(100.0, 500.0),
     "V_rest": st.floats(6.0, 50.0),  # >= 0.01 V_H on every planet (see REST_FLOOR)
+    "rotation": st.sampled_from([0, 1, 2]),  # dynamics 4 only
+    "atmosphere": st.sampled_from([0, 1]),  # dynamics 4 only
 }
-INTEGERS = {"dynamics", "planet", "event"}
+INTEGERS = {"dynamics", "planet", "event", "rotation", "atmosphere"}
 INPUTS = ["eta", "Lambda"]
 PARAMETERS = [n for n in VALID if n not in INPUTS]
 NOT_SETTABLE = ["V_H", "t_H", "H", "upsilon", "theta", "mu", "Delta", "mass_ratio",
@@ -340,10 +342,10 @@ def steps(scale, long=True):
 # 7e5 integrator steps) over long intervals, which end correctly (Discard at rest or ground,
 # finite values) but do not fit a CI budget. The fuzz therefore gives dynamics 3 no valid step
 # longer than 2 time units (t_H in planet mode; its refused edge steps stay, and EDGE_CASE_3
-# takes a huge step) and a rest speed >= 0.01.
+# takes a huge step) and a rest speed >= 0.01. Dynamics 4 is a point mass too.
 def slow(params):
-    """Is this (pre + init) list dynamics 3 once applied in order?"""
-    return dict(params).get("dynamics", 1) == 3
+    """Is this (pre + init) list dynamics 3 or 4 once applied in order?"""
+    return dict(params).get("dynamics", 1) in (3, 4)
 
 
 def name_value(names, p_valid=3):
@@ -360,7 +362,8 @@ def ops(scale, long=True):
                                                                 wild(n)))),
         # variables that must not be set after initialisation, unknown value references
         (1, name_value(PARAMETERS + NOT_SETTABLE, p_valid=1).map(lambda nv: ("set", *nv))),
-        (1, st.tuples(st.just("setvr"), st.sampled_from([35, 36, 1000, 2 ** 32 - 1, 2, 12, 33, 0]),
+        # (37 and 38: just past the table of 37 variables)
+        (1, st.tuples(st.just("setvr"), st.sampled_from([37, 38, 1000, 2 ** 32 - 1, 2, 12, 33, 0]),
                       st.sampled_from(["Real", "Integer"]), st.integers(-5, 5))))
 
 
@@ -368,7 +371,7 @@ ORBIT_SPEED = {c: planets.get(c).upsilon_o * planets.get(c).V_H for c in range(1
 T_H = {c: planets.get(c).t_H for c in range(1, 5)}  # s: the time unit of the planet modes
 
 
-REST_FLOOR = {1: 1e-6, 2: 1e-6, 3: 1e-2}  # lowest rest speed drawn, per dynamics (see slow)
+REST_FLOOR = {1: 1e-6, 2: 1e-6, 3: 1e-2, 4: 1e-2}  # lowest rest speed, per dynamics (see slow)
 V_H = {c: planets.get(c).V_H for c in range(1, 5)}
 
 
@@ -381,7 +384,7 @@ def maybe(draw, p, name, strategy):
 def valid_init(draw):
     """A consistent valid set of parameters and inputs (planet 0 or a planet mode)."""
     planet = draw(weighted((3, st.just(0)), (2, st.integers(1, 4))))
-    p = {"planet": planet, "dynamics": draw(VALID["dynamics"])}
+    p = {"planet": planet, "dynamics": draw(VALID["dynamics"] if planet else st.integers(1, 3))}
     maybe(draw, p, "eta", VALID["eta"])
     maybe(draw, p, "Lambda", VALID["Lambda"])
     maybe(draw, p, "theta_0", VALID["theta_0"])
@@ -393,11 +396,17 @@ def valid_init(draw):
         for name in ("mu_0", "i_sp", "g_ratio", "gamma"):
             maybe(draw, p, name, VALID[name])
     else:
-        v0 = p["V_0"] = ORBIT_SPEED[planet] * draw(st.floats(0.02, 0.99))
+        # level 4's bound is the circular speed at h_0 relative to the rotating planet: below
+        # 0.85 of the flat orbital speed on every planet up to 120 km, flying east or west
+        top = 0.85 if p["dynamics"] == 4 else 0.99
+        v0 = p["V_0"] = ORBIT_SPEED[planet] * draw(st.floats(0.02, top))
         p["V_rest"] = max(v0 * draw(log_uniform(1e-4, 0.5)),
                           REST_FLOOR[p["dynamics"]] * V_H[planet])
         for name in ("h_0", "I_sp", "ballistic_coefficient"):
             maybe(draw, p, name, VALID[name])
+        if p["dynamics"] == 4:
+            for name in ("rotation", "atmosphere"):
+                maybe(draw, p, name, VALID[name])
     return draw(st.permutations(list(p.items())))
 
 
@@ -449,6 +458,9 @@ REASONS = [
     r"\b\w+ = \S+( [\w/]+)? (is outside the valid range|is not a finite number; the valid "
     r"range is) [\[(]",
     r"\b\w+ = \S+ is not one of \[",
+    r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 \(dynamics = ",
+    r"dynamics = 4 needs a planet: ",
+    r"dynamics = 4 is not in the native FMU yet; ",
     r"the flight has already stopped \((orbit|rest|ground)\); reset the FMU",
     r"integration failed, state kept at t = ",
     r"\w+ cannot be set( after initialisation|: it is an? )",
