@@ -130,12 +130,13 @@ class TavLogic:
     def _new_flight(self):
         P.planet.check(self.planet)
         P.dynamics.check(self.dynamics)
+        if self.planet == NONDIMENSIONAL and self.dynamics == SPHERICAL:
+            raise ValueError(f"dynamics = {self.dynamics!r} needs a planet: level 4 flies over a "
+                             f"spherical planet, in planet mode only (planet = 1-4); the valid "
+                             f"dynamics at planet = 0 are {list(DYNAMICS)}")
+        # before the mode's own checks, in both modes (the native FMU checks in this order)
+        check_level_settings(self.dynamics, self.rotation, self.atmosphere)
         if self.planet == NONDIMENSIONAL:
-            if self.dynamics == SPHERICAL:
-                raise ValueError(f"dynamics = {self.dynamics!r} needs a planet: level 4 flies "
-                                 f"over a spherical planet, in planet mode only (planet = 1-4); "
-                                 f"the valid dynamics at planet = 0 are {list(DYNAMICS)}")
-            check_level_settings(self.dynamics, self.rotation, self.atmosphere)
             self.planet_mode = False
             self.t_scale = 1.0
             self.V_H = self.t_H = self.H = 0.0

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tavmodel import atmosphere, equations, scales
+from tavmodel import atmosphere, codes, equations, scales
+from tavmodel.codes import SPHERICAL
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "fmu_src"))
@@ -226,6 +227,8 @@ PLAUSIBLE = {  # name: a draw of a plausible value (valid or not: the checks dec
     "h_0": lambda r: r.uniform(-2e4, 1.2e6),
     "I_sp": lambda r: 10 ** r.uniform(-5, 3.5),
     "V_rest": lambda r: 10 ** r.uniform(-3, 2.5),
+    "rotation": lambda r: r.choice([0] * 6 + [1, 2, 3, -1]),
+    "atmosphere": lambda r: r.choice([0] * 6 + [1, 2, -1]),
 }
 ODD = [math.nan, math.inf, -math.inf, 0.0, -1.0, 1e300, 5e-324]
 
@@ -242,6 +245,24 @@ def random_parameters(rng):
         else:
             out[v.name] = PLAUSIBLE[v.name](rng)
     return out
+
+
+NATIVE_LEVEL4 = ("initialisation failed: dynamics = 4 is not in the native FMU yet; use the "
+                 "pythonfmu build/TAV.fmu (tav build), which flies it; the valid dynamics here "
+                 "are [1, 2, 3]")
+
+
+def native_view(log, params):
+    """The Python logic's log as the native FMU writes it: the native FMU flies dynamics 1-3
+    (codes.DYNAMICS) and names those as the valid choices; dynamics 4 it refuses (planet
+    permitting) with its own message (tests/test_native.py)."""
+    if params.get("dynamics") == SPHERICAL and params.get("planet", 0) in codes.PLANET_MODES:
+        # the refusals of the set calls before it stay; what initialisation logged is replaced
+        before = [e for e in log if e[0] == 3 and not e[2].startswith("initialisation failed")]
+        return before + [(3, "logStatusError", NATIVE_LEVEL4)]
+    levels, native = f"is not one of {list(codes.LEVELS)}", f"is not one of {list(codes.DYNAMICS)}"
+    return [(st, cat, m.replace(levels, native) if "dynamics = " in m else m)
+            for st, cat, m in log]
 
 
 def messages(lib, T):
@@ -326,8 +347,8 @@ def python_outputs(logic, y, tau):
 
 def test_random_parameters_states_and_flights(lib):
     rng = random.Random(SEED)
-    stats = dict(parameter_sets=0, refused=0, flights=0, states=0, steps=0, step_errors=0,
-                 stops=0, input_changes=0, input_stops=0, mass_limit=0)
+    stats = dict(parameter_sets=0, refused=0, level4_refused=0, flights=0, states=0, steps=0,
+                 step_errors=0, stops=0, input_changes=0, input_stops=0, mass_limit=0)
     t0 = time.perf_counter()
     while stats["states"] < N_STATES:
         params = random_parameters(rng)
@@ -335,7 +356,14 @@ def test_random_parameters_states_and_flights(lib):
         stats["parameter_sets"] += 1
         try:
             # the same acceptance, the same messages, the same values after initialisation
-            assert messages(lib, T) == logic.log, params
+            # (dynamics 4: the native FMU's refusal, counted as refused)
+            expected = native_view(logic.log, params)
+            assert messages(lib, T) == expected, params
+            if expected and expected[-1][2] == NATIVE_LEVEL4:
+                assert not lib.tn_has_flight(T)
+                stats["refused"] += 1
+                stats["level4_refused"] += 1
+                continue
             assert bool(lib.tn_has_flight(T)) == (logic.flight is not None), params
             assert_same(c_values(lib, T), python_values(logic), ("init", params))
             logic.log.clear()
