@@ -9,6 +9,8 @@ Nothing here is typed a second time; each output is read from where the Python r
                    tavmodel.planet_flight, the codes of tavmodel.codes, the planets
                    (tavmodel.planets, their isothermal atmospheres and scales, as exact
                    doubles)
+  tav_levels.h     the check of dynamics, rotation and atmosphere (tavmodel.planet_flight's
+                   check_level_settings, with the refusal of dynamics 4, not flown here yet)
   tav_variables.h  the variable table of fmu_src/interface.py (names, value references, types,
                    causalities, start values), plus the Model Exchange variables of this FMU
   modelDescription.xml (FMI 2.0 or 3.0) and, for FMI 3.0, sources/buildDescription.xml
@@ -23,6 +25,7 @@ too) and tavfmi.metadata (the metadata), read for the facts above; and fmpy, onl
 official FMI 2.0 and 3.0 headers it ships (fmpy/c-code), copied into sources/. None of it goes
 into the FMU, whose binary needs only libc and libm.
 """
+
 import hashlib
 import html
 import importlib
@@ -46,11 +49,20 @@ COMMON_SOURCES = ["tav_checks.c", "tav_dop853.c", "tav_flight.c", "tav_logic.c",
 FMI_SOURCES = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 #: tav_dop853_kernels.h is generated too, at development time, with tavmodel/_dop853_kernels.py
 #: (tools/gen_dop853_kernels.py; tests/test_dop853_kernels.py checks both are up to date)
-HEADERS = ["tav_checks.h", "tav_dop853.h", "tav_dop853_kernels.h", "tav_flight.h", "tav_logic.h",
-           "tav_layer.h", "tav_fp.h"]
-GENERATED = ["tav_equations.h", "tav_constants.h", "tav_variables.h"]
-FMI_HEADERS = {2: ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
-               3: ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"]}
+HEADERS = [
+    "tav_checks.h",
+    "tav_dop853.h",
+    "tav_dop853_kernels.h",
+    "tav_flight.h",
+    "tav_logic.h",
+    "tav_layer.h",
+    "tav_fp.h",
+]
+GENERATED = ["tav_equations.h", "tav_constants.h", "tav_levels.h", "tav_variables.h"]
+FMI_HEADERS = {
+    2: ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
+    3: ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"],
+}
 
 # Model Exchange: the continuous state is the integrator's state of the point mass (tavmodel.
 # flight: y = [upsilon, theta, ln mu, Delta, ln m]); the equilibrium dynamics use slots 0, 3, 4
@@ -68,8 +80,7 @@ ME_NOMINAL = 1.0
 ME_INDICATORS = [
     ("z_orbit", "event indicator upsilon - upsilon_o: orbit where it reaches 0 from below"),
     ("z_rest", "event indicator upsilon - upsilon_rest: rest where it reaches 0 from above"),
-    ("z_ground", "event indicator of the ground (planet mode; -1 otherwise): reaches 0 from "
-                 "below"),
+    ("z_ground", "event indicator of the ground (planet mode; -1 otherwise): reaches 0 from below"),
 ]
 
 # The translated functions the C composition (tav_flight.c, tav_logic.c) calls, with the
@@ -93,10 +104,21 @@ EXPECTED = {
     "sc_load_factor": ["mu", "v", "Lambda"],
     "atm_pressure": ["self_p0", "self_H", "h"],
     "scales_pressure": ["self_planet_g", "self_ballistic_coefficient", "mu", "mass_ratio"],
-    "scales_to_dimensional_h": ["self_V_H", "self_t_H", "self_H", "self_m0", "self_planet_g",
-                                "self_ballistic_coefficient", "self_atmosphere_H",
-                                "self_atmosphere_p0", "upsilon", "mu", "tau", "Delta",
-                                "mass_ratio"],
+    "scales_to_dimensional_h": [
+        "self_V_H",
+        "self_t_H",
+        "self_H",
+        "self_m0",
+        "self_planet_g",
+        "self_ballistic_coefficient",
+        "self_atmosphere_H",
+        "self_atmosphere_p0",
+        "upsilon",
+        "mu",
+        "tau",
+        "Delta",
+        "mass_ratio",
+    ],
 }
 
 
@@ -119,6 +141,7 @@ def hexfloat(x):
 
 # -- tav_equations.h ----------------------------------------------------------------------------
 
+
 def equations_header():
     from tavmodel import atmosphere, equations, scales
 
@@ -128,11 +151,13 @@ def equations_header():
     table.update({c: p for c, p in tr.module(scales, "sc_").values()})
     iso = atmosphere.IsothermalAtmosphere
     table["atm_pressure"] = tr.function(iso.pressure, "atm_pressure")
-    table["atm_altitude_from_pressure"] = tr.function(iso.altitude_from_pressure,
-                                                      "atm_altitude_from_pressure")
+    table["atm_altitude_from_pressure"] = tr.function(
+        iso.altitude_from_pressure, "atm_altitude_from_pressure"
+    )
     table["scales_pressure"] = tr.function(scales.Scales.pressure, "scales_pressure")
-    for c_name, params in tr.function(scales.Scales.to_dimensional,
-                                      "scales_to_dimensional").values():
+    for c_name, params in tr.function(
+        scales.Scales.to_dimensional, "scales_to_dimensional"
+    ).values():
         table[c_name] = params
     # for tests/test_native_composition.py: every translated function by name, called on an
     # array of arguments (compiled only with -DTAV_EQUATIONS_TABLE)
@@ -141,38 +166,125 @@ def equations_header():
         if isinstance(params, dict):
             continue
         args = ", ".join(f"a[{i}]" for i in range(len(params)))
-        wrappers.append(f"static double tav_w_{c_name}(const double* a) {{ (void)a; return "
-                        f"{c_name}({args}); }}")
+        wrappers.append(
+            f"static double tav_w_{c_name}(const double* a) {{ (void)a; return {c_name}({args}); }}"
+        )
         rows.append(f"    {{{c_string(c_name)}, {len(params)}, tav_w_{c_name}}},")
         if f"{c_name}_divides_by_zero(" in tr.text():
-            wrappers.append(f"static double tav_w_{c_name}_divides_by_zero(const double* a) {{ "
-                            f"(void)a; return {c_name}_divides_by_zero({args}); }}")
-            rows.append(f"    {{{c_string(c_name + '_divides_by_zero')}, {len(params)}, "
-                        f"tav_w_{c_name}_divides_by_zero}},")
-    table_text = ("\n#ifdef TAV_EQUATIONS_TABLE\n" + "\n".join(wrappers)
-                  + "\nstatic const struct {\n    const char* name;\n    int nargs;\n"
-                  "    double (*f)(const double*);\n} TAV_EQUATIONS[] = {\n" + "\n".join(rows)
-                  + "\n};\n#endif\n")
+            wrappers.append(
+                f"static double tav_w_{c_name}_divides_by_zero(const double* a) {{ "
+                f"(void)a; return {c_name}_divides_by_zero({args}); }}"
+            )
+            rows.append(
+                f"    {{{c_string(c_name + '_divides_by_zero')}, {len(params)}, "
+                f"tav_w_{c_name}_divides_by_zero}},"
+            )
+    table_text = (
+        "\n#ifdef TAV_EQUATIONS_TABLE\n"
+        + "\n".join(wrappers)
+        + "\nstatic const struct {\n    const char* name;\n    int nargs;\n"
+        "    double (*f)(const double*);\n} TAV_EQUATIONS[] = {\n"
+        + "\n".join(rows)
+        + "\n};\n#endif\n"
+    )
     for c_name, params in EXPECTED.items():
         if table.get(c_name) != params:
             raise RuntimeError(
                 f"{c_name} now takes ({', '.join(table.get(c_name) or ['?'])}); the native FMU's C "
-                f"calls it with ({', '.join(params)}): update fmu_native/src and EXPECTED")
-    return ("/* Generated by fmu_native/generate.py from tavmodel/equations.py, tavmodel/"
-            "scales.py and\n * tavmodel/atmosphere.py (IsothermalAtmosphere): do not edit. */\n"
-            "#ifndef TAV_EQUATIONS_H\n#define TAV_EQUATIONS_H\n\n#include \"tav_fp.h\"\n"
-            "#include <math.h>\n#include <stddef.h>\n\n#include \"tav_checks.h\"\n\n"
-            + tr.text() + table_text + "\n#endif\n")
+                f"calls it with ({', '.join(params)}): update fmu_native/src and EXPECTED"
+            )
+    return (
+        "/* Generated by fmu_native/generate.py from tavmodel/equations.py, tavmodel/"
+        "scales.py and\n * tavmodel/atmosphere.py (IsothermalAtmosphere): do not edit. */\n"
+        '#ifndef TAV_EQUATIONS_H\n#define TAV_EQUATIONS_H\n\n#include "tav_fp.h"\n'
+        '#include <math.h>\n#include <stddef.h>\n\n#include "tav_checks.h"\n\n'
+        + tr.text()
+        + table_text
+        + "\n#endif\n"
+    )
+
+
+# -- tav_levels.h -------------------------------------------------------------------------------
+
+#: why the native FMU refuses dynamics 4 (the pythonfmu TAV.fmu flies it)
+NATIVE_LEVEL4 = (
+    "dynamics = {value} is not in the native FMU yet; use the pythonfmu "
+    "build/TAV.fmu (tav build), which flies it; the valid dynamics here are "
+    "{choices}"
+)
+
+
+def levels_header():
+    """tav_check_levels: tavmodel.planet_flight.check_level_settings on the FMU's dynamics,
+    rotation and atmosphere, with the refusal of dynamics 4 first (only tav_logic.c includes
+    it)."""
+    from tavmodel import codes, planet_flight
+    from tavmodel import parameters as P
+
+    def choices(p):
+        return "{" + ", ".join(str(c) for c in sorted(p.choices)) + "}"
+
+    level4_only = c_string(
+        planet_flight.LEVEL4_ONLY.format(name="%s", value="%ld", dynamics="%ld", default="%ld")
+    )
+    native = c_string(NATIVE_LEVEL4.format(value="%ld", choices=list(codes.DYNAMICS)))
+    return f"""/* Generated by fmu_native/generate.py: do not edit. */
+#ifndef TAV_LEVELS_H
+#define TAV_LEVELS_H
+
+#include <stdio.h>
+
+#include "tav_checks.h"
+#include "tav_constants.h"
+
+static const long TAV_ROTATION_CHOICES[] = {choices(P.rotation)};
+static const long TAV_ATMOSPHERE_CHOICES[] = {choices(P.atmosphere)};
+
+/* 1, or 0 with why in err: dynamics {codes.SPHERICAL} (not flown here yet), a code out of its
+ * choices, a rotation or atmosphere other than 0 at dynamics 1-3 */
+static int tav_check_levels(char* err, size_t size, long dynamics, long rotation,
+                            long atmosphere)
+{{
+    if (dynamics == {codes.SPHERICAL}) {{
+        snprintf(err, size, {native}, dynamics);
+        return 0;
+    }}
+    if (!tav_check_one_of(err, size, "dynamics", dynamics, TAV_DYNAMICS_CHOICES,
+                          sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])
+        || !tav_check_one_of(err, size, "rotation", rotation, TAV_ROTATION_CHOICES,
+                             sizeof TAV_ROTATION_CHOICES / sizeof TAV_ROTATION_CHOICES[0])
+        || !tav_check_one_of(err, size, "atmosphere", atmosphere, TAV_ATMOSPHERE_CHOICES,
+                             sizeof TAV_ATMOSPHERE_CHOICES / sizeof TAV_ATMOSPHERE_CHOICES[0])) {{
+        return 0;
+    }}
+    if (rotation != {P.rotation.default}) {{
+        snprintf(err, size, {level4_only}, "rotation", rotation, dynamics, dynamics,
+                 {P.rotation.default}L);
+        return 0;
+    }}
+    if (atmosphere != {P.atmosphere.default}) {{
+        snprintf(err, size, {level4_only}, "atmosphere", atmosphere, dynamics, dynamics,
+                 {P.atmosphere.default}L);
+        return 0;
+    }}
+    return 1;
+}}
+
+#endif
+"""
 
 
 # -- tav_constants.h ----------------------------------------------------------------------------
 
+
 def _range_macro(p):
     """TAV_RANGE_<name>: the low, high, low_open, high_open and unit arguments of
     tav_check_interval for a parameter of tavmodel.parameters."""
-    return (f"#define TAV_RANGE_{p.name} {hexfloat(p.low)}, {hexfloat(p.high)}, "
-            f"{int(p.low_open)}, {int(p.high_open)}, "
-            f"{c_string(' ' + p.unit if p.unit else '')} /* {p.name} in {p.range_text()} */")
+    return (
+        f"#define TAV_RANGE_{p.name} {hexfloat(p.low)}, {hexfloat(p.high)}, "
+        f"{int(p.low_open)}, {int(p.high_open)}, "
+        f"{c_string(' ' + p.unit if p.unit else '')} /* {p.name} in {p.range_text()} */"
+    )
 
 
 def constants_header():
@@ -180,9 +292,15 @@ def constants_header():
     from tavmodel import codes, flight, integrator, planet_flight, planets
     from tavmodel import parameters as P
 
-    out = ["/* Generated by fmu_native/generate.py: do not edit. The numbers are read from the "
-           "Python\n * runtime (tavmodel, fmu_src) and written as exact doubles. */",
-           "#ifndef TAV_CONSTANTS_H", "#define TAV_CONSTANTS_H", "", "#include <math.h>", ""]
+    out = [
+        "/* Generated by fmu_native/generate.py: do not edit. The numbers are read from the "
+        "Python\n * runtime (tavmodel, fmu_src) and written as exact doubles. */",
+        "#ifndef TAV_CONSTANTS_H",
+        "#define TAV_CONSTANTS_H",
+        "",
+        "#include <math.h>",
+        "",
+    ]
 
     def define(name, value, why):
         out.append(f"#define {name} {value} /* {why} */")
@@ -191,14 +309,21 @@ def constants_header():
     define("TAV_SAFETY", hexfloat(integrator.SAFETY), f"SAFETY = {integrator.SAFETY!r}")
     define("TAV_MIN_FACTOR", hexfloat(integrator.MIN_FACTOR), f"{integrator.MIN_FACTOR!r}")
     define("TAV_MAX_FACTOR", hexfloat(integrator.MAX_FACTOR), f"{integrator.MAX_FACTOR!r}")
-    define("TAV_ERROR_EXPONENT", hexfloat(integrator.ERROR_EXPONENT),
-           f"{integrator.ERROR_EXPONENT!r}")
-    define("TAV_MAX_STEPS_PER_ADVANCE", f"{int(integrator.MAX_STEPS_PER_ADVANCE)}L",
-           "the work budget of one advance")
+    define(
+        "TAV_ERROR_EXPONENT", hexfloat(integrator.ERROR_EXPONENT), f"{integrator.ERROR_EXPONENT!r}"
+    )
+    define(
+        "TAV_MAX_STEPS_PER_ADVANCE",
+        f"{int(integrator.MAX_STEPS_PER_ADVANCE)}L",
+        "the work budget of one advance",
+    )
     define("TAV_N_STAGES", T.N_STAGES, "stages of one step (the kernels: tav_dop853_kernels.h)")
     # Python builtins.sum (the RMS of the starting step): Neumaier-compensated from 3.12 on
-    define("TAV_PY_SUM_NEUMAIER", int(sys.version_info >= (3, 12)),
-           f"the generating Python is {sys.version_info.major}.{sys.version_info.minor}")
+    define(
+        "TAV_PY_SUM_NEUMAIER",
+        int(sys.version_info >= (3, 12)),
+        f"the generating Python is {sys.version_info.major}.{sys.version_info.minor}",
+    )
     out.append("")
     out.append("/* --- tavmodel.parameters: the valid ranges --- */")
     for p in P.PARAMETERS.values():
@@ -216,8 +341,11 @@ def constants_header():
     out.append("")
     out.append("/* --- tavmodel.flight --- */")
     define("TAV_HALF_PI", hexfloat(flight.HALF_PI), "math.pi / 2")
-    define("TAV_LN_MASS_RATIO_MIN", hexfloat(flight.LN_MASS_RATIO_MIN),
-           f"LN_MASS_RATIO_MIN = {flight.LN_MASS_RATIO_MIN!r} (planet mode)")
+    define(
+        "TAV_LN_MASS_RATIO_MIN",
+        hexfloat(flight.LN_MASS_RATIO_MIN),
+        f"LN_MASS_RATIO_MIN = {flight.LN_MASS_RATIO_MIN!r} (planet mode)",
+    )
     define("TAV_THETA_WARNING", hexfloat(flight.THETA_WARNING), f"{flight.THETA_WARNING!r} rad")
     define("TAV_THETA_WARNING_TEXT", c_string(str(flight.THETA_WARNING)), "as Python prints it")
     out.append("")
@@ -225,19 +353,27 @@ def constants_header():
     define("TAV_DYNAMICS_SIMPLE", codes.EQUILIBRIUM_SIMPLE, "")
     define("TAV_DYNAMICS_EQUILIBRIUM", codes.EQUILIBRIUM, "")
     define("TAV_DYNAMICS_POINT_MASS", codes.POINT_MASS, "")
-    out.append("static const long TAV_DYNAMICS_CHOICES[] = {"
-               + ", ".join(str(d) for d in sorted(codes.DYNAMICS)) + "};")
+    out.append(
+        "static const long TAV_DYNAMICS_CHOICES[] = {"
+        + ", ".join(str(d) for d in sorted(codes.DYNAMICS))
+        + "};"
+    )
     out.append("")
     out.append("/* --- tavmodel.planet_flight --- */")
-    define("TAV_P_FLOOR", hexfloat(planet_flight.P_FLOOR),
-           f"P_FLOOR = {planet_flight.P_FLOOR!r} Pa: the lowest pressure whose altitude is "
-           f"reported")
+    define(
+        "TAV_P_FLOOR",
+        hexfloat(planet_flight.P_FLOOR),
+        f"P_FLOOR = {planet_flight.P_FLOOR!r} Pa: the lowest pressure whose altitude is reported",
+    )
     out.append("")
     out.append("/* --- tavmodel.codes: event codes --- */")
     events = dict(codes.EVENTS)
     out.append(f"#define TAV_N_EVENT_NAMES {len(events)}")
-    out.append("static const char* const TAV_EVENT_NAMES[] = {"
-               + ", ".join(c_string(events[k]) for k in sorted(events)) + "};")
+    out.append(
+        "static const char* const TAV_EVENT_NAMES[] = {"
+        + ", ".join(c_string(events[k]) for k in sorted(events))
+        + "};"
+    )
     for name in ("orbit", "rest", "ground"):
         define(f"TAV_EVENT_{name.upper()}", codes.EVENT_CODES[name], f"codes.EVENTS: {name}")
     out.append("")
@@ -246,34 +382,67 @@ def constants_header():
     if idx != list(range(1, len(idx) + 1)):
         raise RuntimeError(f"planets.BY_INDEX is not 1..n: {idx}")
     out.append(f"#define TAV_N_PLANETS {len(idx)}")
-    out.append("typedef struct {\n    const char* name;\n    double g, R, p0, T, R_s, gamma;\n"
-               "    double H, V_H, t_H, upsilon_o, g_ratio; /* Planet's properties */\n"
-               "    double atm_p0, atm_H; /* its IsothermalAtmosphere */\n} TavPlanet;")
+    out.append(
+        "typedef struct {\n    const char* name;\n    double g, R, p0, T, R_s, gamma;\n"
+        "    double H, V_H, t_H, upsilon_o, g_ratio; /* Planet's properties */\n"
+        "    double atm_p0, atm_H; /* its IsothermalAtmosphere */\n} TavPlanet;"
+    )
     rows = []
     for i in idx:
         p = planets.BY_INDEX[i]
         atm = p.atmosphere()
-        vals = [p.g, p.R, p.p0, p.T, p.R_s, p.gamma, p.H, p.V_H, p.t_H, p.upsilon_o, p.g_ratio,
-                atm.p0, atm.H]
-        rows.append("    {" + c_string(p.name) + ", " + ", ".join(hexfloat(v) for v in vals)
-                    + "}")
-    out.append("static const TavPlanet TAV_PLANETS[TAV_N_PLANETS] = {\n" + ",\n".join(rows)
-               + "\n};")
-    out.append("static const long TAV_PLANET_CHOICES[] = {"
-               + ", ".join(str(i) for i in [0] + idx) + "};")
-    out.append("static const long TAV_PLANET_INDEX_CHOICES[] = {"
-               + ", ".join(str(i) for i in idx) + "};")
+        vals = [
+            p.g,
+            p.R,
+            p.p0,
+            p.T,
+            p.R_s,
+            p.gamma,
+            p.H,
+            p.V_H,
+            p.t_H,
+            p.upsilon_o,
+            p.g_ratio,
+            atm.p0,
+            atm.H,
+        ]
+        rows.append("    {" + c_string(p.name) + ", " + ", ".join(hexfloat(v) for v in vals) + "}")
+    out.append(
+        "static const TavPlanet TAV_PLANETS[TAV_N_PLANETS] = {\n" + ",\n".join(rows) + "\n};"
+    )
+    out.append(
+        "static const long TAV_PLANET_CHOICES[] = {" + ", ".join(str(i) for i in [0] + idx) + "};"
+    )
+    out.append(
+        "static const long TAV_PLANET_INDEX_CHOICES[] = {" + ", ".join(str(i) for i in idx) + "};"
+    )
     out += ["", "#endif", ""]
     return "\n".join(out)
 
 
 # -- the variables --------------------------------------------------------------------------------
 
+
 class Variable:
     """One variable of the native FMU, as both modelDescriptions and tav_variables.h see it."""
 
-    def __init__(self, vr, name, type_, causality, variability, start, unit, description, lo,
-                 hi, initial=None, derivative_of=None, nominal=None, extension=False):
+    def __init__(
+        self,
+        vr,
+        name,
+        type_,
+        causality,
+        variability,
+        start,
+        unit,
+        description,
+        lo,
+        hi,
+        initial=None,
+        derivative_of=None,
+        nominal=None,
+        extension=False,
+    ):
         self.vr, self.name, self.type, self.causality = vr, name, type_, causality
         self.variability, self.start, self.unit = variability, start, unit
         self.description, self.min, self.max = description, lo, hi
@@ -289,27 +458,95 @@ def variables(fmi_version):
     out = []
     for vr, v in enumerate(itf.VARIABLES):
         initial = "calculated" if v.causality in ("output", "calculatedParameter") else None
-        out.append(Variable(vr, v.name, v.type, v.causality, v.variability, v.start, v.unit,
-                            v.description, v.min, v.max, initial))
+        out.append(
+            Variable(
+                vr,
+                v.name,
+                v.type,
+                v.causality,
+                v.variability,
+                v.start,
+                v.unit,
+                v.description,
+                v.min,
+                v.max,
+                initial,
+            )
+        )
     time_vr = len(out)
     if fmi_version == 3:
-        out.append(Variable(time_vr, "time", "Real", "independent", "continuous", None, None,
-                            "the FMU's time: tau (planet = 0) or s (planet mode)", None, None))
+        out.append(
+            Variable(
+                time_vr,
+                "time",
+                "Real",
+                "independent",
+                "continuous",
+                None,
+                None,
+                "the FMU's time: tau (planet = 0) or s (planet mode)",
+                None,
+                None,
+            )
+        )
     vr = time_vr + 1
     states = []
     for name, text in ME_STATES:
-        out.append(Variable(vr, name, "Real", "local", "continuous", None, None, text, None, None,
-                            "calculated", nominal=ME_NOMINAL, extension=True))
+        out.append(
+            Variable(
+                vr,
+                name,
+                "Real",
+                "local",
+                "continuous",
+                None,
+                None,
+                text,
+                None,
+                None,
+                "calculated",
+                nominal=ME_NOMINAL,
+                extension=True,
+            )
+        )
         states.append(out[-1])
         vr += 1
     for s in states:
-        out.append(Variable(vr, f"der({s.name})", "Real", "local", "continuous", None, None,
-                            f"time derivative of {s.name} (per unit of the FMU's time)", None,
-                            None, "calculated", derivative_of=s, extension=True))
+        out.append(
+            Variable(
+                vr,
+                f"der({s.name})",
+                "Real",
+                "local",
+                "continuous",
+                None,
+                None,
+                f"time derivative of {s.name} (per unit of the FMU's time)",
+                None,
+                None,
+                "calculated",
+                derivative_of=s,
+                extension=True,
+            )
+        )
         vr += 1
     for name, text in ME_INDICATORS:
-        out.append(Variable(vr, name, "Real", "local", "continuous", None, None, text, None, None,
-                            "calculated", extension=True))
+        out.append(
+            Variable(
+                vr,
+                name,
+                "Real",
+                "local",
+                "continuous",
+                None,
+                None,
+                text,
+                None,
+                None,
+                "calculated",
+                extension=True,
+            )
+        )
         vr += 1
     return out
 
@@ -318,25 +555,36 @@ def variables_header(fmi_version, token):
     itf = _fmu_src_module("interface")
     vs = variables(fmi_version)
     n_vr = max(v.vr for v in vs) + 1
-    kinds = {"input": "TAV_INPUT", "output": "TAV_OUTPUT", "parameter": "TAV_PARAMETER",
-             "calculatedParameter": "TAV_CALCULATED", "local": "TAV_LOCAL",
-             "independent": "TAV_INDEPENDENT"}
-    out = ["/* Generated by fmu_native/generate.py from fmu_src/interface.py: do not edit. */",
-           "#ifndef TAV_VARIABLES_H", "#define TAV_VARIABLES_H", "",
-           f"#define TAV_FMI_VERSION {fmi_version}",
-           f"#define TAV_MODEL_IDENTIFIER {c_string(MODEL_IDENTIFIER)}",
-           f"#define TAV_TOKEN {c_string(token)} /* the GUID / instantiation token */",
-           f"#define TAV_N_VR {n_vr} /* value references 0 .. TAV_N_VR - 1 */",
-           f"#define TAV_N_TABLE {len(itf.VARIABLES)} /* the interface table's variables */",
-           f"#define TAV_N_STATES {len(ME_STATES)}",
-           f"#define TAV_N_INDICATORS {len(ME_INDICATORS)}",
-           f"#define TAV_NOMINAL {hexfloat(ME_NOMINAL)}", "",
-           "typedef enum { TAV_REAL, TAV_INTEGER } TavType;",
-           "typedef enum { TAV_INPUT, TAV_OUTPUT, TAV_PARAMETER, TAV_CALCULATED, TAV_LOCAL, "
-           "TAV_INDEPENDENT, TAV_NONE } TavCausality;",
-           "typedef struct {\n    const char* name;\n    TavType type;\n    TavCausality "
-           "causality;\n    double start; /* inputs and parameters */\n} TavVariable;", "",
-           "enum {"]
+    kinds = {
+        "input": "TAV_INPUT",
+        "output": "TAV_OUTPUT",
+        "parameter": "TAV_PARAMETER",
+        "calculatedParameter": "TAV_CALCULATED",
+        "local": "TAV_LOCAL",
+        "independent": "TAV_INDEPENDENT",
+    }
+    out = [
+        "/* Generated by fmu_native/generate.py from fmu_src/interface.py: do not edit. */",
+        "#ifndef TAV_VARIABLES_H",
+        "#define TAV_VARIABLES_H",
+        "",
+        f"#define TAV_FMI_VERSION {fmi_version}",
+        f"#define TAV_MODEL_IDENTIFIER {c_string(MODEL_IDENTIFIER)}",
+        f"#define TAV_TOKEN {c_string(token)} /* the GUID / instantiation token */",
+        f"#define TAV_N_VR {n_vr} /* value references 0 .. TAV_N_VR - 1 */",
+        f"#define TAV_N_TABLE {len(itf.VARIABLES)} /* the interface table's variables */",
+        f"#define TAV_N_STATES {len(ME_STATES)}",
+        f"#define TAV_N_INDICATORS {len(ME_INDICATORS)}",
+        f"#define TAV_NOMINAL {hexfloat(ME_NOMINAL)}",
+        "",
+        "typedef enum { TAV_REAL, TAV_INTEGER } TavType;",
+        "typedef enum { TAV_INPUT, TAV_OUTPUT, TAV_PARAMETER, TAV_CALCULATED, TAV_LOCAL, "
+        "TAV_INDEPENDENT, TAV_NONE } TavCausality;",
+        "typedef struct {\n    const char* name;\n    TavType type;\n    TavCausality "
+        "causality;\n    double start; /* inputs and parameters */\n} TavVariable;",
+        "",
+        "enum {",
+    ]
     for v in vs:
         out.append(f"    VR_{re.sub(r'[^A-Za-z0-9_]', '_', v.name)} = {v.vr},")
     out.append("};")
@@ -350,15 +598,19 @@ def variables_header(fmi_version, token):
             out.append("    {NULL, TAV_REAL, TAV_NONE, 0.0},")
             continue
         start = hexfloat(v.start) if v.start is not None else "0.0"
-        out.append(f"    {{{c_string(v.name)}, {'TAV_REAL' if v.type == 'Real' else 'TAV_INTEGER'},"
-                   f" {kinds[v.causality]}, {start}}},")
+        out.append(
+            f"    {{{c_string(v.name)}, {'TAV_REAL' if v.type == 'Real' else 'TAV_INTEGER'},"
+            f" {kinds[v.causality]}, {start}}},"
+        )
     out.append("};")
     first_state = next(v.vr for v in vs if v.name == ME_STATES[0][0])
     first_der = next(v.vr for v in vs if v.derivative_of is not None)
     first_ind = next(v.vr for v in vs if v.name == ME_INDICATORS[0][0])
-    out += [f"#define TAV_VR_FIRST_STATE {first_state}",
-            f"#define TAV_VR_FIRST_DERIVATIVE {first_der}",
-            f"#define TAV_VR_FIRST_INDICATOR {first_ind}"]
+    out += [
+        f"#define TAV_VR_FIRST_STATE {first_state}",
+        f"#define TAV_VR_FIRST_DERIVATIVE {first_der}",
+        f"#define TAV_VR_FIRST_INDICATOR {first_ind}",
+    ]
     if fmi_version == 3:
         out.append(f"#define TAV_VR_TIME {next(v.vr for v in vs if v.name == 'time')}")
     out += ["", "#endif", ""]
@@ -366,6 +618,7 @@ def variables_header(fmi_version, token):
 
 
 # -- modelDescription.xml -----------------------------------------------------------------------
+
 
 def _num(x, type_):
     if type_ == "Real":
@@ -387,40 +640,58 @@ def model_description(fmi_version, token, sources):
     exp = itf.DEFAULT_EXPERIMENT
     a = quoteattr
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
-    common = (f'modelName="TAV" description={a(desc)} author={a(metadata.AUTHOR)} '
-              f'version={a(metadata.VERSION)} license={a(metadata.LICENSE)} '
-              f'generationTool="tavmodel fmu_native" variableNamingConvention="structured"')
-    cats = [("logEvents", "Flight events: orbit, rest, ground (the FMU asks to terminate)"),
-            ("logStatusWarning", "Messages with status Warning"),
-            ("logStatusError", "Messages with status Error (always forwarded)")]
+    common = (
+        f'modelName="TAV" description={a(desc)} author={a(metadata.AUTHOR)} '
+        f"version={a(metadata.VERSION)} license={a(metadata.LICENSE)} "
+        f'generationTool="tavmodel fmu_native" variableNamingConvention="structured"'
+    )
+    cats = [
+        ("logEvents", "Flight events: orbit, rest, ground (the FMU asks to terminate)"),
+        ("logStatusWarning", "Messages with status Warning"),
+        ("logStatusError", "Messages with status Error (always forwarded)"),
+    ]
     ders = [v for v in vs if v.derivative_of is not None]
     if fmi_version == 2:
-        lines.append(f'<fmiModelDescription fmiVersion="2.0" {common} guid={a(token)} '
-                     f'numberOfEventIndicators="{len(ME_INDICATORS)}">')
-        files = "".join(f'\n      <File name={a(f)}/>' for f in sources)
-        caps = ('canGetAndSetFMUstate="true" canSerializeFMUstate="true" '
-                'canNotUseMemoryManagementFunctions="true"')
-        lines.append(f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
-                     f'completedIntegratorStepNotNeeded="false">\n    <SourceFiles>{files}\n'
-                     f'    </SourceFiles>\n  </ModelExchange>')
-        lines.append(f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
-                     f'canHandleVariableCommunicationStepSize="true" '
-                     f'canInterpolateInputs="false">'
-                     f'\n    <SourceFiles>{files}\n    </SourceFiles>\n  </CoSimulation>')
+        lines.append(
+            f'<fmiModelDescription fmiVersion="2.0" {common} guid={a(token)} '
+            f'numberOfEventIndicators="{len(ME_INDICATORS)}">'
+        )
+        files = "".join(f"\n      <File name={a(f)}/>" for f in sources)
+        caps = (
+            'canGetAndSetFMUstate="true" canSerializeFMUstate="true" '
+            'canNotUseMemoryManagementFunctions="true"'
+        )
+        lines.append(
+            f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
+            f'completedIntegratorStepNotNeeded="false">\n    <SourceFiles>{files}\n'
+            f"    </SourceFiles>\n  </ModelExchange>"
+        )
+        lines.append(
+            f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
+            f'canHandleVariableCommunicationStepSize="true" '
+            f'canInterpolateInputs="false">'
+            f"\n    <SourceFiles>{files}\n    </SourceFiles>\n  </CoSimulation>"
+        )
     else:
-        lines.append(f'<fmiModelDescription fmiVersion="3.0" {common} '
-                     f'instantiationToken={a(token)}>')
+        lines.append(
+            f'<fmiModelDescription fmiVersion="3.0" {common} instantiationToken={a(token)}>'
+        )
         caps = 'canGetAndSetFMUState="true" canSerializeFMUState="true"'
-        lines.append(f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
-                     f'needsCompletedIntegratorStep="true"/>')
-        lines.append(f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
-                     f'canHandleVariableCommunicationStepSize="true" '
-                     f'mightReturnEarlyFromDoStep="true" hasEventMode="false"/>')
+        lines.append(
+            f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
+            f'needsCompletedIntegratorStep="true"/>'
+        )
+        lines.append(
+            f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" {caps} '
+            f'canHandleVariableCommunicationStepSize="true" '
+            f'mightReturnEarlyFromDoStep="true" hasEventMode="false"/>'
+        )
     lines.append("  <UnitDefinitions>")
     for name, exps in itf.UNITS.items():
         base = " ".join(f"{k}={a(str(e))}" for k, e in exps.items())
-        lines.append(f"    <Unit name={a(name)}>\n      <BaseUnit{' ' + base if base else ''}/>\n"
-                     f"    </Unit>")
+        lines.append(
+            f"    <Unit name={a(name)}>\n      <BaseUnit{' ' + base if base else ''}/>\n    </Unit>"
+        )
     lines.append("  </UnitDefinitions>")
     enums = _enumerations() if fmi_version == 3 else {}
     if enums:
@@ -428,21 +699,24 @@ def model_description(fmi_version, token, sources):
         for type_name, items in enums.values():
             lines.append(f"    <EnumerationType name={a(type_name)}>")
             for item, value, text in items:
-                lines.append(f"      <Item name={a(item)} value=\"{value}\" "
-                             f"description={a(text)}/>")
+                lines.append(f'      <Item name={a(item)} value="{value}" description={a(text)}/>')
             lines.append("    </EnumerationType>")
         lines.append("  </TypeDefinitions>")
     lines.append("  <LogCategories>")
     for name, text in cats:
         lines.append(f"    <Category name={a(name)} description={a(text)}/>")
     lines.append("  </LogCategories>")
-    lines.append(f'  <DefaultExperiment startTime={a(repr(float(exp["startTime"])))} '
-                 f'stopTime={a(repr(float(exp["stopTime"])))} '
-                 f'stepSize={a(repr(float(exp["stepSize"])))}/>')
+    lines.append(
+        f"  <DefaultExperiment startTime={a(repr(float(exp['startTime'])))} "
+        f"stopTime={a(repr(float(exp['stopTime'])))} "
+        f"stepSize={a(repr(float(exp['stepSize'])))}/>"
+    )
     lines.append("  <ModelVariables>")
     for v in vs:
-        attrs = f"name={a(v.name)} valueReference=\"{v.vr}\" description={a(v.description)} " \
-                f"causality=\"{v.causality}\" variability=\"{v.variability}\""
+        attrs = (
+            f'name={a(v.name)} valueReference="{v.vr}" description={a(v.description)} '
+            f'causality="{v.causality}" variability="{v.variability}"'
+        )
         if v.initial:
             attrs += f' initial="{v.initial}"'
         typed = []
@@ -461,8 +735,9 @@ def model_description(fmi_version, token, sources):
                 typed.append(f'derivative="{index[v.derivative_of.vr]}"')
             tag = "Real" if v.type == "Real" else "Integer"
             typed_attrs = "".join(" " + t for t in typed)
-            lines.append(f"    <ScalarVariable {attrs}>\n      <{tag}{typed_attrs}/>"
-                         f"\n    </ScalarVariable>")
+            lines.append(
+                f"    <ScalarVariable {attrs}>\n      <{tag}{typed_attrs}/>\n    </ScalarVariable>"
+            )
         else:
             if v.derivative_of is not None:
                 typed.append(f'derivative="{v.derivative_of.vr}"')
@@ -475,38 +750,53 @@ def model_description(fmi_version, token, sources):
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     outputs = [v for v in vs if v.causality == "output"]
-    initial = [v for v in vs if v.initial in ("calculated", "approx")
-               and (v.causality in ("output", "calculatedParameter") or v.nominal is not None
-                    or v.derivative_of is not None)]
+    initial = [
+        v
+        for v in vs
+        if v.initial in ("calculated", "approx")
+        and (
+            v.causality in ("output", "calculatedParameter")
+            or v.nominal is not None
+            or v.derivative_of is not None
+        )
+    ]
     if fmi_version == 2:
         lines.append("    <Outputs>")
         lines += [f'      <Unknown index="{index[v.vr]}"/>' for v in outputs]
         lines.append("    </Outputs>\n    <Derivatives>")
         lines += [f'      <Unknown index="{index[v.vr]}"/>' for v in ders]
         lines.append("    </Derivatives>\n    <InitialUnknowns>")
-        lines += [f'      <Unknown index="{index[v.vr]}"/>' for v in sorted(initial,
-                                                                         key=lambda v: index[v.vr])]
+        lines += [
+            f'      <Unknown index="{index[v.vr]}"/>'
+            for v in sorted(initial, key=lambda v: index[v.vr])
+        ]
         lines.append("    </InitialUnknowns>")
     else:
         lines += [f'    <Output valueReference="{v.vr}"/>' for v in outputs]
         lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"/>' for v in ders]
         lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in initial]
-        lines += [f'    <EventIndicator valueReference="{v.vr}"/>' for v in vs
-                  if v.name in dict(ME_INDICATORS)]
+        lines += [
+            f'    <EventIndicator valueReference="{v.vr}"/>'
+            for v in vs
+            if v.name in dict(ME_INDICATORS)
+        ]
     lines.append("  </ModelStructure>")
     lines.append("</fmiModelDescription>")
     return "\n".join(lines) + "\n"
 
 
 def build_description(sources):
-    files = "\n".join(f'      <SourceFile name={quoteattr(f)}/>' for f in sources)
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
-            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
-            f'    <SourceFileSet language="C99">\n{files}\n    </SourceFileSet>\n'
-            '  </BuildConfiguration>\n</fmiBuildDescription>\n')
+    files = "\n".join(f"      <SourceFile name={quoteattr(f)}/>" for f in sources)
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+        f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
+        f'    <SourceFileSet language="C99">\n{files}\n    </SourceFileSet>\n'
+        "  </BuildConfiguration>\n</fmiBuildDescription>\n"
+    )
 
 
 # -- documentation/index.html -------------------------------------------------------------------
+
 
 def documentation(fmi_version):
     """The pythonfmu FMU's page (fmu_src/documentation.html) with what differs in the native
@@ -514,32 +804,55 @@ def documentation(fmi_version):
     text = (FMU_SRC / "documentation.html").read_text()
     v = "2.0" if fmi_version == 2 else "3.0"
     text = re.sub(r"<title>[^<]*</title>", f"<title>TAV.fmu (native, FMI {v})</title>", text)
-    text = re.sub(r"An FMI [0-9.]+ Co-Simulation FMU",
-                  f"An FMI {v} FMU in C (Co-Simulation and Model Exchange)", text, count=1)
-    stop = ("The step ends at the event, the outputs hold the event point, <code>event</code> "
-            "(1 orbit, 2 rest, 3 ground) and <code>event_time</code> (exact time) are set and the "
-            "reason is logged. Co-Simulation: "
-            + ("fmi2DoStep returns fmi2Discard with fmi2Terminated = true and "
-               "fmi2LastSuccessfulTime = the event time." if fmi_version == 2 else
-               "fmi3DoStep returns fmi3OK with terminateSimulation = true and lastSuccessfulTime "
-               "= the event time (earlyReturn = true when allowed).")
-            + " Model Exchange: the event indicators z_orbit, z_rest and z_ground cross zero "
-            "there, and the event update asks to terminate.")
-    text = re.sub(r"(<li><b>orbit</b>.*?ground</b> \(planet mode\): h reaches 0\.)(.*?)(At orbit)",
-                  lambda m: m.group(1) + " " + stop + "\n" + m.group(3), text, count=1,
-                  flags=re.S)
-    text = re.sub(r"At orbit mu = 0: h is then capped at the altitude where p = 1e-9 p0",
-                  "At orbit (mu = 0 only) h is capped at the altitude where p = 1e-9 p0", text)
-    runtime = ("<h2>How to run it</h2>\n<pre>fmpy simulate TAV.fmu --start-values dynamics 1 "
-               "upsilon_0 5 Lambda 3 --stop-time 40 --output-interval 0.1\nfmpy simulate TAV.fmu "
-               "--interface-type ModelExchange --start-values dynamics 1 upsilon_0 5 Lambda 3"
-               "</pre>\n"
-               "<p>Native C: the binary needs only libc and libm; <code>sources/</code> holds its "
-               "C sources (any importer can compile them). Co-Simulation integrates with the "
-               "same DOP853 as the Python runtime (rtol = <code>rtol</code>); Model Exchange hands "
-               "the state <code>x_*</code> to the importer's solver.</p>\n")
-    text = re.sub(r"<h2>How to run it</h2>.*?(?=<h2>Variables</h2>)", lambda m: runtime, text,
-                  count=1, flags=re.S)
+    text = re.sub(
+        r"An FMI [0-9.]+ Co-Simulation FMU",
+        f"An FMI {v} FMU in C (Co-Simulation and Model Exchange)",
+        text,
+        count=1,
+    )
+    stop = (
+        "The step ends at the event, the outputs hold the event point, <code>event</code> "
+        "(1 orbit, 2 rest, 3 ground) and <code>event_time</code> (exact time) are set and the "
+        "reason is logged. Co-Simulation: "
+        + (
+            "fmi2DoStep returns fmi2Discard with fmi2Terminated = true and "
+            "fmi2LastSuccessfulTime = the event time."
+            if fmi_version == 2
+            else "fmi3DoStep returns fmi3OK with terminateSimulation = true and lastSuccessfulTime "
+            "= the event time (earlyReturn = true when allowed)."
+        )
+        + " Model Exchange: the event indicators z_orbit, z_rest and z_ground cross zero "
+        "there, and the event update asks to terminate."
+    )
+    text = re.sub(
+        r"(<li><b>orbit</b>.*?ground</b> \(planet mode\): h reaches 0\.)(.*?)(At orbit)",
+        lambda m: m.group(1) + " " + stop + "\n" + m.group(3),
+        text,
+        count=1,
+        flags=re.S,
+    )
+    text = re.sub(
+        r"At orbit mu = 0: h is then capped at the altitude where p = 1e-9 p0",
+        "At orbit (mu = 0 only) h is capped at the altitude where p = 1e-9 p0",
+        text,
+    )
+    runtime = (
+        "<h2>How to run it</h2>\n<pre>fmpy simulate TAV.fmu --start-values dynamics 1 "
+        "upsilon_0 5 Lambda 3 --stop-time 40 --output-interval 0.1\nfmpy simulate TAV.fmu "
+        "--interface-type ModelExchange --start-values dynamics 1 upsilon_0 5 Lambda 3"
+        "</pre>\n"
+        "<p>Native C: the binary needs only libc and libm; <code>sources/</code> holds its "
+        "C sources (any importer can compile them). Co-Simulation integrates with the "
+        "same DOP853 as the Python runtime (rtol = <code>rtol</code>); Model Exchange hands "
+        "the state <code>x_*</code> to the importer's solver.</p>\n"
+    )
+    text = re.sub(
+        r"<h2>How to run it</h2>.*?(?=<h2>Variables</h2>)",
+        lambda m: runtime,
+        text,
+        count=1,
+        flags=re.S,
+    )
     if fmi_version == 3:  # the FMI 3.0 names of the calls the page mentions
         for old, new in (("SetReal", "SetFloat64"), ("GetFMUstate", "GetFMUState")):
             text = text.replace("fmi2" + old, "fmi3" + new)
@@ -549,13 +862,27 @@ def documentation(fmi_version):
         rng = ""
         if var.min is not None or var.max is not None:
             rng = f"[{'' if var.min is None else var.min}, {'' if var.max is None else var.max}]"
-        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in (
-            var.name, var.causality, var.type, "" if var.start is None else var.start,
-            var.unit or "", rng, var.description)) + "</tr>")
+        rows.append(
+            "<tr>"
+            + "".join(
+                f"<td>{html.escape(str(x))}</td>"
+                for x in (
+                    var.name,
+                    var.causality,
+                    var.type,
+                    "" if var.start is None else var.start,
+                    var.unit or "",
+                    rng,
+                    var.description,
+                )
+            )
+            + "</tr>"
+        )
     return text.replace("<!--VARIABLES-->", "\n".join(rows))
 
 
 # -- everything ---------------------------------------------------------------------------------
+
 
 def sources(fmi_version):
     """The C files an importer compiles, in order."""
@@ -578,7 +905,11 @@ def write_sources(dest, fmi_version):
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     files = sources(fmi_version)
-    generated = {"tav_equations.h": equations_header(), "tav_constants.h": constants_header()}
+    generated = {
+        "tav_equations.h": equations_header(),
+        "tav_constants.h": constants_header(),
+        "tav_levels.h": levels_header(),
+    }
     # the token: a hash of every input of the FMU, so that a different build never takes a
     # state or an instance meant for another
     h = hashlib.sha256()

@@ -4,9 +4,9 @@ module cache: https://github.com/NTNU-IHB/PythonFMU/issues/36 for pythonfmu; non
 pythonfmu3). pythonfmu3 finds the slave class by searching this file's text for a class
 statement whose bases name Fmi3Slave (so never write one in a comment or docstring here; no
 upstream issue found); the slave itself lives in tav3_slave."""
-from pythonfmu3 import Fmi3Slave
 
 import tav3_slave
+from pythonfmu3 import Fmi3Slave
 
 
 class TAV(tav3_slave.Tav3Slave, Fmi3Slave):

@@ -25,6 +25,7 @@ What pythonfmu3 0.3.4 does not carry, and how this binding copes:
   parameters set so far (TavLogic.preview_outputs).
 Standard library only: this file is bundled into the FMU.
 """
+
 import ctypes
 import math
 from functools import partial
@@ -58,8 +59,12 @@ from tavfmi import metadata, model_description, snapshot, states
 INDEPENDENT = "time"  # FMI 3.0's independent variable (no unit: tau or s, as the mode says)
 
 # which FMI 3.0 type each interface type becomes (Integer: Enumeration when it is coded)
-FMI3_TYPE = {v.name: ("Float64" if v.type == "Real" else
-                      "Enumeration" if v.name in ENUMERATIONS else "Int32") for v in VARIABLES}
+FMI3_TYPE = {
+    v.name: (
+        "Float64" if v.type == "Real" else "Enumeration" if v.name in ENUMERATIONS else "Int32"
+    )
+    for v in VARIABLES
+}
 
 
 class _EnumType(EnumerationType):
@@ -96,9 +101,11 @@ class Tav3Slave(Fmi3Slave):
     instantiates from this one.
     """
 
-    log_categories = dict(Fmi3Slave.log_categories, logStatusWarning=WARNING_CATEGORY,
-                          logEvents="Flight events: orbit, rest, ground (the FMU asks to "
-                                    "terminate)")
+    log_categories = dict(
+        Fmi3Slave.log_categories,
+        logStatusWarning=WARNING_CATEGORY,
+        logEvents="Flight events: orbit, rest, ground (the FMU asks to terminate)",
+    )
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -107,8 +114,10 @@ class Tav3Slave(Fmi3Slave):
         self.version = metadata.VERSION
         self.license = metadata.LICENSE
         self.default_experiment = DefaultExperiment(
-            start_time=DEFAULT_EXPERIMENT["startTime"], stop_time=DEFAULT_EXPERIMENT["stopTime"],
-            step_size=DEFAULT_EXPERIMENT["stepSize"])
+            start_time=DEFAULT_EXPERIMENT["startTime"],
+            stop_time=DEFAULT_EXPERIMENT["stopTime"],
+            step_size=DEFAULT_EXPERIMENT["stepSize"],
+        )
         self.logic = TavLogic(self.log_error, self.log_warning, self.log_event)
         self._worst = Fmi3Status.ok  # worst status logged during the current do_step
         self._started = False  # has a step been taken since initialisation (fixes t_start)
@@ -126,17 +135,25 @@ class Tav3Slave(Fmi3Slave):
                 self.register_variable(var)
         # FMI 3.0 wants exactly one independent variable; last, so that the table's variables
         # keep the value references they have in the FMI 2.0 FMU
-        self.register_variable(Float64(
-            INDEPENDENT, causality=Fmi3Causality.independent,
-            variability=Fmi3Variability.continuous, getter=self._time,
-            setter=self._rebase,
-            description="the FMU's time: tau (planet = 0) or s (planet mode)"))
+        self.register_variable(
+            Float64(
+                INDEPENDENT,
+                causality=Fmi3Causality.independent,
+                variability=Fmi3Variability.continuous,
+                getter=self._time,
+                setter=self._rebase,
+                description="the FMU's time: tau (planet = 0) or s (planet mode)",
+            )
+        )
 
     def _make_variable(self, v):
         logic = self.logic
-        kw = dict(causality=getattr(Fmi3Causality, v.causality),
-                  variability=getattr(Fmi3Variability, v.variability),
-                  description=v.description, getter=partial(getattr, logic, v.name))
+        kw = dict(
+            causality=getattr(Fmi3Causality, v.causality),
+            variability=getattr(Fmi3Variability, v.variability),
+            description=v.description,
+            getter=partial(getattr, logic, v.name),
+        )
         if v.causality in ("output", "calculatedParameter"):
             kw["initial"] = Fmi3Initial.calculated
         elif v.causality == "input":
@@ -233,8 +250,11 @@ class Tav3Slave(Fmi3Slave):
 
     def _not_settable(self, var):
         causality = var.causality.name
-        if causality == "independent" and states.settable(causality, self._state) \
-                and not self._started:
+        if (
+            causality == "independent"
+            and states.settable(causality, self._state)
+            and not self._started
+        ):
             return None  # the start time, set by the shim (see shim/fmi3_shim.c)
         if causality in ("output", "calculatedParameter", "independent"):
             return f"not settable (causality {causality})"
@@ -273,19 +293,23 @@ def _guard_get(kind, default):
         except Exception as e:
             self.log_error(f"fmi3Get{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
             return [default() for _ in vrs]
+
     return get
 
 
 def _guard_set(kind):
     """pythonfmu3's setter, refusing what FMI 3.0 forbids (outputs, calculated parameters, the
     independent variable, fixed parameters after initialisation) and never raising."""
+
     def set_(self, vrs, values):
         try:
             for vr in vrs:
                 why = self._not_settable(self.vars[vr])
                 if why:
-                    self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused, nothing was set: "
-                                   f"{self.vars[vr].name} is {why}")
+                    self.log_error(
+                        f"fmi3Set{_FMI_NAME[kind]} refused, nothing was set: "
+                        f"{self.vars[vr].name} is {why}"
+                    )
                     return
             self._pending = []  # the inputs set by this call take effect together, at its end
             getattr(Fmi3Slave, f"set_{kind}")(self, vrs, values)
@@ -293,13 +317,26 @@ def _guard_set(kind):
         except Exception as e:
             self._flush_inputs()  # what was set before the failure stands, as it did alone
             self.log_error(f"fmi3Set{_FMI_NAME[kind]} refused: {type(e).__name__}: {e}")
+
     return set_
 
 
-_FMI_NAME = {"float64": "Float64", "int32": "Int32", "int64": "Int64", "uint64": "UInt64",
-             "boolean": "Boolean", "string": "String"}
-_DEFAULTS = {"float64": float, "int32": int, "int64": int, "uint64": ctypes.c_uint64,
-             "boolean": bool, "string": str}
+_FMI_NAME = {
+    "float64": "Float64",
+    "int32": "Int32",
+    "int64": "Int64",
+    "uint64": "UInt64",
+    "boolean": "Boolean",
+    "string": "String",
+}
+_DEFAULTS = {
+    "float64": float,
+    "int32": int,
+    "int64": int,
+    "uint64": ctypes.c_uint64,
+    "boolean": bool,
+    "string": str,
+}
 for _kind, _default in _DEFAULTS.items():
     setattr(Tav3Slave, f"get_{_kind}", _guard_get(_kind, _default))
     setattr(Tav3Slave, f"set_{_kind}", _guard_set(_kind))

@@ -11,6 +11,7 @@ returns an Error status for a call during which an error was logged, so the inst
 last valid state survive.
 Standard library only: this file is bundled into the FMU.
 """
+
 import math
 
 from interface import VARIABLES
@@ -19,16 +20,27 @@ from tavfmi import snapshot
 from tavfmi.table import names
 from tavmodel import parameters as P
 from tavmodel import planets
-from tavmodel.codes import EVENT_CODES, NONDIMENSIONAL
+from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
-from tavmodel.planet_flight import PlanetFlight
+from tavmodel.planet_flight import PlanetFlight, check_level_settings
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
 #: the arguments of tavmodel.Flight that the non-dimensional mode passes, each from the FMU
 #: variable of its name (planet mode passes PlanetFlight.PARAMETERS)
-FLIGHT_ARGUMENTS = ("dynamics", "upsilon_0", "upsilon_o", "i_sp", "g_ratio", "eta", "Lambda",
-                    "theta_0", "mu_0", "rtol", "upsilon_rest")
+FLIGHT_ARGUMENTS = (
+    "dynamics",
+    "upsilon_0",
+    "upsilon_o",
+    "i_sp",
+    "g_ratio",
+    "eta",
+    "Lambda",
+    "theta_0",
+    "mu_0",
+    "rtol",
+    "upsilon_rest",
+)
 
 
 class TavLogic:
@@ -130,6 +142,14 @@ class TavLogic:
     def _new_flight(self):
         P.planet.check(self.planet)
         P.dynamics.check(self.dynamics)
+        if self.planet == NONDIMENSIONAL and self.dynamics == SPHERICAL:
+            raise ValueError(
+                f"dynamics = {self.dynamics!r} needs a planet: level 4 flies over a "
+                f"spherical planet, in planet mode only (planet = 1-4); the valid "
+                f"dynamics at planet = 0 are {list(DYNAMICS)}"
+            )
+        # before the mode's own checks, in both modes (the native FMU checks in this order)
+        check_level_settings(self.dynamics, self.rotation, self.atmosphere)
         if self.planet == NONDIMENSIONAL:
             self.planet_mode = False
             self.t_scale = 1.0
@@ -143,8 +163,9 @@ class TavLogic:
         # scales are valid, before the flight's own checks (the native FMU does the same)
         self.t_scale = body.t_H
         self.V_H, self.t_H, self.H = body.V_H, body.t_H, body.H
-        flight = PlanetFlight(body, **{name: getattr(self, name)
-                                       for name in PlanetFlight.PARAMETERS})
+        flight = PlanetFlight(
+            body, **{name: getattr(self, name) for name in PlanetFlight.PARAMETERS}
+        )
         self.planet_mode = True
         return flight
 
@@ -164,15 +185,18 @@ class TavLogic:
                 self.log_error(f"the flight has already stopped ({flight.reason}); reset the FMU")
                 return False
             if not (step_size > 0.0 and step_size < math.inf):  # also refuses NaN
-                self.log_error(f"communication step size = {step_size!r} is outside the valid "
-                               f"range (0, inf)")
+                self.log_error(
+                    f"communication step size = {step_size!r} is outside the valid range (0, inf)"
+                )
                 return True
             # the time since the start in the FMU's unit; tau = t exactly when t_scale = 1
             t = current_time + step_size - self.t_start
             if not -math.inf < t / self.t_scale < math.inf:  # a NaN or infinite time, an overflow
-                self.log_error(f"communication point t + h = {current_time + step_size!r} is not "
-                               f"a finite number; the valid range is (-inf, inf) (t = "
-                               f"{current_time!r}, h = {step_size!r}); state kept")
+                self.log_error(
+                    f"communication point t + h = {current_time + step_size!r} is not "
+                    f"a finite number; the valid range is (-inf, inf) (t = "
+                    f"{current_time!r}, h = {step_size!r}); state kept"
+                )
                 return True
             try:
                 reason = flight.advance(t)
@@ -191,12 +215,16 @@ class TavLogic:
         flight = self.flight
         if flight.reason is not None:
             self.event_time = self.t_start + flight.tau * self.t_scale
-            self.log_event(f"{flight.reason}: the flight stopped at t = {self.event_time!r} (tau = "
-                           f"{flight.tau!r}), upsilon = {flight.upsilon!r}, mu = {flight.mu!r}; "
-                           f"the outputs hold this point; the FMU asks to terminate")
+            self.log_event(
+                f"{flight.reason}: the flight stopped at t = {self.event_time!r} (tau = "
+                f"{flight.tau!r}), upsilon = {flight.upsilon!r}, mu = {flight.mu!r}; "
+                f"the outputs hold this point; the FMU asks to terminate"
+            )
         elif flight.theta_warned:
-            self.log_warning(f"theta = {flight.theta!r} rad at tau = {flight.tau!r}: beyond "
-                             f"{THETA_WARNING} rad the small-angle equilibrium model is doubtful")
+            self.log_warning(
+                f"theta = {flight.theta!r} rad at tau = {flight.tau!r}: beyond "
+                f"{THETA_WARNING} rad the small-angle equilibrium model is doubtful"
+            )
 
     def _copy_outputs(self):
         f = self.flight
@@ -217,10 +245,17 @@ class TavLogic:
     def state(self):
         """Everything a replay needs, as JSON-friendly values."""
         state = {name: getattr(self, name) for name in PARAMETERS}
-        state.update({"eta": self.eta, "Lambda": self.Lambda, "t_start": self.t_start,
-                      "event_time": self.event_time, "failure": self.failure,
-                      "stop_unreported": self.stop_unreported,
-                      "flight": None if self.flight is None else self.flight.get_state()})
+        state.update(
+            {
+                "eta": self.eta,
+                "Lambda": self.Lambda,
+                "t_start": self.t_start,
+                "event_time": self.event_time,
+                "failure": self.failure,
+                "stop_unreported": self.stop_unreported,
+                "flight": None if self.flight is None else self.flight.get_state(),
+            }
+        )
         return state
 
     def restore(self, s):
@@ -247,6 +282,8 @@ class TavLogic:
         """False (and a logged error) for a start time that would make every later time NaN."""
         if -math.inf < start_time < math.inf:
             return True
-        self.log_error(f"start time = {start_time!r} is not a finite number; the valid range is "
-                       f"(-inf, inf); keeping t_start = {self.t_start!r}")
+        self.log_error(
+            f"start time = {start_time!r} is not a finite number; the valid range is "
+            f"(-inf, inf); keeping t_start = {self.t_start!r}"
+        )
         return False

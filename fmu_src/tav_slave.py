@@ -2,6 +2,7 @@
 tav_logic.TavLogic, through the project's FMI 2.0 base (tavfmi.fmi2: the FMI states, checked
 get/set, the XML pythonfmu does not write, logging, FMU state). Standard library only (and the
 bundled pythonfmu): this file is bundled into the FMU."""
+
 from interface import DEFAULT_EXPERIMENT, DESCRIPTION, UNITS, VARIABLES, WARNING_CATEGORY
 from pythonfmu import Fmi2Slave
 from tav_logic import TavLogic
@@ -25,9 +26,12 @@ class TAV(fmi2.Slave):
     VARIABLES = VARIABLES
     UNITS = UNITS
     DEFAULT_EXPERIMENT = DEFAULT_EXPERIMENT
-    log_categories = dict(Fmi2Slave.log_categories, logStatusWarning=WARNING_CATEGORY,
-                          logEvents="Flight events: orbit, rest, ground (fmi2DoStep then returns "
-                                    "fmi2Discard, fmi2Terminated = true)")
+    log_categories = dict(
+        Fmi2Slave.log_categories,
+        logStatusWarning=WARNING_CATEGORY,
+        logEvents="Flight events: orbit, rest, ground (fmi2DoStep then returns "
+        "fmi2Discard, fmi2Terminated = true)",
+    )
 
     def make_model(self):
         return TavLogic(self.log_error, self.log_warning, self.log_event)

@@ -12,6 +12,7 @@ or divides by zero (the reasons are in the comments below), far beyond any vehic
 
 Standard library only: this module runs inside the FMU.
 """
+
 import math
 from typing import Optional, Tuple, Union
 
@@ -44,13 +45,33 @@ class Parameter:
         A bound that depends on another argument, for the documentation ("" for none).
     """
 
-    __slots__ = ("name", "default", "low", "high", "low_open", "high_open", "unit", "choices",
-                 "declare_high", "bound", "_unit_text")
+    __slots__ = (
+        "name",
+        "default",
+        "low",
+        "high",
+        "low_open",
+        "high_open",
+        "unit",
+        "choices",
+        "declare_high",
+        "bound",
+        "_unit_text",
+    )
 
-    def __init__(self, name: str, default: Number, low: float = -math.inf,
-                 high: float = math.inf, low_open: bool = False, high_open: bool = False,
-                 unit: str = "", choices: Optional[Tuple[int, ...]] = None,
-                 declare_high: bool = True, bound: str = ""):
+    def __init__(
+        self,
+        name: str,
+        default: Number,
+        low: float = -math.inf,
+        high: float = math.inf,
+        low_open: bool = False,
+        high_open: bool = False,
+        unit: str = "",
+        choices: Optional[Tuple[int, ...]] = None,
+        declare_high: bool = True,
+        bound: str = "",
+    ):
         self.name, self.default = name, default
         self.low, self.high, self.low_open, self.high_open = low, high, low_open, high_open
         self.unit, self.choices, self.declare_high, self.bound = unit, choices, declare_high, bound
@@ -64,16 +85,25 @@ class Parameter:
         3]``."""
         if self.choices is not None:
             return f"one of {sorted(self.choices)}"
-        return (f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}"
-                f"{')' if self.high_open else ']'}{self._unit_text}")
+        return (
+            f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}"
+            f"{')' if self.high_open else ']'}{self._unit_text}"
+        )
 
     def check(self, value: Number, name: Optional[str] = None) -> Number:
         """Return ``value`` if it is valid, else raise ValueError naming the parameter (or
         ``name``, say "Mars.gamma"), the value and the valid range (or the valid choices)."""
         if self.choices is not None:
             return checks.one_of(name or self.name, value, self.choices)
-        return checks.interval(name or self.name, value, self.low, self.high, self.low_open,
-                               self.high_open, self._unit_text)
+        return checks.interval(
+            name or self.name,
+            value,
+            self.low,
+            self.high,
+            self.low_open,
+            self.high_open,
+            self._unit_text,
+        )
 
     @property
     def declared(self) -> Tuple[Optional[Number], Optional[Number]]:
@@ -98,8 +128,8 @@ eta = Parameter("eta", 0.0, 0.0, 100.0)
 Lambda = Parameter("Lambda", 2.0, 1e-6, 100.0)
 
 # -- the parameters of every mode ---------------------------------------------------------------
-#: The dynamics (tavmodel.codes).
-dynamics = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.DYNAMICS)
+#: The dynamics (tavmodel.codes.LEVELS; dynamics 4 in planet mode only).
+dynamics = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.LEVELS)
 #: Initial flight-path angle [rad] (dynamics 3): beyond the vertical there is no angle.
 theta_0 = Parameter("theta_0", 0.0, -math.pi / 2, math.pi / 2)
 #: Relative tolerance of the DOP853 integrator.
@@ -109,8 +139,15 @@ planet = _code("planet", codes.NONDIMENSIONAL, codes.PLANET_MODES)
 
 # -- the non-dimensional mode ---------------------------------------------------------------------
 #: Initial upsilon-number V/V_H.
-upsilon_0 = Parameter("upsilon_0", 10.0, 0.0, math.inf, low_open=True, high_open=True,
-                      bound="< upsilon_o (equilibrium needs lift, V.4)")
+upsilon_0 = Parameter(
+    "upsilon_0",
+    10.0,
+    0.0,
+    math.inf,
+    low_open=True,
+    high_open=True,
+    bound="< upsilon_o (equilibrium needs lift, V.4)",
+)
 #: Initial mu-ratio (dynamics 3): beyond, mu v^2 in IV.4 overflows.
 mu_0 = Parameter("mu_0", 0.004, 1e-100, 1e100)
 #: Orbital upsilon-number sqrt(R/(2H)): > 1, up to 1e4 (the presets have 19-27).
@@ -121,8 +158,7 @@ i_sp = Parameter("i_sp", 10.0, 1e-6, math.inf, high_open=True)
 #: g/g0: real planets 0.1-3; a huge g_ratio made IV.8, IV.9 and V.11 overflow.
 g_ratio = Parameter("g_ratio", 1.0, 0.0, 1e3, low_open=True)
 #: The upsilon-number at which a glide counts as at rest: >= 1e-6 keeps 1/v^2 in V.7 finite.
-upsilon_rest = Parameter("upsilon_rest", 0.01, 1e-6, math.inf, high_open=True,
-                         bound="< upsilon_0")
+upsilon_rest = Parameter("upsilon_rest", 0.01, 1e-6, math.inf, high_open=True, bound="< upsilon_0")
 #: Ratio of specific heats: > 1 for any gas, 5/3 for a monatomic one.
 gamma = Parameter("gamma", 1.4, 1.0, 5.0 / 3.0, low_open=True)
 
@@ -131,20 +167,33 @@ gamma = Parameter("gamma", 1.4, 1.0, 5.0 / 3.0, low_open=True)
 #: far outside, mu overflows (dynamics 3).
 ballistic_coefficient = Parameter("ballistic_coefficient", 400.0, 1e-3, 1e7, unit="kg/m2")
 #: Initial airspeed [m/s].
-V_0 = Parameter("V_0", 4000.0, 0.0, math.inf, low_open=True, high_open=True, unit="m/s",
-                bound="< the planet's orbital speed upsilon_o V_H")
+V_0 = Parameter(
+    "V_0",
+    4000.0,
+    0.0,
+    math.inf,
+    low_open=True,
+    high_open=True,
+    unit="m/s",
+    bound="< the planet's orbital speed upsilon_o V_H",
+)
 #: Initial altitude [m] (dynamics 3), up to 1000 km.
 h_0 = Parameter("h_0", 40000.0, 0.0, 1e6, unit="m", declare_high=False)
 #: Specific impulse [s].
 I_sp = Parameter("I_sp", 400.0, 0.0, math.inf, low_open=True, high_open=True, unit="s")
 #: The airspeed at which a glide counts as at rest [m/s].
-V_rest = Parameter("V_rest", 4.0, 0.0, math.inf, low_open=True, high_open=True, unit="m/s",
-                   bound="< V_0, and V_rest/V_H >= 1e-6 (upsilon_rest)")
+V_rest = Parameter(
+    "V_rest",
+    4.0,
+    0.0,
+    math.inf,
+    low_open=True,
+    high_open=True,
+    unit="m/s",
+    bound="< V_0, and V_rest/V_H >= 1e-6 (upsilon_rest)",
+)
 
 # -- planet mode at dynamics 4 (tavmodel.spherical) ---------------------------------------------
-#: The dynamics PlanetFlight and Flight fly: the FMUs' `dynamics` and level 4 (codes.SPHERICAL).
-#: A Parameter of its own, named "dynamics", until the FMUs fly level 4 too.
-levels = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.LEVELS)
 #: The planet's rotation (dynamics 4): 0 non-rotating, 1 the flight due east along the equator,
 #: 2 due west, at the planet's sidereal rate (tavmodel.spherical.ROTATIONS).
 rotation = _code("rotation", 0, (0, 1, 2))
@@ -155,12 +204,31 @@ atmosphere = _code("atmosphere", 0, (0, 1))
 _ETA, _LAMBDA = eta, Lambda
 
 #: Every parameter and input by name.
-PARAMETERS = {p.name: p for p in (eta, Lambda, dynamics, upsilon_0, theta_0, mu_0, upsilon_o, i_sp,
-                                  g_ratio, rtol, upsilon_rest, gamma, planet,
-                                  ballistic_coefficient, V_0, h_0, I_sp, V_rest)}
-#: The parameters of planet mode at dynamics 4 (PlanetFlight's rotation and atmosphere), which
-#: the FMUs do not have yet: they join PARAMETERS (every FMU variable) with the FMU parameters.
-LEVEL4_PARAMETERS = {p.name: p for p in (rotation, atmosphere)}
+PARAMETERS = {
+    p.name: p
+    for p in (
+        eta,
+        Lambda,
+        dynamics,
+        upsilon_0,
+        theta_0,
+        mu_0,
+        upsilon_o,
+        i_sp,
+        g_ratio,
+        rtol,
+        upsilon_rest,
+        gamma,
+        planet,
+        ballistic_coefficient,
+        V_0,
+        h_0,
+        I_sp,
+        V_rest,
+        rotation,
+        atmosphere,
+    )
+}
 
 
 def check_inputs(eta: float, Lambda: float) -> None:
@@ -177,5 +245,4 @@ def check_inputs(eta: float, Lambda: float) -> None:
     _LAMBDA.check(Lambda)
 
 
-__all__ = ["LEVEL4_PARAMETERS", "PARAMETERS", "Parameter", "check_inputs", "levels",
-           *PARAMETERS, *LEVEL4_PARAMETERS]
+__all__ = ["PARAMETERS", "Parameter", "check_inputs", *PARAMETERS]

@@ -13,11 +13,11 @@ Dynamics 4 (docs/fidelity.md) flies over the spherical planet of
 
 Standard library only: this module runs inside the FMU.
 """
+
 from typing import Any, Dict, Optional, Union
 
+from . import checks, planets, spherical
 from . import parameters as P
-from . import planets
-from . import checks, spherical
 from .codes import POINT_MASS, SPHERICAL
 from .flight import Flight
 from .parameters import check_inputs
@@ -28,6 +28,35 @@ from .scales import Scales, dynamic_pressure, i_sp, mach_from_upsilon, upsilon
 #: leaves the double range (inf), and mu = 0 (orbit in dynamics 1 and 2, V.7) has no finite
 #: altitude: only there is h capped (about 700 scale heights up); q, Mach and D need no cap.
 P_FLOOR = 1e-300
+
+
+#: The refusal of a level-4 setting at dynamics 1-3 (the native FMU's generator writes it as
+#: a C format: name, then value, dynamics, dynamics and default as integers).
+LEVEL4_ONLY = (
+    "{name} = {value} is valid only at dynamics 4 (dynamics = {dynamics} flies a "
+    "non-rotating planet in its isothermal atmosphere); the valid value at dynamics "
+    "{dynamics} is {default}"
+)
+
+
+def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
+    """Raise ValueError unless dynamics, rotation and atmosphere are valid codes and rotation
+    and atmosphere are their defaults (0) at dynamics 1-3.
+
+    Levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they would
+    ignore is refused (an importer sets every parameter; silence would mislead). The FMUs'
+    non-dimensional mode checks the same (it flies levels 1-3 only)."""
+    P.dynamics.check(dynamics)
+    P.rotation.check(rotation)
+    P.atmosphere.check(atmosphere)
+    if dynamics != SPHERICAL:
+        for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
+            if value != p.default:
+                raise ValueError(
+                    LEVEL4_ONLY.format(
+                        name=p.name, value=value, dynamics=dynamics, default=p.default
+                    )
+                )
 
 
 class PlanetFlight:
@@ -107,42 +136,56 @@ class PlanetFlight:
 
     #: The arguments besides the planet, named as the FMU's variables (its planet mode passes
     #: these); a new argument goes here too.
-    PARAMETERS = ("dynamics", "ballistic_coefficient", "V_0", "h_0", "theta_0", "I_sp", "V_rest",
-                  "eta", "Lambda", "rtol")
-    #: The arguments of dynamics 4 (tavmodel.parameters.LEVEL4_PARAMETERS): they join PARAMETERS
-    #: when the FMUs have them.
-    LEVEL4_PARAMETERS = ("rotation", "atmosphere")
+    PARAMETERS = (
+        "dynamics",
+        "ballistic_coefficient",
+        "V_0",
+        "h_0",
+        "theta_0",
+        "I_sp",
+        "V_rest",
+        "eta",
+        "Lambda",
+        "rtol",
+        "rotation",
+        "atmosphere",
+    )
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
 
-    def __init__(self, planet: Union[Planet, str], dynamics: int = P.dynamics.default,
-                 ballistic_coefficient: float = P.ballistic_coefficient.default,
-                 V_0: float = P.V_0.default, h_0: float = P.h_0.default,
-                 theta_0: float = P.theta_0.default, I_sp: float = P.I_sp.default,
-                 V_rest: float = P.V_rest.default, eta: float = P.eta.default,
-                 Lambda: float = P.Lambda.default, rtol: float = P.rtol.default,
-                 rotation: int = P.rotation.default,
-                 atmosphere: int = P.atmosphere.default) -> None:
+    def __init__(
+        self,
+        planet: Union[Planet, str],
+        dynamics: int = P.dynamics.default,
+        ballistic_coefficient: float = P.ballistic_coefficient.default,
+        V_0: float = P.V_0.default,
+        h_0: float = P.h_0.default,
+        theta_0: float = P.theta_0.default,
+        I_sp: float = P.I_sp.default,
+        V_rest: float = P.V_rest.default,
+        eta: float = P.eta.default,
+        Lambda: float = P.Lambda.default,
+        rtol: float = P.rtol.default,
+        rotation: int = P.rotation.default,
+        atmosphere: int = P.atmosphere.default,
+    ) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
-        P.levels.check(dynamics)
-        P.rotation.check(rotation)
-        P.atmosphere.check(atmosphere)
-        if dynamics != SPHERICAL:
-            # levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they
-            # would ignore is refused (an importer sets every parameter; silence would mislead)
-            for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
-                if value != p.default:
-                    raise ValueError(f"{p.name} = {value!r} is valid only at dynamics 4 (dynamics "
-                                     f"= {dynamics!r} flies a non-rotating planet in its "
-                                     f"isothermal atmosphere); the valid value at dynamics "
-                                     f"{dynamics!r} is {p.default!r}")
+        check_level_settings(dynamics, rotation, atmosphere)
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
         s = Scales(body, ballistic_coefficient)
         v0 = upsilon(V_0, s.V_H)
-        kw = dict(upsilon_0=v0, upsilon_o=s.upsilon_o, i_sp=i_sp(I_sp, s.t_H),
-                  g_ratio=body.g_ratio, eta=eta, Lambda=Lambda, theta_0=theta_0, rtol=rtol,
-                  upsilon_rest=upsilon(V_rest, s.V_H))
+        kw = dict(
+            upsilon_0=v0,
+            upsilon_o=s.upsilon_o,
+            i_sp=i_sp(I_sp, s.t_H),
+            g_ratio=body.g_ratio,
+            eta=eta,
+            Lambda=Lambda,
+            theta_0=theta_0,
+            rtol=rtol,
+            upsilon_rest=upsilon(V_rest, s.V_H),
+        )
         self.sphere = None
         if dynamics == SPHERICAL:
             P.h_0.check(h_0)
@@ -153,9 +196,11 @@ class PlanetFlight:
             self.sphere = sphere
         else:
             if not v0 < s.upsilon_o:
-                raise ValueError(f"V_0 = {V_0!r} m/s is outside the valid range (0, "
-                                 f"{s.upsilon_o * s.V_H:.6g}) m/s: at or above {body.name}'s "
-                                 f"orbital speed")
+                raise ValueError(
+                    f"V_0 = {V_0!r} m/s is outside the valid range (0, "
+                    f"{s.upsilon_o * s.V_H:.6g}) m/s: at or above {body.name}'s "
+                    f"orbital speed"
+                )
             if dynamics == POINT_MASS:
                 P.h_0.check(h_0)
                 kw["mu_0"] = s.to_nondimensional(V_0, h_0)["mu"]
@@ -175,13 +220,16 @@ class PlanetFlight:
         refuses it in tau's: h_0 up to one radius, V_0 below the circular speed at h_0."""
         h_max = spherical.ZETA_0_MAX_OVER_2VO2 * body.R
         checks.in_range("h_0", h_0, 0.0, h_max, unit=" m")
-        v_c = spherical.upsilon_circular(spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o,
-                                         sphere.omega)
+        v_c = spherical.upsilon_circular(
+            spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o, sphere.omega
+        )
         if not upsilon(V_0, s.V_H) < v_c:
             way = ("on the non-rotating planet", "flying due east", "flying due west")[rotation]
-            raise ValueError(f"V_0 = {V_0!r} m/s is outside the valid range (0, "
-                             f"{v_c * s.V_H:.6g}) m/s at h_0 = {h_0!r} m {way}: at or above "
-                             f"{body.name}'s circular speed there (dynamics 4)")
+            raise ValueError(
+                f"V_0 = {V_0!r} m/s is outside the valid range (0, "
+                f"{v_c * s.V_H:.6g}) m/s at h_0 = {h_0!r} m {way}: at or above "
+                f"{body.name}'s circular speed there (dynamics 4)"
+            )
 
     # -- flying -----------------------------------------------------------------------------------
     def advance(self, t: float) -> Optional[str]:
@@ -285,4 +333,4 @@ class PlanetFlight:
         self._set_outputs()
 
 
-__all__ = ["P_FLOOR", "PlanetFlight"]
+__all__ = ["LEVEL4_ONLY", "P_FLOOR", "PlanetFlight", "check_level_settings"]

@@ -1,4 +1,5 @@
 """Shared fixtures: the FMU is built once per session by the real command line."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -41,8 +42,10 @@ def propulsion_fmu():
     """build/Propulsion.fmu, built as `tav ssp build` builds it (in a child process: pythonfmu's
     builder must not see the copy of pythonfmu an FMU run puts first on this one's sys.path)."""
     path = ROOT / "build" / "Propulsion.fmu"
-    code = ("import sys; from tavtools.propulsion_build import build_propulsion; "
-            "build_propulsion(sys.argv[1])")
+    code = (
+        "import sys; from tavtools.propulsion_build import build_propulsion; "
+        "build_propulsion(sys.argv[1])"
+    )
     subprocess.run([sys.executable, "-c", code, str(path)], check=True, cwd=ROOT)
     return path
 
@@ -52,8 +55,7 @@ def native3_fmu():
     """build/native/fmi3/TAV.fmu (C, FMI 3.0 CS + ME), made by `tav build --native --fmi3`."""
     path = ROOT / "build" / "native" / "fmi3" / "TAV.fmu"
     tav = Path(sys.executable).parent / "tav"
-    subprocess.run([str(tav), "build", "--native", "--fmi3", "-o", str(path)], check=True,
-                   cwd=ROOT)
+    subprocess.run([str(tav), "build", "--native", "--fmi3", "-o", str(path)], check=True, cwd=ROOT)
     return path
 
 
@@ -77,8 +79,9 @@ def third_party():
     if not (shared / "build.sh").is_file():
         pytest.skip(f"{shared} is absent: fmusim and fmuCheck are built from its archives")
     dest = ROOT / "build" / "third_party"
-    proc = subprocess.run(["bash", str(shared / "build.sh"), str(dest)], capture_output=True,
-                          text=True, timeout=1800)
+    proc = subprocess.run(
+        ["bash", str(shared / "build.sh"), str(dest)], capture_output=True, text=True, timeout=1800
+    )
     assert proc.returncode == 0, f"build.sh failed:\n{proc.stdout}\n{proc.stderr}"
     tools = SimpleNamespace(fmusim=dest / "fmusim", fmucheck=dest / "fmuCheck.linux64")
     for exe in (tools.fmusim, tools.fmucheck):

@@ -16,6 +16,7 @@ instance (a simulate_fmu since may have moved the target) and files each message
 instance's name (every Instance has a unique one). No upstream issue about the single target
 was found. FMI 3.0's logMessage has no varargs: each instance has its own.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -47,6 +48,7 @@ REL = 1e-8
 
 # -- statuses -----------------------------------------------------------------------------------
 
+
 def status_of(call, *args, **kwargs) -> int:
     """The status of an fmpy call: fmpy raises FMICallException for Discard and worse and
     returns otherwise (OK here stands for OK or Warning)."""
@@ -69,9 +71,11 @@ def assert_rel(actual, expected, rel, what):
         i = int(np.flatnonzero(bad)[0])
         with np.errstate(divide="ignore", invalid="ignore"):
             worst = float(np.nanmax(err / np.abs(expected)))
-        raise AssertionError(f"{what}: {int(bad.sum())} of {bad.size} values off by more than "
-                             f"{rel:g} relative; first at index {i}: {actual.flat[i]!r} vs "
-                             f"{expected.flat[i]!r}; worst relative error {worst:.3g}")
+        raise AssertionError(
+            f"{what}: {int(bad.sum())} of {bad.size} values off by more than "
+            f"{rel:g} relative; first at index {i}: {actual.flat[i]!r} vs "
+            f"{expected.flat[i]!r}; worst relative error {worst:.3g}"
+        )
 
 
 # -- the FMI 2.0 logger, one for the process ----------------------------------------------------
@@ -83,8 +87,12 @@ _NAMES = itertools.count(1)
 def _dispatch(env, instance_name, status, category, message):
     name = instance_name.decode(errors="replace") if instance_name else ""
     LOGS.setdefault(name, []).append(
-        (int(status), category.decode(errors="replace") if category else "",
-         message.decode(errors="replace") if message else ""))
+        (
+            int(status),
+            category.decode(errors="replace") if category else "",
+            message.decode(errors="replace") if message else "",
+        )
+    )
 
 
 _FUNCTIONS = []  # the logger and memory functions, made once and kept for the process
@@ -103,9 +111,13 @@ def fmi2_callbacks():
     from fmpy.logging import addLoggerProxy
 
     if not _FUNCTIONS:
-        _FUNCTIONS.extend((fmi2CallbackLoggerTYPE(_dispatch),
-                           fmi2CallbackAllocateMemoryTYPE(calloc),
-                           fmi2CallbackFreeMemoryTYPE(free)))
+        _FUNCTIONS.extend(
+            (
+                fmi2CallbackLoggerTYPE(_dispatch),
+                fmi2CallbackAllocateMemoryTYPE(calloc),
+                fmi2CallbackFreeMemoryTYPE(free),
+            )
+        )
     cb = fmi2CallbackFunctions()
     cb.logger, cb.allocateMemory, cb.freeMemory = _FUNCTIONS
     addLoggerProxy(ctypes.byref(cb))  # (again: a simulate_fmu since may have moved the target)
@@ -118,6 +130,7 @@ def unique_name(prefix="t"):
 
 # -- the slave factory --------------------------------------------------------------------------
 
+
 class Instance:
     """A bare fmpy FMU2Slave / FMU3Slave (Co-Simulation) or FMU2Model / FMU3Model (Model
     Exchange) on an extracted FMU (a folder) or an .fmu, with its own log of (status,
@@ -127,8 +140,17 @@ class Instance:
     EnterInitializationMode at ``start_time``), with ``params`` set there; ``t`` is the
     master's time, advanced by :meth:`step`."""
 
-    def __init__(self, fmu, kind="cs", early_return=False, start_time=0.0, logging=True,
-                 init=True, name=None, **params):
+    def __init__(
+        self,
+        fmu,
+        kind="cs",
+        early_return=False,
+        start_time=0.0,
+        logging=True,
+        init=True,
+        name=None,
+        **params,
+    ):
         from fmpy import extract, read_model_description
 
         fmu_dir = str(fmu) if Path(fmu).is_dir() else extract(str(fmu))
@@ -146,8 +168,12 @@ class Instance:
 
             self.log = []
             cls = FMU3Slave if kind == "cs" else FMU3Model
-            self.fmu = cls(guid=self.md.guid, unzipDirectory=fmu_dir, modelIdentifier=ident,
-                           instanceName=self.name)
+            self.fmu = cls(
+                guid=self.md.guid,
+                unzipDirectory=fmu_dir,
+                modelIdentifier=ident,
+                instanceName=self.name,
+            )
             kw = dict(earlyReturnAllowed=early_return) if kind == "cs" else {}
             self.fmu.instantiate(loggingOn=logging, logMessage=self._logger3, **kw)
             if init:
@@ -158,8 +184,12 @@ class Instance:
             self.log = LOGS.setdefault(self.name, [])
             del self.log[:]
             cls = FMU2Slave if kind == "cs" else FMU2Model
-            self.fmu = cls(guid=self.md.guid, unzipDirectory=fmu_dir, modelIdentifier=ident,
-                           instanceName=self.name)
+            self.fmu = cls(
+                guid=self.md.guid,
+                unzipDirectory=fmu_dir,
+                modelIdentifier=ident,
+                instanceName=self.name,
+            )
             self._cb = fmi2_callbacks()  # the FMU keeps a pointer to it
             self.fmu.instantiate(loggingOn=logging, callbacks=self._cb)
             if init:
@@ -224,6 +254,18 @@ class Instance:
             self.t += h
         return status, None
 
+    def reset(self, start_time=0.0):
+        """fmi2Reset/fmi3Reset, then back into initialisation mode at start_time; returns the
+        status of the reset."""
+        status = status_of(self.fmu.reset)
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=start_time)
+        else:
+            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.enterInitializationMode()
+        self.t = start_time
+        return status
+
     # -- FMU state (either version's spelling) -------------------------------------------------
     def get_state(self):
         return self.fmu.getFMUState() if self.fmi3 else self.fmu.getFMUstate()
@@ -235,8 +277,7 @@ class Instance:
         return (self.fmu.serializeFMUState if self.fmi3 else self.fmu.serializeFMUstate)(state)
 
     def deserialize(self, blob):
-        return (self.fmu.deserializeFMUState if self.fmi3 else
-                self.fmu.deSerializeFMUstate)(blob)
+        return (self.fmu.deserializeFMUState if self.fmi3 else self.fmu.deSerializeFMUstate)(blob)
 
     def free_state(self, state):
         return (self.fmu.freeFMUState if self.fmi3 else self.fmu.freeFMUstate)(state)
@@ -261,17 +302,25 @@ def extracted(fmu, tmp_path_factory, name="fmu"):
 
 # -- the test programs --------------------------------------------------------------------------
 
+
 def run_program(name, *args, cwd=None, timeout=300, env=None) -> dict:
     """Run tests/programs/NAME.py ARGS in a child process (an FMU's Python must not meet this
     process's tavmodel, and a crash must not end the session); returns the JSON of its last
     `RESULT ` line, asserting it exited 0."""
-    proc = subprocess.run([sys.executable, str(PROGRAMS / f"{name}.py"), *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env)
-    assert proc.returncode == 0, (f"{name}: rc = {proc.returncode}\n{proc.stdout[-4000:]}\n"
-                                  f"{proc.stderr[-4000:]}")
+    proc = subprocess.run(
+        [sys.executable, str(PROGRAMS / f"{name}.py"), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+        env=env,
+    )
+    assert proc.returncode == 0, (
+        f"{name}: rc = {proc.returncode}\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"
+    )
     lines = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")]
     assert lines, f"{name}: no RESULT line\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"
-    return json.loads(lines[-1][len("RESULT "):])
+    return json.loads(lines[-1][len("RESULT ") :])
 
 
 def result(payload):

@@ -1,6 +1,7 @@
 """`tav fidelity MISSION.toml` as a user runs it (a child process): the table's rows against
 PlanetFlight flown here, a refused setting as a row, bad input as one line, Ctrl-C keeping the
 rows flown, outputs written whole and never over the mission."""
+
 import math
 import os
 import re
@@ -13,8 +14,18 @@ import pytest
 
 from tavmodel import planets
 from tavmodel.planet_flight import PlanetFlight
-from tools_harness import (EXAMPLES, PNG, ROOT, TAV, comments, ok, one_line_error, read_csv, tav,
-                           write_mission)
+from tools_harness import (
+    EXAMPLES,
+    PNG,
+    ROOT,
+    TAV,
+    comments,
+    ok,
+    one_line_error,
+    read_csv,
+    tav,
+    write_mission,
+)
 
 MARS_EAST = """
 [mission]
@@ -62,9 +73,16 @@ def fly_directly(planet, dynamics, rotation, atmosphere, params, steps, dt, t_en
     peaks sampled at every multiple of dt and at the stop; steps [(t, eta, Lambda)] acting at
     their own times."""
     eta, Lam = steps[0][1], steps[0][2]
-    f = PlanetFlight(planet, dynamics=dynamics, rotation=rotation, atmosphere=atmosphere,
-                     eta=eta, Lambda=Lam, **params)
-    peak_a, peak_q = f.mu * f.upsilon ** 2, f.q
+    f = PlanetFlight(
+        planet,
+        dynamics=dynamics,
+        rotation=rotation,
+        atmosphere=atmosphere,
+        eta=eta,
+        Lambda=Lam,
+        **params,
+    )
+    peak_a, peak_q = f.mu * f.upsilon**2, f.q
     later = [s for s in steps[1:]]
     k = 0
     while f.reason is None and k * dt < t_end:
@@ -77,40 +95,62 @@ def fly_directly(planet, dynamics, rotation, atmosphere, params, steps, dt, t_en
                 f.set_inputs(e if e is not None else f.eta, L if L is not None else f.Lambda)
         if f.reason is None:
             f.advance(T)
-        peak_a, peak_q = max(peak_a, f.mu * f.upsilon ** 2), max(peak_q, f.q)
+        peak_a, peak_q = max(peak_a, f.mu * f.upsilon**2), max(peak_q, f.q)
     return f.reason or "stop_time", f.t, f.D, peak_a, peak_q, f.h
 
 
 def row_of(t, level, rotation=0, atmosphere=0):
-    i = [j for j in range(len(t["level"])) if t["level"][j] == level
-         and t["rotation"][j] == rotation and t["atmosphere"][j] == atmosphere]
+    i = [
+        j
+        for j in range(len(t["level"]))
+        if t["level"][j] == level
+        and t["rotation"][j] == rotation
+        and t["atmosphere"][j] == atmosphere
+    ]
     assert len(i) == 1
     return i[0]
 
 
-GLIDE = dict(V_0=6000.0, h_0=80e3, theta_0=0.0, ballistic_coefficient=300.0, I_sp=300.0,
-             V_rest=1000.0)
+GLIDE = dict(
+    V_0=6000.0, h_0=80e3, theta_0=0.0, ballistic_coefficient=300.0, I_sp=300.0, V_rest=1000.0
+)
 
 
 @pytest.fixture(scope="module")
 def earth_example(tmp_path_factory):
     d = tmp_path_factory.mktemp("earth")
-    proc = ok(tav("fidelity", EXAMPLES / "earth_glide_fidelity.toml", "-o", d / "t.csv",
-                  "--plot", d / "f.png", cwd=d))
+    proc = ok(
+        tav(
+            "fidelity",
+            EXAMPLES / "earth_glide_fidelity.toml",
+            "-o",
+            d / "t.csv",
+            "--plot",
+            d / "f.png",
+            cwd=d,
+        )
+    )
     return proc, read_csv(d / "t.csv"), d
 
 
-@pytest.mark.parametrize("level, rotation, atmosphere", [(3, 0, 0), (4, 0, 0), (4, 1, 1),
-                                                         (4, 2, 0)])
+@pytest.mark.parametrize(
+    "level, rotation, atmosphere", [(3, 0, 0), (4, 0, 0), (4, 1, 1), (4, 2, 0)]
+)
 def test_rows_are_planet_flight_flown_directly(earth_example, level, rotation, atmosphere):
     _, t, _ = earth_example
     i = row_of(t, level, rotation, atmosphere)
-    end, time_, D, a, q, h = fly_directly("Earth", level, rotation, atmosphere, GLIDE,
-                                          [(0.0, 0.0, 0.5)], 0.5, 2000.0)
+    end, time_, D, a, q, h = fly_directly(
+        "Earth", level, rotation, atmosphere, GLIDE, [(0.0, 0.0, 0.5)], 0.5, 2000.0
+    )
     assert t["end"][i] == end == "rest"
     # the same library, the same floats: only the CSV's repr round trip in between
-    for name, want in (("time", time_), ("range", D), ("peak_deceleration", a), ("peak_q", q),
-                       ("end_altitude", h)):
+    for name, want in (
+        ("time", time_),
+        ("range", D),
+        ("peak_deceleration", a),
+        ("peak_q", q),
+        ("end_altitude", h),
+    ):
         assert t[name][i] == pytest.approx(want, rel=1e-12, abs=0), name
 
 
@@ -118,7 +158,13 @@ def test_every_level_and_setting_is_a_row_with_differences_from_the_reference(ea
     proc, t, d = earth_example
     assert list(t["level"]) == [1, 2, 3] + [4] * 6
     assert [(r, a) for r, a in zip(t["rotation"][3:], t["atmosphere"][3:])] == [
-        (0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]
+        (0, 0),
+        (1, 0),
+        (2, 0),
+        (0, 1),
+        (1, 1),
+        (2, 1),
+    ]
     ref = row_of(t, 4, 0, 1)  # the highest: standard atmosphere, the mission's rotation 0
     assert "(reference)" in t["setting"][ref]
     assert "reference (the highest level): dynamics 4" in proc.stdout
@@ -127,9 +173,11 @@ def test_every_level_and_setting_is_a_row_with_differences_from_the_reference(ea
     for i in range(len(t["level"])):
         for name in ("time", "range", "peak_deceleration", "peak_q"):
             assert t[f"d_{name}"][i] == pytest.approx(
-                100.0 * (t[name][i] / t[name][ref] - 1.0), rel=1e-12, abs=1e-12)
+                100.0 * (t[name][i] / t[name][ref] - 1.0), rel=1e-12, abs=1e-12
+            )
         assert t["d_end_altitude"][i] == pytest.approx(
-            t["end_altitude"][i] - t["end_altitude"][ref], abs=1e-9)
+            t["end_altitude"][i] - t["end_altitude"][ref], abs=1e-9
+        )
     units = comments(d / "t.csv")["units"]
     assert units["time"] == "s" and units["range"] == "m" and units["peak_q"] == "Pa"
     assert units["d_time"] == "%" and units["d_end_altitude"] == "m"
@@ -166,26 +214,39 @@ def test_a_schedule_with_thrust_between_output_points(tmp_path):
     m = write_mission(tmp_path, EARTH_BOOST)
     ok(tav("fidelity", m, "-o", "t.csv", cwd=tmp_path))
     t = read_csv(tmp_path / "t.csv")
-    params = dict(V_0=3000.0, h_0=40e3, theta_0=0.02, ballistic_coefficient=400.0, I_sp=350.0,
-                  V_rest=800.0)
+    params = dict(
+        V_0=3000.0, h_0=40e3, theta_0=0.02, ballistic_coefficient=400.0, I_sp=350.0, V_rest=800.0
+    )
     for level, rotation, atmosphere in ((2, 0, 0), (3, 0, 0), (4, 1, 1)):
         i = row_of(t, level, rotation, atmosphere)
-        want = fly_directly("Earth", level, rotation, atmosphere, params,
-                            [(0.0, 0.4, 1.5), (101.3, 0.0, None)], 2.0, 900.0)
+        want = fly_directly(
+            "Earth",
+            level,
+            rotation,
+            atmosphere,
+            params,
+            [(0.0, 0.4, 1.5), (101.3, 0.0, None)],
+            2.0,
+            900.0,
+        )
         assert t["end"][i] == want[0]
         got = [t[n][i] for n in ("time", "range", "peak_deceleration", "peak_q", "end_altitude")]
         np.testing.assert_allclose(got, want[1:], rtol=1e-12, atol=0)
 
 
-@pytest.mark.parametrize("text, words", [
-    (MARS_EAST.replace('planet = "Mars"', "planet = 0"), ["planet = 0", "non-dimensional"]),
-    (MARS_EAST.replace("rotation = 1", "rotation = 3"), ["rotation = 3", "[0, 2]"]),
-    (MARS_EAST.replace("V_rest = 1000.0", "V_rest = 5000.0"), ["upsilon_rest", "valid range"]),
-    (MARS_EAST.replace("V_0 = 3400.0", "V_0 = 9000.0"), ["V_0 = 9000.0", "orbital speed"]),
-    (MARS_EAST.replace("stop_time = 3000.0\n", ""), ["no stop_time"]),
-    (MARS_EAST.replace("h_0 =", "h_00 ="), ["h_00", "did you mean"]),
-    ("[mission\n", ["not valid TOML"]),
-], ids=["planet-0", "rotation", "V_rest", "V_0", "stop_time", "unknown", "toml"])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (MARS_EAST.replace('planet = "Mars"', "planet = 0"), ["planet = 0", "non-dimensional"]),
+        (MARS_EAST.replace("rotation = 1", "rotation = 3"), ["rotation = 3", "[0, 2]"]),
+        (MARS_EAST.replace("V_rest = 1000.0", "V_rest = 5000.0"), ["upsilon_rest", "valid range"]),
+        (MARS_EAST.replace("V_0 = 3400.0", "V_0 = 9000.0"), ["V_0 = 9000.0", "orbital speed"]),
+        (MARS_EAST.replace("stop_time = 3000.0\n", ""), ["no stop_time"]),
+        (MARS_EAST.replace("h_0 =", "h_00 ="), ["h_00", "did you mean"]),
+        ("[mission\n", ["not valid TOML"]),
+    ],
+    ids=["planet-0", "rotation", "V_rest", "V_0", "stop_time", "unknown", "toml"],
+)
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, text, words):
     m = write_mission(tmp_path, text)
     (tmp_path / "t.csv").write_text("the previous table\n")
@@ -206,21 +267,30 @@ def test_outputs_never_overwrite_the_mission(tmp_path):
 
 
 def test_the_rows_bound_is_checked_before_the_work(tmp_path):
-    m = write_mission(tmp_path, MARS_EAST.replace("output_interval = 1.0",
-                                                  "output_interval = 0.01"))
+    m = write_mission(
+        tmp_path, MARS_EAST.replace("output_interval = 1.0", "output_interval = 0.01")
+    )
     proc = tav("fidelity", m, "-o", "t.csv", cwd=tmp_path)
     one_line_error(proc, "levels", "--limit rows=", prefix="tav fidelity: error")
 
 
 def test_ctrl_c_keeps_the_levels_flown(tmp_path):
     # sampled every 2 ms, each level takes seconds: interrupt after the first is written
-    m = write_mission(tmp_path, MARS_EAST.replace("output_interval = 1.0",
-                                                  "output_interval = 0.002")
-                      .replace("rotation = 1", "rotation = 0"))
+    m = write_mission(
+        tmp_path,
+        MARS_EAST.replace("output_interval = 1.0", "output_interval = 0.002").replace(
+            "rotation = 1", "rotation = 0"
+        ),
+    )
     (tmp_path / "t.csv").write_text("the previous table\n")
-    proc = subprocess.Popen([TAV, "fidelity", str(m), "-o", "t.csv", "--limit", "rows=20000000"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+    proc = subprocess.Popen(
+        [TAV, "fidelity", str(m), "-o", "t.csv", "--limit", "rows=20000000"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     seen = []
     end = time.monotonic() + 240
     while time.monotonic() < end:
@@ -313,9 +383,14 @@ def test_a_planet_without_a_standard_atmosphere_is_compared_over_its_isothermal_
 
 
 def test_what_chooses_nothing_is_reported_as_unused(tmp_path):
-    m = write_mission(tmp_path, MARS_EAST.replace("[parameters]", "[parameters]\ndynamics = 3\n"
-                                                  "atmosphere = 0\nupsilon_0 = 5.0"))
+    m = write_mission(
+        tmp_path,
+        MARS_EAST.replace(
+            "[parameters]", "[parameters]\ndynamics = 3\natmosphere = 0\nupsilon_0 = 5.0"
+        ),
+    )
     proc = ok(tav("fidelity", m, "-o", "t.csv", cwd=tmp_path))
     line = [x for x in proc.stdout.splitlines() if x.startswith("not used here")]
-    assert line == ["not used here (every level and atmosphere is flown): dynamics, atmosphere, "
-                    "upsilon_0"]
+    assert line == [
+        "not used here (every level and atmosphere is flown): dynamics, atmosphere, upsilon_0"
+    ]

@@ -7,6 +7,7 @@ logging filter.
 The FMU is built once per session by `tav build --fmi3` (conftest.py); the instances run in this
 process (fmu_harness.Instance), as in test_fmu.py.
 """
+
 import math
 import re
 import shutil
@@ -37,25 +38,35 @@ def fmu3_dir(fmu3, tmp_path_factory):
 
 def _md(fmu):
     with zipfile.ZipFile(fmu) as z:
-        return ET.fromstring(z.read("modelDescription.xml")), z.namelist(), \
-            z.read("documentation/index.html").decode()
+        return (
+            ET.fromstring(z.read("modelDescription.xml")),
+            z.namelist(),
+            z.read("documentation/index.html").decode(),
+        )
 
 
 # --- the model description ------------------------------------------------------------------
+
 
 def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
     root, names, doc = _md(fmu3)
     assert root.get("fmiVersion") == "3.0"
     cs = root.find("CoSimulation")
     assert root.find("ModelExchange") is None and root.find("ScheduledExecution") is None
-    for attr in ("canGetAndSetFMUState", "canSerializeFMUState",
-                 "canHandleVariableCommunicationStepSize", "mightReturnEarlyFromDoStep"):
+    for attr in (
+        "canGetAndSetFMUState",
+        "canSerializeFMUState",
+        "canHandleVariableCommunicationStepSize",
+        "mightReturnEarlyFromDoStep",
+    ):
         assert cs.get(attr) == "true", attr
     assert cs.get("modelIdentifier") == "TAV"
     # the documented default: a glide inside the validity of the model (tests/test_importers.py)
     assert root.find("DefaultExperiment").get("stopTime") == "15.0"
-    units = {u.get("name"): {k: int(v) for k, v in u.find("BaseUnit").attrib.items()}
-             for u in root.find("UnitDefinitions")}
+    units = {
+        u.get("name"): {k: int(v) for k, v in u.find("BaseUnit").attrib.items()}
+        for u in root.find("UnitDefinitions")
+    }
     assert units == interface.UNITS
     svs = list(root.find("ModelVariables"))
     # the table's variables in its order, so with the FMI 2.0 FMU's value references, then the
@@ -63,15 +74,25 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
     assert [sv.get("name") for sv in svs] == [v.name for v in interface.VARIABLES] + ["time"]
     assert [int(sv.get("valueReference")) for sv in svs] == list(range(len(svs)))
     assert svs[-1].tag == "Float64" and svs[-1].get("causality") == "independent"
-    enum_types = {t.get("name"): {int(i.get("value")): i.get("name") for i in t}
-                  for t in root.find("TypeDefinitions") if t.tag == "EnumerationType"}
+    enum_types = {
+        t.get("name"): {int(i.get("value")): i.get("name") for i in t}
+        for t in root.find("TypeDefinitions")
+        if t.tag == "EnumerationType"
+    }
     expected_items = {
-        "dynamics": {1: "equilibrium", 2: "equilibrium_theta", 3: "point_mass"},
+        "dynamics": {1: "equilibrium", 2: "equilibrium_theta", 3: "point_mass", 4: "spherical"},
         "planet": {0: "nondimensional", **{i: p.name for i, p in planets.BY_INDEX.items()}},
         "event": dict(interface.EVENTS),
+        "rotation": {0: "none", 1: "east", 2: "west"},
+        "atmosphere": {0: "isothermal", 1: "standard"},
     }
-    assert expected_items["planet"] == {0: "nondimensional", 1: "Earth", 2: "Mars", 3: "Venus",
-                                        4: "Titan"}
+    assert expected_items["planet"] == {
+        0: "nondimensional",
+        1: "Earth",
+        2: "Mars",
+        3: "Venus",
+        4: "Titan",
+    }
     for sv, v in zip(svs, interface.VARIABLES):
         n = v.name
         assert sv.get("causality") == v.causality and sv.get("variability") == v.variability, n
@@ -93,15 +114,18 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
             assert float(sv.get("start")) == v.start, n
     assert {"upsilon", "q", "event"} <= {sv.get("name") for sv in svs if sv.get("initial")}
     # every Float64 but the two whose unit is the mode's (tau or s) names a defined unit
-    assert sorted(sv.get("name") for sv in svs if sv.tag == "Float64" and not sv.get("unit")) \
-        == ["event_time", "time"]
+    assert sorted(sv.get("name") for sv in svs if sv.tag == "Float64" and not sv.get("unit")) == [
+        "event_time",
+        "time",
+    ]
     structure = root.find("ModelStructure")
     by_vr = {int(sv.get("valueReference")): sv.get("name") for sv in svs}
-    assert [by_vr[int(u.get("valueReference"))] for u in structure.findall("Output")] == \
-        [v.name for v in interface.VARIABLES if v.causality == "output"]
-    assert [by_vr[int(u.get("valueReference"))] for u in structure.findall("InitialUnknown")] == \
-        [v.name for v in interface.VARIABLES
-         if v.causality in ("output", "calculatedParameter")]
+    assert [by_vr[int(u.get("valueReference"))] for u in structure.findall("Output")] == [
+        v.name for v in interface.VARIABLES if v.causality == "output"
+    ]
+    assert [by_vr[int(u.get("valueReference"))] for u in structure.findall("InitialUnknown")] == [
+        v.name for v in interface.VARIABLES if v.causality in ("output", "calculatedParameter")
+    ]
     # the documentation is the FMI 3.0 one, its type column the XML's
     assert "documentation/index.html" in names and "fmi2" not in doc.lower()
     doc_types = dict(re.findall(r"<tr><td>([^<]*)</td><td>[^<]*</td><td>([^<]*)</td>", doc))
@@ -112,13 +136,15 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
 
 # --- events: terminateSimulation, lastSuccessfulTime, earlyReturn -------------------------------
 
+
 @pytest.mark.parametrize("name", list(oracles.TERMINAL_EVENTS))
 def test_each_terminal_event_returns_early_at_the_event(fmu3_dir, name):
     """With early return allowed, the step that reaches a stop returns early at the event time
     (earlyReturn, terminateSimulation, lastSuccessfulTime = event_time); the rest as without
     (test_fmu.py)."""
-    oracles.terminal_event(Instance(fmu3_dir, early_return=True, **oracles.TERMINAL_EVENTS[name]),
-                           name)
+    oracles.terminal_event(
+        Instance(fmu3_dir, early_return=True, **oracles.TERMINAL_EVENTS[name]), name
+    )
 
 
 def test_without_early_return_fmpy_stamps_the_event_at_the_step_end(fmu3):
@@ -134,6 +160,7 @@ def test_without_early_return_fmpy_stamps_the_event_at_the_step_end(fmu3):
 
 
 # --- the independent variable, the start time, logging -------------------------------------------
+
 
 def test_independent_variable_starts_at_start_time(fmu3_dir):
     """The shim hands fmi3EnterInitializationMode's startTime to the slave (pythonfmu3 does not):
@@ -180,6 +207,5 @@ def test_non_finite_first_communication_point_is_refused(fmu3_dir, t0):
     assert status_of(lambda: s.fmu.doStep(t0, 0.1)) == ERROR
     assert s.outputs() + [s.get("time")] == before and s.get("time") == 0.0
     assert s.step(0.5)[0] == OK and s.get("time") == 0.5
-    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.5, 10.0, 2.0, 0.0, V_O)),
-                                             rel=1e-8)
+    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.5, 10.0, 2.0, 0.0, V_O)), rel=1e-8)
     s.close()

@@ -8,6 +8,7 @@ imported here, the repository's, not the FMU's bundled copy; the bundled copy ru
 interpreter in test_runtime_imports_only_the_standard_library and in test_fmu_hosts.py. The
 oracle cases are fmu_oracles.py's: closed forms, exact quadrature, scipy, the atmospheres.
 """
+
 import math
 import subprocess
 import xml.etree.ElementTree as ET
@@ -52,8 +53,9 @@ def sim(fmu, fmi):
 
 def _value_text(name, value):
     """The value as the FMU's log writes it."""
-    return repr(float(value)) if interface.VARIABLES[_INDEX[name]].type == "Real" \
-        else repr(int(value))
+    return (
+        repr(float(value)) if interface.VARIABLES[_INDEX[name]].type == "Real" else repr(int(value))
+    )
 
 
 def _flying(fmu_dir, dynamics, n_steps):
@@ -66,32 +68,36 @@ def _flying(fmu_dir, dynamics, n_steps):
 
 # --- the model description and the runtime ---------------------------------------------------
 
+
 def test_fmpy_validate_reports_no_problems(fmu):
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(fmu)) == []
-    out = subprocess.run([str(BIN / "fmpy"), "validate", str(fmu)], capture_output=True,
-                         text=True)
+    out = subprocess.run([str(BIN / "fmpy"), "validate", str(fmu)], capture_output=True, text=True)
     assert out.returncode == 0 and "No problems found" in out.stdout, out.stdout + out.stderr
 
 
 @pytest.mark.parametrize("kind", ["tav2", "tav3", "propulsion"])
-def test_runtime_imports_only_the_standard_library(kind, tav_fmu, tav3_fmu, propulsion_fmu,
-                                                   tmp_path):
+def test_runtime_imports_only_the_standard_library(
+    kind, tav_fmu, tav3_fmu, propulsion_fmu, tmp_path
+):
     """The FMU's Python as it ships, in a fresh interpreter without site-packages: besides the
     standard library it imports only what it bundles (its slave, tavmodel, tavfmi, pythonfmu)."""
     fmu = {"tav2": tav_fmu, "tav3": tav3_fmu, "propulsion": propulsion_fmu}[kind]
     with zipfile.ZipFile(fmu) as z:
         z.extractall(tmp_path)
     r = run_program("fmu_imports", tmp_path / "resources", kind)
-    expected = {"tav2": ["interface", "pythonfmu", "tav_fmu", "tav_logic", "tav_slave"],
-                "tav3": ["interface", "pythonfmu3", "tav3_fmu", "tav3_slave", "tav_logic"],
-                "propulsion": ["propulsion_fmu", "propulsion_slave", "pythonfmu"]}[kind]
+    expected = {
+        "tav2": ["interface", "pythonfmu", "tav_fmu", "tav_logic", "tav_slave"],
+        "tav3": ["interface", "pythonfmu3", "tav3_fmu", "tav3_slave", "tav_logic"],
+        "propulsion": ["propulsion_fmu", "propulsion_slave", "pythonfmu"],
+    }[kind]
     assert r["modules"] == sorted(expected + ["tavfmi", "tavmodel"])
     assert all(r["steps"]) and len(r["steps"]) >= 5
 
 
 # --- dynamics 1 against the closed forms ----------------------------------------------------
+
 
 @pytest.mark.parametrize("v0, Lambda, eta", oracles.DYNAMICS1_CASES, ids=oracles.DYNAMICS1_IDS)
 def test_dynamics1_against_closed_forms(sim, v0, Lambda, eta):
@@ -109,6 +115,7 @@ def test_boost_cut_off_to_glide_through_an_input_signal(sim):
 
 # --- dynamics 2 and 3 ------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("v0, Lambda, eta", oracles.DYNAMICS2_CASES)
 def test_dynamics2_against_exact_quadrature(sim, v0, Lambda, eta):
     oracles.dynamics2(sim, v0, Lambda, eta)
@@ -123,6 +130,7 @@ def test_dynamics3_started_on_the_glide_follows_it_on_average(sim):
 
 
 # --- planet mode --------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("index", [1, 2, 3, 4])
 @pytest.mark.parametrize("dynamics", [1, 3])
@@ -159,12 +167,11 @@ def test_planet_mode_rejects_orbital_start_and_bad_dimensional_parameters(fmu_di
 def test_outputs_are_computed_in_initialisation_mode(fmu_dir):
     """Masters read calculated outputs before exiting initialisation (libcosim does)."""
     p = planets.EARTH
-    s = Instance(fmu_dir, planet=1, dynamics=1, V_0=2000.0, Lambda=4.0,
-                 ballistic_coefficient=400.0)
+    s = Instance(fmu_dir, planet=1, dynamics=1, V_0=2000.0, Lambda=4.0, ballistic_coefficient=400.0)
     assert s.get("upsilon") == pytest.approx(2000.0 / p.V_H, rel=1e-14)
     assert s.get("mass_ratio") == 1.0 and s.get("event") == 0
     assert s.get("V_H") == pytest.approx(p.V_H, rel=1e-14)
-    mu = (1 / s.get("upsilon") ** 2 - 1 / p.upsilon_o ** 2) / 4.0  # V.7
+    mu = (1 / s.get("upsilon") ** 2 - 1 / p.upsilon_o**2) / 4.0  # V.7
     assert s.get("mu") == pytest.approx(mu, rel=1e-12)
     s.set("V_0", 3000.0)  # a later parameter change shows at once
     assert s.get("upsilon") == pytest.approx(3000.0 / p.V_H, rel=1e-14)
@@ -174,6 +181,7 @@ def test_outputs_are_computed_in_initialisation_mode(fmu_dir):
 
 
 # --- the stops: orbit, rest, ground --------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", list(oracles.TERMINAL_EVENTS))
 def test_each_terminal_event_stops_at_the_event(fmu_dir, name):
@@ -185,6 +193,7 @@ def test_each_terminal_event_stops_at_the_event(fmu_dir, name):
 
 
 # --- bad input ------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name, value", oracles.BAD_PARAMETERS)
 def test_bad_parameter_fails_initialisation_with_error(fmu_dir, fmi, name, value):
@@ -207,23 +216,19 @@ def test_bad_parameter_fails_initialisation_with_error(fmu_dir, fmi, name, value
     assert s.step(0.1)[0] == ERROR
     assert s.errors()[-1] == msg
     assert all(math.isfinite(x) for x in s.outputs())
-    assert status_of(s.fmu.reset) == OK
-    if fmi == 2:
-        s.fmu.setupExperiment(startTime=0.0)
-        s.fmu.enterInitializationMode()
-    else:
-        s.fmu.enterInitializationMode(startTime=0.0)
-    s.t = 0.0
+    assert s.reset() == OK
     assert s.exit() == OK
     assert s.step(0.5)[0] == OK
-    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.5, 10.0, 2.0, 0.0, V_O)),
-                                             rel=1e-8)
+    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.5, 10.0, 2.0, 0.0, V_O)), rel=1e-8)
     s.close()
 
 
 def test_bad_parameter_log_names_parameter_value_and_range_on_the_command_line(fmu, fmi):
-    res = subprocess.run([str(BIN / "fmpy"), "simulate", str(fmu), "--start-values",
-                          "upsilon_0", "25"], capture_output=True, text=True)
+    res = subprocess.run(
+        [str(BIN / "fmpy"), "simulate", str(fmu), "--start-values", "upsilon_0", "25"],
+        capture_output=True,
+        text=True,
+    )
     text = res.stdout + res.stderr
     assert res.returncode != 0
     assert "upsilon_0 = 25.0 is outside the valid range (0, 19.4)" in text
@@ -260,7 +265,8 @@ def test_both_inputs_set_in_one_call_take_effect_together(fmu_dir, fmi):
     for _ in range(10):
         assert s.step(0.1)[0] == OK
     assert s.get("upsilon") == pytest.approx(
-        float(cf.upsilon(s.t - t_k, v_k, 4.5, 0.9, V_O)), rel=1e-8)
+        float(cf.upsilon(s.t - t_k, v_k, 4.5, 0.9, V_O)), rel=1e-8
+    )
     assert status_of(setter, vrs, [-1.0, 0.2]) == ERROR
     assert "input refused, keeping Lambda = 4.5" in s.errors()[-1]
     assert (s.get("Lambda"), s.get("eta")) == (4.5, 0.2)
@@ -270,19 +276,32 @@ def test_both_inputs_set_in_one_call_take_effect_together(fmu_dir, fmi):
 def _refused_calls(s, fmi):
     """Calls the FMU must refuse with an error, each changing nothing."""
     vr = s.vr
-    calls = [lambda: s.fmu.doStep(s.t, -0.1), lambda: s.fmu.doStep(s.t, 0.0),
-             lambda: s.fmu.doStep(s.t, math.nan), lambda: s.fmu.doStep(s.t, math.inf),
-             lambda: s.set("upsilon_0", 3.0), lambda: s.set("dynamics", 2),
-             lambda: s.set("upsilon", 1.0), lambda: s.set("V_H", 1.0)]
+    calls = [
+        lambda: s.fmu.doStep(s.t, -0.1),
+        lambda: s.fmu.doStep(s.t, 0.0),
+        lambda: s.fmu.doStep(s.t, math.nan),
+        lambda: s.fmu.doStep(s.t, math.inf),
+        lambda: s.set("upsilon_0", 3.0),
+        lambda: s.set("dynamics", 2),
+        lambda: s.set("upsilon", 1.0),
+        lambda: s.set("V_H", 1.0),
+    ]
     if fmi == 2:
-        return calls + [lambda: s.fmu.setReal([vr["dynamics"]], [2.0]),
-                        lambda: s.fmu.getInteger([vr["upsilon"]]),
-                        lambda: s.fmu.getReal([999]), lambda: s.fmu.setInteger([999], [1])]
-    return calls + [lambda: s.fmu.doStep(math.nan, 0.1), lambda: s.fmu.doStep(-math.inf, 0.1),
-                    lambda: s.fmu.setFloat64([vr["time"]], [3.0]),
-                    lambda: s.fmu.setFloat64([vr["dynamics"]], [2.0]),
-                    lambda: s.fmu.getInt64([vr["upsilon"]]), lambda: s.fmu.getFloat64([999]),
-                    lambda: s.fmu.getInt32([vr["event"]])]
+        return calls + [
+            lambda: s.fmu.setReal([vr["dynamics"]], [2.0]),
+            lambda: s.fmu.getInteger([vr["upsilon"]]),
+            lambda: s.fmu.getReal([999]),
+            lambda: s.fmu.setInteger([999], [1]),
+        ]
+    return calls + [
+        lambda: s.fmu.doStep(math.nan, 0.1),
+        lambda: s.fmu.doStep(-math.inf, 0.1),
+        lambda: s.fmu.setFloat64([vr["time"]], [3.0]),
+        lambda: s.fmu.setFloat64([vr["dynamics"]], [2.0]),
+        lambda: s.fmu.getInt64([vr["upsilon"]]),
+        lambda: s.fmu.getFloat64([999]),
+        lambda: s.fmu.getInt32([vr["event"]]),
+    ]
 
 
 def test_other_refused_calls_keep_the_state(fmu_dir, fmi):
@@ -312,8 +331,15 @@ def test_a_step_beyond_the_work_budget_is_an_error_and_keeps_the_state(fmu_dir):
     here) with an error, the reason logged, the state as before; shorter steps go on."""
     import time
 
-    s = Instance(fmu_dir, dynamics=3, upsilon_0=2.333127346749295, upsilon_o=9.998875595648773,
-                 i_sp=495.14631619900416, Lambda=0.3, mu_0=0.004)
+    s = Instance(
+        fmu_dir,
+        dynamics=3,
+        upsilon_0=2.333127346749295,
+        upsilon_o=9.998875595648773,
+        i_sp=495.14631619900416,
+        Lambda=0.3,
+        mu_0=0.004,
+    )
     assert s.exit() == OK
     s.step(6.0)
     s.set("eta", 25.082670906619448)
@@ -372,18 +398,20 @@ def test_calls_outside_their_fmi_state_are_refused(fmu_dir, fmi):
     assert s.errors()[-1] == "doStep before initialisation"
     assert s.exit() == OK
     assert s.exit() == ERROR
-    assert s.errors()[-1].startswith(f"fmi{fmi}ExitInitializationMode is not allowed in the FMU "
-                                     f"state {'StepComplete' if fmi == 2 else 'StepMode'}")
+    assert s.errors()[-1].startswith(
+        f"fmi{fmi}ExitInitializationMode is not allowed in the FMU "
+        f"state {'StepComplete' if fmi == 2 else 'StepMode'}"
+    )
     enter = s.fmu.enterInitializationMode
     assert (status_of(enter) if fmi == 2 else status_of(enter, startTime=0.0)) == ERROR
     assert "EnterInitializationMode is not allowed" in s.errors()[-1]
     assert s.step(0.1)[0] == OK
-    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.1, 10.0, 2.0, 0.0, V_O)),
-                                             rel=1e-8)
+    assert s.get("upsilon") == pytest.approx(float(cf.upsilon(0.1, 10.0, 2.0, 0.0, V_O)), rel=1e-8)
     s.close()
 
 
 # --- FMI 2.0 only ---------------------------------------------------------------------------------
+
 
 def test_fmi2_model_description_contract(tav_fmu):
     with zipfile.ZipFile(tav_fmu) as z:
@@ -399,16 +427,44 @@ def test_fmi2_model_description_contract(tav_fmu):
     svs = {sv.get("name"): sv for sv in root.find("ModelVariables")}
     contract = {
         "input": ["eta", "Lambda"],
-        "output": ["upsilon", "theta", "mu", "Delta", "mass_ratio", "load_factor", "V", "h", "D",
-                   "q", "Mach"],
-        "parameter": ["dynamics", "upsilon_0", "theta_0", "mu_0", "upsilon_o", "i_sp", "g_ratio",
-                      "rtol", "planet", "ballistic_coefficient"],
+        "output": [
+            "upsilon",
+            "theta",
+            "mu",
+            "Delta",
+            "mass_ratio",
+            "load_factor",
+            "V",
+            "h",
+            "D",
+            "q",
+            "Mach",
+        ],
+        "parameter": [
+            "dynamics",
+            "upsilon_0",
+            "theta_0",
+            "mu_0",
+            "upsilon_o",
+            "i_sp",
+            "g_ratio",
+            "rtol",
+            "planet",
+            "ballistic_coefficient",
+        ],
     }
     for causality, names_ in contract.items():
         for n in names_:
             assert svs[n].get("causality") == causality, n
-    expected_units = {"theta": "rad", "V": "m/s", "h": "m", "D": "m", "q": "Pa",
-                      "ballistic_coefficient": "kg/m2", "upsilon": "1"}
+    expected_units = {
+        "theta": "rad",
+        "V": "m/s",
+        "h": "m",
+        "D": "m",
+        "q": "Pa",
+        "ballistic_coefficient": "kg/m2",
+        "upsilon": "1",
+    }
     for n, u in expected_units.items():
         assert svs[n][0].get("unit") == u
     for n, sv in svs.items():
@@ -433,8 +489,11 @@ def test_fmi2_status_inquiries(tav_fmu, tmp_path_factory):
     from its stop (the stop's time) or before it (not known: fmi2Discard, logged)."""
     from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
 
-    s = Instance(extracted(tav_fmu, tmp_path_factory, "tav2_status"), start_time=2.0,
-                 **oracles.TERMINAL_EVENTS["orbit"])
+    s = Instance(
+        extracted(tav_fmu, tmp_path_factory, "tav2_status"),
+        start_time=2.0,
+        **oracles.TERMINAL_EVENTS["orbit"],
+    )
     f = s.fmu
     assert s.exit() == OK
     assert f.getRealStatus(fmi2LastSuccessfulTime) == 2.0

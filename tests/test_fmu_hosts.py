@@ -12,6 +12,7 @@ exactly through repr), so "bit-identical" is checked with ==.
 The oracle is tavmodel.closed_forms (dynamics 1, planet 0: the analytic solutions VI.2/VII.2 and
 VI.5/VII.5 of VI.1), evaluated here in the test process; REL (fmu_harness) is the tolerance.
 """
+
 from __future__ import annotations
 
 import csv
@@ -45,17 +46,38 @@ def fmu2_dir(tav_fmu, tmp_path_factory):
 
 # -- 1. the fmpy command line -----------------------------------------------------------------
 
-@pytest.mark.parametrize("v0, Lam, eta", [
-    (5.0, 3.0, 0.5),  # s = 0.5: boost, orbit at tau = 49.9, after the stop time
-    (5.0, 3.0, 1.0),  # s = 2: boost, orbit at tau = 17.9, before the stop time
-], ids=["boost-no-orbit", "boost-to-orbit"])
+
+@pytest.mark.parametrize(
+    "v0, Lam, eta",
+    [
+        (5.0, 3.0, 0.5),  # s = 0.5: boost, orbit at tau = 49.9, after the stop time
+        (5.0, 3.0, 1.0),  # s = 2: boost, orbit at tau = 17.9, before the stop time
+    ],
+    ids=["boost-no-orbit", "boost-to-orbit"],
+)
 def test_fmpy_cli_boost_matches_closed_forms(fmu, fmi, tmp_path, v0, Lam, eta):
     stop, h = 30.0, 0.1
     out = tmp_path / "out.csv"
-    cmd = [str(BIN / "fmpy"), "simulate", str(fmu),
-           "--start-values", "dynamics", "1", "upsilon_0", repr(v0), "Lambda", repr(Lam),
-           "eta", repr(eta),
-           "--stop-time", repr(stop), "--output-interval", repr(h), "--output-file", str(out)]
+    cmd = [
+        str(BIN / "fmpy"),
+        "simulate",
+        str(fmu),
+        "--start-values",
+        "dynamics",
+        "1",
+        "upsilon_0",
+        repr(v0),
+        "Lambda",
+        repr(Lam),
+        "eta",
+        repr(eta),
+        "--stop-time",
+        repr(stop),
+        "--output-interval",
+        repr(h),
+        "--output-file",
+        str(out),
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     with open(out, newline="") as f:
@@ -83,8 +105,9 @@ def test_fmpy_cli_boost_matches_closed_forms(fmu, fmi, tmp_path, v0, Lam, eta):
         assert last["event_time"] == pytest.approx(t_orbit, rel=1e-9, abs=0)
         assert last["tau"] == pytest.approx(t_orbit, rel=1e-9, abs=0)
         assert last["upsilon"] == pytest.approx(V_O, rel=1e-12, abs=0)
-        assert_rel(last["Delta"], closed_forms.distance_to_orbit(v0, Lam, eta, V_O), REL,
-                   "Delta at orbit")
+        assert_rel(
+            last["Delta"], closed_forms.distance_to_orbit(v0, Lam, eta, V_O), REL, "Delta at orbit"
+        )
         # at orbit speed equilibrium needs no lift: mu = 0 (V.7)
         assert last["mu"] == 0.0
         flying[-1] = False
@@ -99,20 +122,25 @@ def test_fmpy_cli_boost_matches_closed_forms(fmu, fmi, tmp_path, v0, Lam, eta):
     assert np.allclose(np.diff(tf), h, rtol=0, atol=1e-9)
     # the FMU's time is tau in planet mode 0
     assert np.allclose(col["tau"][flying], tf, rtol=1e-14, atol=1e-12)
-    assert_rel(col["upsilon"][flying], closed_forms.upsilon(tf, v0, Lam, eta, V_O), REL,
-               "upsilon(tau)")
-    assert_rel(col["Delta"][flying], closed_forms.distance(tf, v0, Lam, eta, V_O), REL,
-               "Delta(tau)")
+    assert_rel(
+        col["upsilon"][flying], closed_forms.upsilon(tf, v0, Lam, eta, V_O), REL, "upsilon(tau)"
+    )
+    assert_rel(
+        col["Delta"][flying], closed_forms.distance(tf, v0, Lam, eta, V_O), REL, "Delta(tau)"
+    )
     # the mass burns at the constant rate of IV.8: m/m0 = exp(-eta tau / i_sp), i_sp = 10
-    assert_rel(col["mass_ratio"][flying], closed_forms.mass_ratio(tf, eta, 10.0), REL,
-               "mass_ratio(tau)")
+    assert_rel(
+        col["mass_ratio"][flying], closed_forms.mass_ratio(tf, eta, 10.0), REL, "mass_ratio(tau)"
+    )
 
 
 # -- 2. libcosim (FMI 2.0) --------------------------------------------------------------------
 
+
 def _cosim(tav_fmu, stop, step, params):
-    return run_program("cosim_run", tav_fmu, round(stop * 1e9), round(step * 1e9),
-                       json.dumps(params))
+    return run_program(
+        "cosim_run", tav_fmu, round(stop * 1e9), round(step * 1e9), json.dumps(params)
+    )
 
 
 def test_libcosim_glide_matches_closed_forms(tav_fmu):
@@ -130,8 +158,12 @@ def test_libcosim_glide_matches_closed_forms(tav_fmu):
     tau = np.array(s["t_ns"]) / 1e9
     assert np.allclose(r["samples"]["tau"]["values"], tau, rtol=1e-14, atol=1e-12)
     assert_rel(s["values"], closed_forms.upsilon(tau, v0, Lam, eta, V_O), REL, "upsilon(tau)")
-    assert_rel(r["samples"]["Delta"]["values"], closed_forms.distance(tau, v0, Lam, eta, V_O),
-               REL, "Delta(tau)")
+    assert_rel(
+        r["samples"]["Delta"]["values"],
+        closed_forms.distance(tau, v0, Lam, eta, V_O),
+        REL,
+        "Delta(tau)",
+    )
     assert r["last"]["upsilon"] == s["values"][-1]
     assert r["last_event"] == EVENT_NONE and r["last"]["event_time"] == -1.0
 
@@ -159,8 +191,9 @@ def test_libcosim_stops_cleanly_at_rest(tav_fmu):
     assert_rel(s["values"], closed_forms.upsilon(tau, v0, Lam, eta, V_O), REL, "upsilon(tau)")
     last = r["last"]["upsilon"]
     assert last == s["values"][-1]
-    assert last == pytest.approx(float(closed_forms.upsilon(k * h, v0, Lam, eta, V_O)),
-                                 rel=REL, abs=0)
+    assert last == pytest.approx(
+        float(closed_forms.upsilon(k * h, v0, Lam, eta, V_O)), rel=REL, abs=0
+    )
     assert UPSILON_REST < last < 0.02  # one step before rest
 
 
@@ -180,8 +213,12 @@ def test_the_outputs_hold_the_rest_point(fmu_dir, fmi):
     assert r["last_successful_time"] == out["event_time"]
     assert out["tau"] == pytest.approx(t_rest, rel=1e-9, abs=0)
     # Delta at upsilon_rest from VII.7 (Delta(v), independent of the time)
-    assert_rel(out["Delta"], closed_forms.distance_from_upsilon(UPSILON_REST, v0, Lam, eta, V_O),
-               REL, "Delta at rest")
+    assert_rel(
+        out["Delta"],
+        closed_forms.distance_from_upsilon(UPSILON_REST, v0, Lam, eta, V_O),
+        REL,
+        "Delta at rest",
+    )
     assert r["t"] < t_rest <= r["t"] + 0.1 + 1e-12
 
 
@@ -235,8 +272,12 @@ def test_fmu_state_input_change_after_restore_changes_the_run(fmu_dir):
     tau_k, v_k = t[K - 1], change["at_k"][i_v]
     assert_rel(v_k, closed_forms.upsilon(tau_k, 10.0, 2.0, 0.0, V_O), REL, "upsilon at the state")
     got = [row[1 + i_v] for row in change["reference"][:15]]
-    assert_rel(got, closed_forms.upsilon(t[K:K + 15] - tau_k, v_k, 2.0, 0.8, V_O), REL,
-               "upsilon after the step change of eta")
+    assert_rel(
+        got,
+        closed_forms.upsilon(t[K : K + 15] - tau_k, v_k, 2.0, 0.8, V_O),
+        REL,
+        "upsilon after the step change of eta",
+    )
 
 
 # -- 4. many instances in one process ----------------------------------------------------------
@@ -273,7 +314,7 @@ def test_eight_alternating_instances_equal_their_solo_runs(fmu_dir, fmi):
 
 
 CYCLES = 100
-CYCLE_RSS = 4 * 2 ** 20  # bytes, cycles 10 -> 100 (tests/test_reliability.py's bound)
+CYCLE_RSS = 4 * 2**20  # bytes, cycles 10 -> 100 (tests/test_reliability.py's bound)
 
 
 @pytest.mark.parametrize("build", ["fmi2", "fmi3", "native-fmi2", "native-fmi3"])
@@ -282,13 +323,18 @@ def test_hundred_instantiate_free_cycles(build, request, tmp_path_factory):
     process through fmpy: no crash, every status OK, the same outputs in every cycle of one
     dynamics (three distinct results), dynamics 1 on its closed form, RSS from cycle 10 to 100
     within the bound of tests/test_reliability.py (fmpy's own objects add ~20 KB a cycle)."""
-    fixture = {"fmi2": "tav_fmu", "fmi3": "tav3_fmu", "native-fmi2": "native_fmu",
-               "native-fmi3": "native3_fmu"}[build]
+    fixture = {
+        "fmi2": "tav_fmu",
+        "fmi3": "tav3_fmu",
+        "native-fmi2": "native_fmu",
+        "native-fmi3": "native3_fmu",
+    }[build]
     fmu_dir = extracted(request.getfixturevalue(fixture), tmp_path_factory, f"cycles_{build}")
     r = run_program("tav_cycles", fmu_dir, CYCLES)
     assert r["cycles"] == CYCLES and r["statuses"] == [OK]
     assert {k: len(v) for k, v in r["finals"].items()} == {"1": 1, "2": 1, "3": 1}
     (row,) = r["finals"]["1"]
     assert row[r["names"].index("upsilon")] == pytest.approx(
-        float(closed_forms.upsilon(1.5, 10.0, 2.0, 0.0, V_O)), rel=REL, abs=0)
+        float(closed_forms.upsilon(1.5, 10.0, 2.0, 0.0, V_O)), rel=REL, abs=0
+    )
     assert r["rss"][-1] - r["rss"][9] < CYCLE_RSS

@@ -10,6 +10,7 @@ FMU bit for bit (asserted; the issue asks 1e-12); against the closed forms
 the integrator at rtol 1e-12 is good to ~1e-12 over whole trajectories, so 1e-9 leaves three
 orders of magnitude while a wrong equation, time or input shows at >= 1e-4.
 """
+
 import math
 import re
 import shutil
@@ -26,7 +27,7 @@ import fmu_oracles as oracles
 from fmu_harness import extracted
 from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_close, status_of
 from tavmodel import closed_forms as cf
-from tavmodel import planets
+from tavmodel import codes, planets
 
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -62,6 +63,7 @@ def _md(fmu):
 
 # --- the build ----------------------------------------------------------------------------------
 
+
 def test_binary_needs_only_libc_and_libm(native, native_dir, fmi):
     root, names = _md(native)
     folder = "linux64" if fmi == 2 else "x86_64-linux"
@@ -71,15 +73,17 @@ def test_binary_needs_only_libc_and_libm(native, native_dir, fmi):
     needed = set(re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", out.stdout))
     assert needed and needed <= {"libm.so.6", "libc.so.6"}, needed
     # only the FMI functions are exported (two FMUs in one process share no symbol)
-    syms = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True,
-                          text=True, check=True).stdout.split()
+    syms = subprocess.run(
+        ["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True
+    ).stdout.split()
     exported = {s for s in syms if re.match(r"^[A-Za-z_]\w+$", s) and s not in "TtDdBbRrWwVv"}
     assert exported and all(s.startswith(f"fmi{fmi}") for s in exported), sorted(exported)[:5]
     # the sources the XML (FMI 2.0) or buildDescription.xml (FMI 3.0) lists are in sources/
     if fmi == 2:
         files = [f.get("name") for f in root.find("CoSimulation").findall("SourceFiles/File")]
-        assert files == [f.get("name") for f in
-                         root.find("ModelExchange").findall("SourceFiles/File")]
+        assert files == [
+            f.get("name") for f in root.find("ModelExchange").findall("SourceFiles/File")
+        ]
     else:
         with zipfile.ZipFile(native) as z:
             bd = ET.fromstring(z.read("sources/buildDescription.xml"))
@@ -101,8 +105,9 @@ def test_fmpy_validate_reports_no_problems(native):
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(native)) == []
-    out = subprocess.run([str(BIN / "fmpy"), "validate", str(native)], capture_output=True,
-                         text=True)
+    out = subprocess.run(
+        [str(BIN / "fmpy"), "validate", str(native)], capture_output=True, text=True
+    )
     assert out.returncode == 0 and "No problems found" in out.stdout, out.stdout + out.stderr
 
 
@@ -111,10 +116,19 @@ def _variables(root):
     out = {}
     for sv in root.find("ModelVariables"):
         typed = sv[0] if sv.tag == "ScalarVariable" else sv
-        attrs = {k: v for k, v in typed.attrib.items()
-                 if k in ("unit", "min", "max", "start", "declaredType")}
-        out[sv.get("name")] = (int(sv.get("valueReference")), typed.tag, sv.get("causality"),
-                               sv.get("variability"), sv.get("description"), attrs)
+        attrs = {
+            k: v
+            for k, v in typed.attrib.items()
+            if k in ("unit", "min", "max", "start", "declaredType")
+        }
+        out[sv.get("name")] = (
+            int(sv.get("valueReference")),
+            typed.tag,
+            sv.get("causality"),
+            sv.get("variability"),
+            sv.get("description"),
+            attrs,
+        )
     return out
 
 
@@ -138,26 +152,39 @@ def test_interface_is_the_pythonfmu_fmu_s_and_the_table_s(native, python_fmu, fm
             bound = getattr(v, key if key != "start" else "start")
             assert _num(a[5].get(key)) == (None if bound is None else float(bound)), (v.name, key)
     if fmi == 3:
-        assert nat["time"][:4] == py["time"][:4] == (35, "Float64", "independent", "continuous")
+        # after the table (37 since rotation and atmosphere joined it, 35 before)
+        assert (
+            nat["time"][:4]
+            == py["time"][:4]
+            == (len(interface.VARIABLES), "Float64", "independent", "continuous")
+        )
         types = lambda r: ET.tostring(r.find("TypeDefinitions"))  # noqa: E731
-        assert types(root) == types(ref) or \
-            [(t.get("name"), [(i.get("name"), i.get("value")) for i in t])
-             for t in root.find("TypeDefinitions")] == \
-            [(t.get("name"), [(i.get("name"), i.get("value")) for i in t])
-             for t in ref.find("TypeDefinitions")]
-    units = {u.get("name"): {k: int(e) for k, e in u.find("BaseUnit").attrib.items()}
-             for u in root.find("UnitDefinitions")}
+        assert types(root) == types(ref) or [
+            (t.get("name"), [(i.get("name"), i.get("value")) for i in t])
+            for t in root.find("TypeDefinitions")
+        ] == [
+            (t.get("name"), [(i.get("name"), i.get("value")) for i in t])
+            for t in ref.find("TypeDefinitions")
+        ]
+    units = {
+        u.get("name"): {k: int(e) for k, e in u.find("BaseUnit").attrib.items()}
+        for u in root.find("UnitDefinitions")
+    }
     assert units == interface.UNITS
     exp = root.find("DefaultExperiment")
-    assert {k: float(exp.get(k)) for k in interface.DEFAULT_EXPERIMENT} == \
-        {k: float(v) for k, v in interface.DEFAULT_EXPERIMENT.items()}
+    assert {k: float(exp.get(k)) for k in interface.DEFAULT_EXPERIMENT} == {
+        k: float(v) for k, v in interface.DEFAULT_EXPERIMENT.items()
+    }
     # both interfaces, one identifier, no Python needed
     for kind in ("CoSimulation", "ModelExchange"):
         el = root.find(kind)
         assert el is not None and el.get("modelIdentifier") == "TAV", kind
         assert el.get("needsExecutionTool") in (None, "false"), kind
-        caps = ("canGetAndSetFMUstate", "canSerializeFMUstate") if fmi == 2 else \
-            ("canGetAndSetFMUState", "canSerializeFMUState")
+        caps = (
+            ("canGetAndSetFMUstate", "canSerializeFMUstate")
+            if fmi == 2
+            else ("canGetAndSetFMUState", "canSerializeFMUState")
+        )
         assert all(el.get(c) == "true" for c in caps), kind
     assert root.find("CoSimulation").get("canHandleVariableCommunicationStepSize") == "true"
 
@@ -169,7 +196,7 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
     index = {sv.get("name"): i for i, sv in enumerate(svs, start=1)}
     by_vr = {int(sv.get("valueReference")): sv.get("name") for sv in svs}
     states = ["x_upsilon", "x_theta", "x_ln_mu", "x_Delta", "x_ln_mass_ratio"]
-    first = len(interface.VARIABLES) + 1  # after the table (and FMI 3.0's time, vr 35)
+    first = len(interface.VARIABLES) + 1  # after the table (and FMI 3.0's time)
     assert [nat[s][0] for s in states] == list(range(first, first + 5))
     for s in states:
         typed = svs[index[s] - 1]
@@ -180,14 +207,18 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
         assert root.get("numberOfEventIndicators") == "3"
         ders = [svs[int(u.get("index")) - 1] for u in structure.find("Derivatives")]
         assert [svs[int(d[0].get("derivative")) - 1].get("name") for d in ders] == states
-        initial = [svs[int(u.get("index")) - 1].get("name")
-                   for u in structure.find("InitialUnknowns")]
+        initial = [
+            svs[int(u.get("index")) - 1].get("name") for u in structure.find("InitialUnknowns")
+        ]
     else:
-        ders = [svs[[int(v.get("valueReference")) for v in svs].index(int(u.get("valueReference")))]
-                for u in structure.findall("ContinuousStateDerivative")]
+        ders = [
+            svs[[int(v.get("valueReference")) for v in svs].index(int(u.get("valueReference")))]
+            for u in structure.findall("ContinuousStateDerivative")
+        ]
         assert [by_vr[int(d.get("derivative"))] for d in ders] == states
-        assert [by_vr[int(u.get("valueReference"))] for u in structure.findall("EventIndicator")] \
-            == ["z_orbit", "z_rest", "z_ground"]
+        assert [
+            by_vr[int(u.get("valueReference"))] for u in structure.findall("EventIndicator")
+        ] == ["z_orbit", "z_rest", "z_ground"]
         initial = [by_vr[int(u.get("valueReference"))] for u in structure.findall("InitialUnknown")]
     assert [d.get("name") for d in ders] == [f"der({s})" for s in states]
     assert set(states) | {f"der({s})" for s in states} <= set(initial)
@@ -195,6 +226,7 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
 
 
 # --- every oracle case, against its oracle and against the pythonfmu FMU -------------------------
+
 
 class Twin:
     """`sim` for fmu_oracles: runs the native FMU (whose result the oracle checks) and the
@@ -223,8 +255,7 @@ class Twin:
             worst = max(worst, assert_tables_close(b, a, AGREE))
             if (a["event"] != 0).any():
                 assert a["time"][-1] == a["event_time"][-1] == b["time"][-1]
-            assert [m for _, m in log_a] == \
-                [m for _, m in log_b if not m.startswith("libpython: ")]
+            assert [m for _, m in log_a] == [m for _, m in log_b if not m.startswith("libpython: ")]
         return worst
 
 
@@ -235,8 +266,10 @@ def test_dynamics1_against_closed_forms_and_pythonfmu(native, python_fmu, v0, La
     twin.agree()
     flying = (res["event"] == 0) & (res["time"] > 0)
     t = res["time"][flying]
-    for name, exact in (("upsilon", cf.upsilon(t, v0, Lambda, eta, oracles.V_O)),
-                        ("Delta", cf.distance(t, v0, Lambda, eta, oracles.V_O))):
+    for name, exact in (
+        ("upsilon", cf.upsilon(t, v0, Lambda, eta, oracles.V_O)),
+        ("Delta", cf.distance(t, v0, Lambda, eta, oracles.V_O)),
+    ):
         assert np.max(np.abs(res[name][flying] - exact) / exact) < CLOSED, name
     if np.isfinite(end):
         assert res["event_time"][-1] == pytest.approx(end, rel=CLOSED, abs=0)
@@ -312,8 +345,9 @@ def test_inputs_changed_at_every_step_agree_with_pythonfmu(native, python_fmu, c
     if "planet" in start:
         h *= 7.0  # s: 0.07 and 0.7 s on a glide of ~270 s
     n = int(round(span / h))
-    inputs = ref.schedule(n, h, start["Lambda"], start["eta"], swing=0.3 if "planet" in start
-                          else 0.1)
+    inputs = ref.schedule(
+        n, h, start["Lambda"], start["eta"], swing=0.3 if "planet" in start else 0.1
+    )
     table = np.zeros(n + 1, dtype=[("time", float), ("Lambda", float), ("eta", float)])
     table["time"] = np.arange(n + 1) * h
     table["Lambda"][:n], table["eta"][:n] = zip(*inputs)
@@ -327,10 +361,11 @@ def test_inputs_changed_at_every_step_agree_with_pythonfmu(native, python_fmu, c
     else:
         assert (res["event"] == 0).all()
     # a new Lambda at every communication point the flight reached
-    assert all(a[0] != b[0] for a, b in zip(inputs[: len(res)], inputs[1: len(res)]))
+    assert all(a[0] != b[0] for a, b in zip(inputs[: len(res)], inputs[1 : len(res)]))
 
 
 # --- events, status by status ------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", list(oracles.TERMINAL_EVENTS))
 def test_a_stop_ends_the_step_at_the_exact_event_time(native_dir, fmi, name):
@@ -364,8 +399,10 @@ def test_a_stop_ends_the_step_at_the_exact_event_time(native_dir, fmi, name):
     status, flags = s.step(1.0)
     assert status == ERROR
     assert s.values(OUTPUTS) == held
-    assert any(f"the flight has already stopped ({name}); reset the FMU" in m
-               for m in s.messages(ERROR)[-1:]), s.log[before:]
+    assert any(
+        f"the flight has already stopped ({name}); reset the FMU" in m
+        for m in s.messages(ERROR)[-1:]
+    ), s.log[before:]
     s.close()
 
 
@@ -411,7 +448,8 @@ def test_an_input_that_puts_the_glide_below_the_ground_stops_it_at_once(either_d
     assert [m for m in s.messages() if "the flight stopped" in m] == [
         f"ground: the flight stopped at t = {t!r} (tau = {s.get('tau')!r}), upsilon = "
         f"{s.get('upsilon')!r}, mu = {s.get('mu')!r}; the outputs hold this point; the FMU asks "
-        f"to terminate"]
+        f"to terminate"
+    ]
     # the next step reports the stop as a step that reached it would, and moves nothing
     held = s.values(OUTPUTS)
     n_log = len(s.log)
@@ -452,8 +490,12 @@ def test_a_step_past_the_least_mass_ratio_is_refused_and_the_state_kept(either_d
     t_limit = -700.0 / dlnm * t_H  # where m/m0 = e^-700
     assert s.t <= t_limit < s.t + h  # not earlier: the step that passes it, not one before
     message = s.messages(ERROR)[-1]
-    assert message.startswith(f"integration failed, state kept at t = {s.t!r}: the mass ratio "
-                              f"m/m0 = exp(") and "below exp(-700.0)" in message, message
+    assert (
+        message.startswith(
+            f"integration failed, state kept at t = {s.t!r}: the mass ratio m/m0 = exp("
+        )
+        and "below exp(-700.0)" in message
+    ), message
     held = s.values(OUTPUTS)
     assert all(math.isfinite(x) for x in held)
     assert math.log(s.get("mass_ratio")) == pytest.approx(dlnm * s.get("tau"), rel=1e-12)
@@ -468,6 +510,7 @@ def test_a_step_past_the_least_mass_ratio_is_refused_and_the_state_kept(either_d
 
 # --- refusals: the pythonfmu FMU's statuses and messages ----------------------------------------
 
+
 def _errors_after(fmu_dir, pre, call):
     s = Instance(fmu_dir, **pre)
     n = len(s.log)
@@ -478,35 +521,105 @@ def _errors_after(fmu_dir, pre, call):
 
 
 BAD_CALLS = [  # (id, parameters set in initialisation mode, the call)
-    *[(f"param-{n}={v}", {"dynamics": 3} if n in oracles.NEEDS_DYNAMICS_3 else {},
-       (lambda n, v: lambda s: (s.set(n, v), s.exit())[1])(n, v))
-      for n, v in oracles.BAD_PARAMETERS if n not in ("Lambda", "eta")],
-    *[(f"planet-{i}", {}, (lambda p: lambda s: ([s.set(k, v) for k, v in p.items()],
-                                                  s.exit())[1])(p))
-      for i, p in enumerate(oracles.BAD_PLANET_PARAMETERS)],
-    *[(f"input-{n}={v}", {}, (lambda n, v: lambda s: status_of(lambda: s.set(n, v)))(n, v))
-      for n, v in oracles.BAD_INPUTS],
+    *[
+        (
+            f"param-{n}={v}",
+            {"dynamics": 3} if n in oracles.NEEDS_DYNAMICS_3 else {},
+            (lambda n, v: lambda s: (s.set(n, v), s.exit())[1])(n, v),
+        )
+        for n, v in oracles.BAD_PARAMETERS
+        if n not in ("Lambda", "eta")
+    ],
+    *[
+        (
+            f"planet-{i}",
+            {},
+            (lambda p: lambda s: ([s.set(k, v) for k, v in p.items()], s.exit())[1])(p),
+        )
+        for i, p in enumerate(oracles.BAD_PLANET_PARAMETERS)
+    ],
+    *[
+        (f"input-{n}={v}", {}, (lambda n, v: lambda s: status_of(lambda: s.set(n, v)))(n, v))
+        for n, v in oracles.BAD_INPUTS
+    ],
     ("step-negative", {}, lambda s: (s.exit(), s.step(-0.1)[0])[1]),
     ("step-nan", {}, lambda s: (s.exit(), s.step(math.nan)[0])[1]),
     ("step-inf", {}, lambda s: (s.exit(), s.step(math.inf)[0])[1]),
     ("point-overflow", {}, lambda s: (s.exit(), setattr(s, "t", 1.7e308), s.step(1.7e308)[0])[2]),
     ("set-output", {}, lambda s: status_of(lambda: s.set("upsilon", 1.0))),
     ("set-calculated", {}, lambda s: status_of(lambda: s.set("V_H", 1.0))),
-    ("set-parameter-after-init", {}, lambda s: (s.exit(), status_of(lambda: s.set("upsilon_0",
-                                                                                  4.0)))[1]),
-    ("set-integer-after-init", {}, lambda s: (s.exit(), status_of(lambda: s.set("dynamics",
-                                                                                2)))[1]),
+    (
+        "set-parameter-after-init",
+        {},
+        lambda s: (s.exit(), status_of(lambda: s.set("upsilon_0", 4.0)))[1],
+    ),
+    (
+        "set-integer-after-init",
+        {},
+        lambda s: (s.exit(), status_of(lambda: s.set("dynamics", 2)))[1],
+    ),
 ]
 
 
 @pytest.mark.parametrize("case", BAD_CALLS, ids=[c[0] for c in BAD_CALLS])
-def test_refusals_answer_error_with_the_pythonfmu_fmu_s_message(native_dir, python_dir, fmi,
-                                                                 case):
+def test_refusals_answer_error_with_the_pythonfmu_fmu_s_message(native_dir, python_dir, fmi, case):
     _, pre, call = case
     st_n, msgs_n = _errors_after(native_dir, pre, call)
     st_p, msgs_p = _errors_after(python_dir, pre, call)
     assert st_n == st_p == ERROR
+    if case[0].startswith("param-dynamics="):  # the native FMU names its own choices, 1-3
+        msgs_p = [m.replace(f"{list(codes.LEVELS)}", f"{list(codes.DYNAMICS)}") for m in msgs_p]
     assert msgs_n and msgs_n == msgs_p, (msgs_n, msgs_p)
+
+
+#: the level-4 settings: refused alike by both FMUs (planet = 0 is the non-dimensional mode)
+LEVEL_REFUSALS = [
+    dict(planet=1, dynamics=3, rotation=1),
+    dict(planet=1, dynamics=2, atmosphere=1),
+    dict(planet=0, dynamics=1, rotation=2),
+    dict(planet=1, dynamics=3, rotation=3),
+    dict(planet=1, dynamics=1, atmosphere=2),
+]
+
+
+@pytest.mark.parametrize("params", LEVEL_REFUSALS, ids=str)
+def test_level4_settings_at_dynamics_1_to_3_are_refused_with_the_pythonfmu_message(
+    native_dir, python_dir, params
+):
+    msgs = []
+    for fmu_dir in (native_dir, python_dir):
+        s = Instance(fmu_dir, **params)
+        assert s.exit() == ERROR
+        msgs.append(s.errors())
+        s.close()
+    name = "rotation" if "rotation" in params else "atmosphere"
+    assert len(msgs[0]) == 1 and f"{name} = {params[name]} " in msgs[0][0], msgs
+    assert msgs[0] == msgs[1]
+
+
+@pytest.mark.parametrize("planet", [0, 1, 3])
+def test_dynamics_4_is_refused_natively_where_the_pythonfmu_fmu_flies_it(
+    native_dir, python_dir, planet
+):
+    """The native FMU does not fly level 4 yet: fmi2Error/fmi3Error at initialisation, the log
+    naming dynamics, its value and where it is flown; the instance survives (a reset flies
+    the defaults). The pythonfmu FMU flies it in planet mode (and refuses it at planet = 0)."""
+    params = dict(planet=planet, dynamics=4, V_0=5000.0, h_0=70000.0)
+    s = Instance(native_dir, **params)
+    assert s.exit() == ERROR
+    (msg,) = s.errors()
+    assert msg == (
+        "initialisation failed: dynamics = 4 is not in the native FMU yet; use the "
+        "pythonfmu build/TAV.fmu (tav build), which flies it; the valid dynamics "
+        "here are [1, 2, 3]"
+    ), msg
+    assert s.step(1.0)[0] == ERROR and s.errors()[-1] == msg
+    assert all(math.isfinite(x) for x in s.outputs())
+    assert status_of(s.fmu.reset) == OK
+    s.close()
+    p = Instance(python_dir, **params)
+    assert p.exit() == (ERROR if planet == 0 else OK), p.errors()
+    p.close()
 
 
 @pytest.mark.parametrize("name, value", oracles.BAD_INPUTS)
@@ -549,8 +662,11 @@ def test_unknown_and_wrong_type_value_references(native_dir, python_dir, fmi):
         s = Instance(d)
         s.exit()
         if fmi == 2:
-            calls = [lambda: s.fmu.getReal([1000]), lambda: s.fmu.getReal([2]),
-                     lambda: s.fmu.setInteger([21], [1])]
+            calls = [
+                lambda: s.fmu.getReal([1000]),
+                lambda: s.fmu.getReal([2]),
+                lambda: s.fmu.setInteger([21], [1]),
+            ]
         else:
             calls = [lambda: s.fmu.getFloat64([1000]), lambda: s.fmu.getInt64([21])]
         assert [status_of(c) for c in calls] == [ERROR] * len(calls)
@@ -566,6 +682,7 @@ def test_unknown_and_wrong_type_value_references(native_dir, python_dir, fmi):
 
 
 # --- FMU state ----------------------------------------------------------------------------------
+
 
 def _run(s, first, last, changes):
     rows = []
@@ -611,7 +728,9 @@ def test_fmu_state_replays_bit_identically(native_dir, fmi, dynamics, case):
             target.exit()
             (target.fmu.setFMUState if fmi == 3 else target.fmu.setFMUstate)(
                 (target.fmu.deserializeFMUState if fmi == 3 else target.fmu.deSerializeFMUstate)(
-                    blob))
+                    blob
+                )
+            )
         target.t = t_k
         assert target.values(OUTPUTS) == at_k, how
         replays[how] = _run(target, k, n, changes)
@@ -621,8 +740,9 @@ def test_fmu_state_replays_bit_identically(native_dir, fmi, dynamics, case):
 
 
 @pytest.mark.parametrize("how", ["truncated", "garbage", "flipped", "empty", "other-version"])
-def test_a_corrupted_serialized_state_is_refused_and_changes_nothing(native_dir, fmi, how,
-                                                                     native_fmu, native3_fmu):
+def test_a_corrupted_serialized_state_is_refused_and_changes_nothing(
+    native_dir, fmi, how, native_fmu, native3_fmu
+):
     s = Instance(native_dir, dynamics=2)
     s.exit()
     s.step(1.0)
@@ -694,6 +814,7 @@ def test_a_state_taken_before_a_stop_makes_the_flight_go_on(native_dir, fmi):
 
 # --- the FMU compiled from its own sources by fmpy ---------------------------------------------
 
+
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compiles with cmake, not found")
 def test_a_binary_fmpy_compiles_from_the_sources_gives_the_same_results(native, fmi, tmp_path):
     src = tmp_path / "TAV.fmu"
@@ -702,8 +823,9 @@ def test_a_binary_fmpy_compiles_from_the_sources_gives_the_same_results(native, 
             if not item.filename.startswith("binaries/"):  # a source-only FMU
                 zout.writestr(item, zin.read(item.filename))
     if fmi == 2:  # the command line
-        res = subprocess.run([str(BIN / "fmpy"), "compile", str(src)], capture_output=True,
-                             text=True)
+        res = subprocess.run(
+            [str(BIN / "fmpy"), "compile", str(src)], capture_output=True, text=True
+        )
         assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     else:  # the API
         from fmpy.build import build_platform_binary
@@ -726,10 +848,30 @@ def test_a_binary_fmpy_compiles_from_the_sources_gives_the_same_results(native, 
 
 def test_fmpy_cli_simulates_the_native_fmu(native, tmp_path):
     out = tmp_path / "out.csv"
-    res = subprocess.run([str(BIN / "fmpy"), "simulate", str(native), "--start-values",
-                          "dynamics", "1", "upsilon_0", "3", "Lambda", "4", "eta", "0.5",
-                          "--stop-time", "30", "--output-interval", "0.1", "--output-file",
-                          str(out)], capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            str(BIN / "fmpy"),
+            "simulate",
+            str(native),
+            "--start-values",
+            "dynamics",
+            "1",
+            "upsilon_0",
+            "3",
+            "Lambda",
+            "4",
+            "eta",
+            "0.5",
+            "--stop-time",
+            "30",
+            "--output-interval",
+            "0.1",
+            "--output-file",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     data = np.genfromtxt(out, delimiter=",", names=True)
     ok = data["event"] == 0

@@ -6,6 +6,7 @@ fmusim and fmuCheck come from build/third_party (built from ../shared/third_part
 without them those tests are skipped with that reason. Tolerances as in test_native.py (CS:
 1e-9 against the closed forms) and test_native_me.py (ME at a solver tolerance of 1e-13: 1e-8).
 """
+
 import json
 import os
 import subprocess
@@ -30,8 +31,18 @@ def native(request, native_fmu, native3_fmu):
 
 def fmusim(tools, fmu, tmp_path, kind, stop, dt, tol=None, **start):
     out = tmp_path / f"fmusim_{kind}.csv"
-    cmd = [str(tools.fmusim), "--interface-type", kind, "--stop-time", str(stop),
-           "--output-interval", str(dt), "--output-file", str(out), "--logging-on"]
+    cmd = [
+        str(tools.fmusim),
+        "--interface-type",
+        kind,
+        "--stop-time",
+        str(stop),
+        "--output-interval",
+        str(dt),
+        "--output-file",
+        str(out),
+        "--logging-on",
+    ]
     if kind == "me":
         cmd += ["--solver", "cvode", "--tolerance", str(tol)]
     for k, v in start.items():
@@ -41,17 +52,24 @@ def fmusim(tools, fmu, tmp_path, kind, stop, dt, tol=None, **start):
 
 
 STOPS = [  # (start values, the stop's closed-form time, its name)
-    (dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
-     float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O)), "orbit"),
-    (dict(dynamics=1, upsilon_0=15.0, Lambda=3.0, eta=0.0),
-     float(cf.tau_from_upsilon(0.01, 15.0, 3.0, 0.0, V_O)), "rest"),
+    (
+        dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
+        float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O)),
+        "orbit",
+    ),
+    (
+        dict(dynamics=1, upsilon_0=15.0, Lambda=3.0, eta=0.0),
+        float(cf.tau_from_upsilon(0.01, 15.0, 3.0, 0.0, V_O)),
+        "rest",
+    ),
 ]
 
 
 @pytest.mark.parametrize("kind", ["cs", "me"])
 @pytest.mark.parametrize("start, end, name", STOPS, ids=[s[2] for s in STOPS])
-def test_fmusim_flies_to_the_stop_against_the_closed_forms(third_party, native, tmp_path, kind,
-                                                           start, end, name):
+def test_fmusim_flies_to_the_stop_against_the_closed_forms(
+    third_party, native, tmp_path, kind, start, end, name
+):
     res, d = fmusim(third_party, native, tmp_path, kind, 60.0, 0.05, tol=1e-13, **start)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     assert "[Error]" not in res.stdout + res.stderr
@@ -83,16 +101,20 @@ def test_fmu_compliance_checker_reports_nothing(third_party, native_fmu, tmp_pat
     """FMUComplianceChecker (FMI 1.0/2.0 only) on the FMI 2.0 FMU, both interfaces, with its
     default experiment."""
     out = tmp_path / f"check_{kind}.csv"
-    res = subprocess.run([str(third_party.fmucheck), "-k", kind, "-l", "4", "-o", str(out),
-                          str(native_fmu)], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [str(third_party.fmucheck), "-k", kind, "-l", "4", "-o", str(out), str(native_fmu)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     text = res.stdout + res.stderr
     assert res.returncode == 0, text[-3000:]
-    report = text[text.rindex("Checker reported:"):]
+    report = text[text.rindex("Checker reported:") :]
     assert "0 Warning(s)" in report and "0 Error(s)" in report, report
     assert out.exists() and out.stat().st_size > 0
 
 
-LIBCOSIM = r'''
+LIBCOSIM = r"""
 import json, sys
 from fmpy import read_model_description
 from libcosimpy.CosimExecution import CosimExecution
@@ -113,22 +135,25 @@ ok = ex.simulate_until(int(until_s * 1e9))
 names = ["upsilon", "Delta", "tau", "event_time"]
 vals = obs.last_real_values(i, [var[n].valueReference for n in names])
 print("RESULT " + json.dumps({"ok": bool(ok), **dict(zip(names, vals))}), flush=True)
-'''
+"""
 
 
 def _libcosim(fmu, tmp_path, start, until):
     script = tmp_path / "cosim.py"
     script.write_text(LIBCOSIM)
-    res = subprocess.run([sys.executable, str(script), str(fmu), json.dumps(start), str(until)],
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, str(script), str(fmu), json.dumps(start), str(until)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     line = next((x for x in res.stdout.splitlines() if x.startswith("RESULT ")), None)
     assert line, res.stdout[-2000:] + res.stderr[-2000:]
     return json.loads(line[7:])
 
 
 def test_libcosim_flies_the_boost_against_the_closed_forms(native_fmu, tmp_path):
-    r = _libcosim(native_fmu, tmp_path, dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
-                  20.0)
+    r = _libcosim(native_fmu, tmp_path, dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5), 20.0)
     assert r["ok"] and r["tau"] == pytest.approx(20.0, rel=1e-15)
     assert r["upsilon"] == pytest.approx(float(cf.upsilon(20.0, 3.0, 4.0, 0.5, V_O)), rel=1e-9)
     assert r["Delta"] == pytest.approx(float(cf.distance(20.0, 3.0, 4.0, 0.5, V_O)), rel=1e-9)
@@ -138,12 +163,10 @@ def test_libcosim_run_ends_at_the_stop(native_fmu, tmp_path):
     """A Discard ends a libcosim run: simulate_until answers False; the last completed step is
     the last observed point (libcosim reads no outputs after a Discarded step)."""
     end = float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O))
-    r = _libcosim(native_fmu, tmp_path, dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5),
-                  60.0)
+    r = _libcosim(native_fmu, tmp_path, dict(dynamics=1, upsilon_0=3.0, Lambda=4.0, eta=0.5), 60.0)
     assert not r["ok"]
     assert end - 0.05 - 1e-9 <= r["tau"] < end
-    assert r["upsilon"] == pytest.approx(float(cf.upsilon(r["tau"], 3.0, 4.0, 0.5, V_O)),
-                                         rel=1e-9)
+    assert r["upsilon"] == pytest.approx(float(cf.upsilon(r["tau"], 3.0, 4.0, 0.5, V_O)), rel=1e-9)
 
 
 def test_the_project_s_c_host_flies_the_native_fmu(native_fmu, tmp_path):
@@ -151,15 +174,30 @@ def test_the_project_s_c_host_flies_the_native_fmu(native_fmu, tmp_path):
     and without any Python: the boost to orbit against the closed forms, a bit-identical
     replay from an FMU state, 20 instantiate/free cycles, dlclose, a clean exit."""
     host = tmp_path / "tav_host"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-o", str(host),
-                    str(ROOT / "tests" / "c_host" / "tav_host.c"), "-ldl"], check=True)
+    subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-O2",
+            "-o",
+            str(host),
+            str(ROOT / "tests" / "c_host" / "tav_host.c"),
+            "-ldl",
+        ],
+        check=True,
+    )
     d = tmp_path / "TAV"
     with zipfile.ZipFile(native_fmu) as z:
         z.extractall(d)
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
     env["PATH"] = "/usr/bin:/bin"  # no Python on the way: the FMU needs none
-    res = subprocess.run([str(host), str(d), "--state", "100", "--cycles", "20", "--dlclose"],
-                         capture_output=True, text=True, env=env, timeout=60)
+    res = subprocess.run(
+        [str(host), str(d), "--state", "100", "--cycles", "20", "--dlclose"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
     assert res.returncode == 0 and res.stderr == "", res.stderr
     lines = res.stdout.splitlines()
     assert "# replay_equal 1 (state after step 100, replayed steps 101..491)" in lines
@@ -173,5 +211,6 @@ def test_the_project_s_c_host_flies_the_native_fmu(native_fmu, tmp_path):
     assert np.max(np.abs(data[flying, col["upsilon"]] - exact) / exact) < 1e-9
     last = data[-1]
     assert last[col["event"]] == 1
-    assert last[col["event_time"]] == pytest.approx(float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O)),
-                                                    rel=1e-9)
+    assert last[col["event_time"]] == pytest.approx(
+        float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O)), rel=1e-9
+    )

@@ -6,6 +6,7 @@ dynamics 1 against its closed form), flown here by the library alone; the FMU's 
 this object (tav_logic maps the FMI variables onto it), so its outputs equal the library's
 bit for bit; refusals name the argument, its value and its range; a state replays bit for bit.
 """
+
 import math
 
 import numpy as np
@@ -16,8 +17,20 @@ from fmu_harness import OK, Instance, extracted
 from tavmodel import PlanetFlight, planets
 from tavmodel.integrator import IntegrationError
 
-COLUMNS = ["upsilon", "theta", "mu", "Delta", "mass_ratio", "load_factor", "tau", "V", "h", "D",
-           "q", "Mach"]
+COLUMNS = [
+    "upsilon",
+    "theta",
+    "mu",
+    "Delta",
+    "mass_ratio",
+    "load_factor",
+    "tau",
+    "V",
+    "h",
+    "D",
+    "q",
+    "Mach",
+]
 EVENT_CODES = {None: 0, "orbit": 1, "rest": 2, "ground": 3}
 
 
@@ -30,8 +43,14 @@ def fly(stop, dt, inputs=None, planet=1, start_time=0.0, **args):
     rows = []
 
     def row(t):
-        rows.append((t, *(getattr(f, c) for c in COLUMNS), EVENT_CODES[f.reason],
-                     -1.0 if f.event_time is None else start_time + f.event_time))
+        rows.append(
+            (
+                t,
+                *(getattr(f, c) for c in COLUMNS),
+                EVENT_CODES[f.reason],
+                -1.0 if f.event_time is None else start_time + f.event_time,
+            )
+        )
 
     row(start_time)
     n = int(round((stop - start_time) / dt))
@@ -64,12 +83,14 @@ def test_the_earth_boost_glide_of_the_tour():
     exp(-g eta t/(g0 I_sp)) [IV.8 in seconds], the stop is the ground (h = 0) at the time the
     event reports, and the distance is 2 H Delta."""
     earth = planets.EARTH
-    f = PlanetFlight("Earth", dynamics=2, ballistic_coefficient=400.0, V_0=2000.0, eta=0.6,
-                     Lambda=4.0)
+    f = PlanetFlight(
+        "Earth", dynamics=2, ballistic_coefficient=400.0, V_0=2000.0, eta=0.6, Lambda=4.0
+    )
     assert f.advance(300.0) is None and f.event_time is None
     assert f.t == 300.0
-    assert f.mass_ratio == pytest.approx(math.exp(-earth.g * 0.6 * 300.0 / (9.80665 * 400.0)),
-                                         rel=1e-10)
+    assert f.mass_ratio == pytest.approx(
+        math.exp(-earth.g * 0.6 * 300.0 / (9.80665 * 400.0)), rel=1e-10
+    )
     f.set_inputs(0.0, 4.0)
     assert f.advance(4000.0) == "ground"
     assert f.event_time == f.t == pytest.approx(f.tau * earth.t_H, rel=1e-15)
@@ -86,16 +107,19 @@ def test_a_planet_by_name_or_object_is_the_same_flight():
     assert [getattr(a, c) for c in COLUMNS] == [getattr(b, c) for c in COLUMNS]
 
 
-@pytest.mark.parametrize("args, words", [
-    (dict(V_0=8000.0), ["V_0 = 8000.0 m/s", "Earth's orbital speed"]),
-    (dict(V_0=-1.0), ["V_0 = -1.0", "(0, inf) m/s"]),
-    (dict(ballistic_coefficient=0.0), ["ballistic_coefficient = 0.0", "[0.001, 1e+07] kg/m2"]),
-    (dict(I_sp=0.0), ["I_sp = 0.0", "(0, inf) s"]),
-    (dict(dynamics=3, h_0=-5.0), ["h_0 = -5.0", "[0, 1e+06] m"]),
-    (dict(V_rest=3000.0, V_0=2000.0), ["upsilon_rest = ", "valid range"]),
-    (dict(dynamics=5), ["dynamics = 5 is not one of [1, 2, 3, 4]"]),
-    (dict(Lambda=0.0), ["Lambda = 0.0", "[1e-06, 100]"]),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (dict(V_0=8000.0), ["V_0 = 8000.0 m/s", "Earth's orbital speed"]),
+        (dict(V_0=-1.0), ["V_0 = -1.0", "(0, inf) m/s"]),
+        (dict(ballistic_coefficient=0.0), ["ballistic_coefficient = 0.0", "[0.001, 1e+07] kg/m2"]),
+        (dict(I_sp=0.0), ["I_sp = 0.0", "(0, inf) s"]),
+        (dict(dynamics=3, h_0=-5.0), ["h_0 = -5.0", "[0, 1e+06] m"]),
+        (dict(V_rest=3000.0, V_0=2000.0), ["upsilon_rest = ", "valid range"]),
+        (dict(dynamics=5), ["dynamics = 5 is not one of [1, 2, 3, 4]"]),
+        (dict(Lambda=0.0), ["Lambda = 0.0", "[1e-06, 100]"]),
+    ],
+)
 def test_refusals_name_the_argument_its_value_and_its_range(args, words):
     with pytest.raises(ValueError) as e:
         PlanetFlight("Earth", **args)
@@ -125,8 +149,7 @@ def test_a_step_past_the_least_mass_ratio_is_refused_with_the_state_kept():
 
 def test_a_state_replays_bit_for_bit():
     def venus():
-        return PlanetFlight("Venus", dynamics=3, V_0=6000.0, h_0=80e3, theta_0=-0.02,
-                            Lambda=1.5)
+        return PlanetFlight("Venus", dynamics=3, V_0=6000.0, h_0=80e3, theta_0=-0.02, Lambda=1.5)
 
     def fly_on(f):  # from t = 30 s, an input change at the fifth point
         rows = []
@@ -156,9 +179,15 @@ def fmu_dir(tav_fmu, tmp_path_factory):
 def test_the_fmu_planet_mode_is_this_flight(fmu_dir, planet, dynamics):
     """The FMU's planet mode (build/TAV.fmu) and PlanetFlight from the same arguments: the same
     outputs, bit for bit, at every communication point, an input change included."""
-    args = dict(dynamics=dynamics, V_0=0.4 * planets.get(planet).upsilon_o *
-                planets.get(planet).V_H, h_0=60e3, Lambda=2.5, eta=0.1, I_sp=300.0,
-                ballistic_coefficient=250.0)
+    args = dict(
+        dynamics=dynamics,
+        V_0=0.4 * planets.get(planet).upsilon_o * planets.get(planet).V_H,
+        h_0=60e3,
+        Lambda=2.5,
+        eta=0.1,
+        I_sp=300.0,
+        ballistic_coefficient=250.0,
+    )
     s = Instance(fmu_dir, planet=planet, **args)
     assert s.exit() == OK
     f = PlanetFlight(planets.get(planet), **args)

@@ -6,6 +6,7 @@ that flight: the same floats); the inertial Cartesian flight of tests/test_spher
 law in SI units, written separately, integrated by scipy); and the definitions of the outputs,
 evaluated from the atmosphere tables directly (q = rho(h) V^2/2, Mach = V/a(h)).
 """
+
 import dataclasses
 import json
 import math
@@ -22,19 +23,33 @@ from test_spherical import G0, planet_relative
 
 EARTH, MARS, VENUS, TITAN = planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN
 SETTINGS = [(r, a) for a in (0, 1) for r in (0, 1, 2)]
-SETTING_IDS = [f"{('still', 'east', 'west')[r]}-{('isothermal', 'standard')[a]}"
-               for r, a in SETTINGS]
+SETTING_IDS = [
+    f"{('still', 'east', 'west')[r]}-{('isothermal', 'standard')[a]}" for r, a in SETTINGS
+]
 # a lifting glide of each planet: V_0 m/s, h_0 m, theta_0, L/D, m/(C_D S), I_sp s, V_rest m/s
-GLIDES = {EARTH: (6000.0, 80e3, 0.0, 0.5, 300.0, 300.0, 1000.0),
-          MARS: (3200.0, 50e3, 0.0, 0.5, 300.0, 300.0, 1000.0),
-          VENUS: (7000.0, 110e3, -0.03, 0.8, 400.0, 300.0, 1000.0),
-          TITAN: (1500.0, 300e3, -0.05, 0.5, 100.0, 300.0, 200.0)}
+GLIDES = {
+    EARTH: (6000.0, 80e3, 0.0, 0.5, 300.0, 300.0, 1000.0),
+    MARS: (3200.0, 50e3, 0.0, 0.5, 300.0, 300.0, 1000.0),
+    VENUS: (7000.0, 110e3, -0.03, 0.8, 400.0, 300.0, 1000.0),
+    TITAN: (1500.0, 300e3, -0.05, 0.5, 100.0, 300.0, 200.0),
+}
 
 
 def planet_flight(planet, rotation=0, atmosphere=0, eta=0.0, **changes):
     V0, h0, theta0, Lam, beta, Isp, Vrest = GLIDES[planet]
-    kw = dict(dynamics=4, ballistic_coefficient=beta, V_0=V0, h_0=h0, theta_0=theta0, I_sp=Isp,
-              V_rest=Vrest, eta=eta, Lambda=Lam, rotation=rotation, atmosphere=atmosphere)
+    kw = dict(
+        dynamics=4,
+        ballistic_coefficient=beta,
+        V_0=V0,
+        h_0=h0,
+        theta_0=theta0,
+        I_sp=Isp,
+        V_rest=Vrest,
+        eta=eta,
+        Lambda=Lam,
+        rotation=rotation,
+        atmosphere=atmosphere,
+    )
     kw.update(changes)
     return PlanetFlight(planet, **kw)
 
@@ -42,10 +57,19 @@ def planet_flight(planet, rotation=0, atmosphere=0, eta=0.0, **changes):
 def by_hand(planet, rotation=0, atmosphere=0, eta=0.0):
     """The same flight as Flight(4) from the planet's numbers, the way docs/fidelity.md shows."""
     V0, h0, theta0, Lam, beta, Isp, Vrest = GLIDES[planet]
-    return Flight(4, upsilon_0=V0 / planet.V_H, upsilon_o=planet.upsilon_o,
-                  i_sp=Isp / planet.t_H, g_ratio=planet.g_ratio, eta=eta, Lambda=Lam,
-                  theta_0=theta0, zeta_0=h0 / planet.H, upsilon_rest=Vrest / planet.V_H,
-                  sphere=sp.Sphere.of_planet(planet, beta, rotation, atmosphere))
+    return Flight(
+        4,
+        upsilon_0=V0 / planet.V_H,
+        upsilon_o=planet.upsilon_o,
+        i_sp=Isp / planet.t_H,
+        g_ratio=planet.g_ratio,
+        eta=eta,
+        Lambda=Lam,
+        theta_0=theta0,
+        zeta_0=h0 / planet.H,
+        upsilon_rest=Vrest / planet.V_H,
+        sphere=sp.Sphere.of_planet(planet, beta, rotation, atmosphere),
+    )
 
 
 @pytest.mark.parametrize("rotation, atmosphere", SETTINGS, ids=SETTING_IDS)
@@ -55,8 +79,13 @@ def test_is_flight_4_built_by_hand_exactly(planet, rotation, atmosphere):
     k = 0
     while True:
         assert a.flight.y == b.y and a.tau == b.tau and a.reason == b.reason, k
-        assert (a.upsilon, a.theta, a.zeta, a.Delta, a.mu) == (b.upsilon, b.theta, b.zeta,
-                                                               b.Delta, b.mu)
+        assert (a.upsilon, a.theta, a.zeta, a.Delta, a.mu) == (
+            b.upsilon,
+            b.theta,
+            b.zeta,
+            b.Delta,
+            b.mu,
+        )
         if a.reason is not None:
             break
         k += 1
@@ -78,13 +107,15 @@ def test_outputs_against_the_inertial_cartesian_oracle(planet, rotation, atmosph
         assert f.advance(tk) is None
         rows.append((f.V, f.theta, f.h, f.D, f.mass_ratio))
         assert f.t == pytest.approx(tk, rel=1e-15, abs=0)
-    assert_close(np.array(rows).T, (V, gamma, h, D, m), f"{planet.name} {rotation} {atmosphere}",
-                 planet.R)
+    assert_close(
+        np.array(rows).T, (V, gamma, h, D, m), f"{planet.name} {rotation} {atmosphere}", planet.R
+    )
 
 
 @pytest.mark.parametrize("rotation, atmosphere", SETTINGS, ids=SETTING_IDS)
-@pytest.mark.parametrize("planet", [EARTH, MARS, VENUS, TITAN],
-                         ids=["earth", "mars", "venus", "titan"])
+@pytest.mark.parametrize(
+    "planet", [EARTH, MARS, VENUS, TITAN], ids=["earth", "mars", "venus", "titan"]
+)
 def test_q_and_mach_are_their_definitions_from_the_atmosphere(planet, rotation, atmosphere):
     # q = rho(h) V^2/2 and Mach = V/a(h), rho and a read from the atmosphere objects (the
     # tables' own evaluation, not the flight's cheap mu(zeta)); the cheap one matches the table
@@ -99,7 +130,7 @@ def test_q_and_mach_are_their_definitions_from_the_atmosphere(planet, rotation, 
         reason = f.advance(3.0 * k)
         if getattr(air, "h_min", 0.0) <= f.h <= getattr(air, "h_max", math.inf):
             rho = air.density(f.h)
-            assert f.q == pytest.approx(0.5 * rho * f.V ** 2, rel=1e-10), k
+            assert f.q == pytest.approx(0.5 * rho * f.V**2, rel=1e-10), k
             assert f.Mach == pytest.approx(f.V / air.speed_of_sound(f.h), rel=1e-10), k
             checked += 1
         if reason is not None:
@@ -113,8 +144,9 @@ def test_drag_deceleration_is_q_over_the_weight_per_area():
     beta = GLIDES[EARTH][4]
     for k in range(1, 20):
         f.advance(20.0 * k)
-        assert f.mu * f.upsilon ** 2 == pytest.approx(
-            f.q / (EARTH.g * beta * f.mass_ratio), rel=1e-13)
+        assert f.mu * f.upsilon**2 == pytest.approx(
+            f.q / (EARTH.g * beta * f.mass_ratio), rel=1e-13
+        )
 
 
 def test_ground_is_h_zero_and_outputs_stay_finite():
@@ -127,15 +159,17 @@ def test_ground_is_h_zero_and_outputs_stay_finite():
 
 
 def test_orbit_stop_under_thrust():
-    f = planet_flight(EARTH, 1, 0, eta=3.0, V_0=6000.0, h_0=120e3, theta_0=0.0, Lambda=0.5,
-                      V_rest=1000.0)
+    f = planet_flight(
+        EARTH, 1, 0, eta=3.0, V_0=6000.0, h_0=120e3, theta_0=0.0, Lambda=0.5, V_rest=1000.0
+    )
     while f.advance(f.t + 5.0) is None:
         assert f.t < 1000.0
     assert f.reason == "orbit"
     # the inertial speed of a circular orbit at r: V + Omega r = sqrt(g R^2/r)
     r = EARTH.R + f.h
-    assert f.V + EARTH.rotation_rate * r == pytest.approx(math.sqrt(EARTH.g * EARTH.R ** 2 / r),
-                                                          rel=1e-9)
+    assert f.V + EARTH.rotation_rate * r == pytest.approx(
+        math.sqrt(EARTH.g * EARTH.R**2 / r), rel=1e-9
+    )
 
 
 def test_state_round_trip_replays_bit_identically():
@@ -164,19 +198,33 @@ def test_a_westward_start_above_the_flat_orbital_speed_flies():
 FLATLAND = dataclasses.replace(EARTH, name="Flatland", standard="")
 
 
-@pytest.mark.parametrize("planet, kwargs, words", [
-    (EARTH, dict(rotation=3), ["rotation = 3", "[0, 1, 2]"]),
-    (EARTH, dict(rotation=-1), ["rotation = -1", "[0, 1, 2]"]),
-    (EARTH, dict(atmosphere=2), ["atmosphere = 2", "[0, 1]"]),
-    (FLATLAND, dict(atmosphere=1), ["atmosphere = 1", "Flatland", "[0]"]),
-    (MARS, dict(V_0=3400.0, rotation=1), ["V_0 = 3400.0", "(0, 328", "due east"]),
-    (EARTH, dict(h_0=-1.0), ["h_0 = -1.0", "[0, 1e+06]"]),
-    (EARTH, dict(theta_0=2.0), ["theta_0 = 2.0"]),
-    (EARTH, dict(dynamics=5), ["dynamics = 5", "[1, 2, 3, 4]"]),
-    (EARTH, dict(dynamics=3, rotation=1), ["rotation = 1", "dynamics 4", "is 0"]),
-    (EARTH, dict(dynamics=2, atmosphere=1), ["atmosphere = 1", "dynamics 4", "is 0"]),
-], ids=["rotation-3", "rotation-neg", "atmosphere-2", "no-standard", "mars-east", "h0", "theta0",
-        "dynamics-5", "rotation-at-3", "atmosphere-at-2"])
+@pytest.mark.parametrize(
+    "planet, kwargs, words",
+    [
+        (EARTH, dict(rotation=3), ["rotation = 3", "[0, 1, 2]"]),
+        (EARTH, dict(rotation=-1), ["rotation = -1", "[0, 1, 2]"]),
+        (EARTH, dict(atmosphere=2), ["atmosphere = 2", "[0, 1]"]),
+        (FLATLAND, dict(atmosphere=1), ["atmosphere = 1", "Flatland", "[0]"]),
+        (MARS, dict(V_0=3400.0, rotation=1), ["V_0 = 3400.0", "(0, 328", "due east"]),
+        (EARTH, dict(h_0=-1.0), ["h_0 = -1.0", "[0, 1e+06]"]),
+        (EARTH, dict(theta_0=2.0), ["theta_0 = 2.0"]),
+        (EARTH, dict(dynamics=5), ["dynamics = 5", "[1, 2, 3, 4]"]),
+        (EARTH, dict(dynamics=3, rotation=1), ["rotation = 1", "dynamics 4", "is 0"]),
+        (EARTH, dict(dynamics=2, atmosphere=1), ["atmosphere = 1", "dynamics 4", "is 0"]),
+    ],
+    ids=[
+        "rotation-3",
+        "rotation-neg",
+        "atmosphere-2",
+        "no-standard",
+        "mars-east",
+        "h0",
+        "theta0",
+        "dynamics-5",
+        "rotation-at-3",
+        "atmosphere-at-2",
+    ],
+)
 def test_refusals_name_the_argument_its_value_and_the_range(planet, kwargs, words):
     if planet is FLATLAND:
         GLIDES[FLATLAND] = GLIDES[EARTH]

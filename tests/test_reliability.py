@@ -42,6 +42,7 @@ run). TAV_FUZZ_RANDOM=1 draws new cases (and TAV_FUZZ_EXAMPLES=N scales the budg
 TAV_FUZZ_CASE_TIMEOUT=s the hang limit) for exploratory runs; TAV_RELIABILITY_REPORT=path.json
 writes the measured figures.
 """
+
 from __future__ import annotations
 
 import json
@@ -79,11 +80,21 @@ SANITIZED_SHARE = 2
 
 def examples(fmus, n):
     return max(1, n // SANITIZED_SHARE) if fmus["variant"] == "native-sanitized" else n
+
+
 settings.register_profile(
-    "tav-reliability", max_examples=RUN_EXAMPLES, deadline=None, database=None,
-    derandomize=os.environ.get("TAV_FUZZ_RANDOM") != "1", print_blob=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                           HealthCheck.filter_too_much])
+    "tav-reliability",
+    max_examples=RUN_EXAMPLES,
+    deadline=None,
+    database=None,
+    derandomize=os.environ.get("TAV_FUZZ_RANDOM") != "1",
+    print_blob=True,
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.data_too_large,
+        HealthCheck.filter_too_much,
+    ],
+)
 PROFILE = settings.get_profile("tav-reliability")
 
 FIGURES: dict = {}  # measured figures, written to $TAV_RELIABILITY_REPORT at the end
@@ -104,8 +115,10 @@ def _report(key, value):
 # fuzz of tests/test_native_sanitize.py runs LeakSanitizer on the same sources).
 VARIANTS = ["pythonfmu", "native", "native-sanitized"]
 # a sanitizer's report in a child's stderr (each also ends the child: halt_on_error)
-SANITIZER_REPORT = re.compile(r"ERROR: (Address|Leak)Sanitizer|runtime error:|"
-                              r"Sanitizer CHECK failed")
+SANITIZER_REPORT = re.compile(
+    r"ERROR: (Address|Leak)Sanitizer|runtime error:|"
+    r"Sanitizer CHECK failed"
+)
 
 
 def _sanitizer_env():
@@ -114,14 +127,18 @@ def _sanitizer_env():
 
     libs = []
     for name in ("libasan.so", "libubsan.so"):
-        out = subprocess.run(compiler() + [f"-print-file-name={name}"], capture_output=True,
-                             text=True).stdout.strip()
+        out = subprocess.run(
+            compiler() + [f"-print-file-name={name}"], capture_output=True, text=True
+        ).stdout.strip()
         if not os.path.isabs(out):
             pytest.skip(f"the C compiler has no {name} to preload")
         libs.append(out)
-    return dict(os.environ, LD_PRELOAD=" ".join(libs),
-                ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=1",
-                UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+    return dict(
+        os.environ,
+        LD_PRELOAD=" ".join(libs),
+        ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:abort_on_error=1",
+        UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1",
+    )
 
 
 @pytest.fixture(scope="module", params=VARIANTS)
@@ -151,35 +168,53 @@ def fmus(request, tav_fmu, tmp_path_factory):
         dirs[name] = out
     if variant == "native-sanitized":  # the binary is the instrumented one
         so = dirs["tav"] / "binaries" / "linux64" / "TAV.so"
-        needed = subprocess.run(["readelf", "-d", str(so)], capture_output=True, text=True,
-                                check=True).stdout
+        needed = subprocess.run(
+            ["readelf", "-d", str(so)], capture_output=True, text=True, check=True
+        ).stdout
         assert "libasan" in needed and "libubsan" in needed, needed
     from fmpy import read_model_description
 
     md = read_model_description(str(dirs["tav"]))
     # what the workers read after each call: every non-parameter Real, in the model's order
     reals = [v.name for v in md.modelVariables if v.type == "Real" and v.causality != "parameter"]
-    return {"tav": tav, "prop": prop, "tav_dir": dirs["tav"], "prop_dir": dirs["prop"],
-            "work": d, "variant": variant, "env": env, "reals": reals}
+    return {
+        "tav": tav,
+        "prop": prop,
+        "tav_dir": dirs["tav"],
+        "prop_dir": dirs["prop"],
+        "work": d,
+        "variant": variant,
+        "env": env,
+        "reals": reals,
+    }
 
 
 def run_script(name, *args, timeout=600, cwd=None, env=None):
     """Run tests/reliability/<name> in a fresh interpreter; returns its last JSON line."""
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, str(HERE / name), *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env)
+    proc = subprocess.run(
+        [sys.executable, str(HERE / name), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+        env=env,
+    )
     seconds = time.perf_counter() - t0
-    assert proc.returncode == 0, (f"{name}: rc = {proc.returncode} (a crash if < 0)\n"
-                                  f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    assert proc.returncode == 0, (
+        f"{name}: rc = {proc.returncode} (a crash if < 0)\n"
+        f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    )
     assert not SANITIZER_REPORT.search(proc.stderr), f"{name}: {proc.stderr[-4000:]}"
     lines = [x for x in proc.stdout.splitlines() if x.startswith("RESULT ")]
     assert lines, f"{name}: no RESULT line\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    res = json.loads(lines[-1][len("RESULT "):])
+    res = json.loads(lines[-1][len("RESULT ") :])
     res["_seconds"] = seconds
     return res
 
 
 # -- the worker pool: one long-lived child per batch ----------------------------------------------
+
 
 class FuzzWorker:
     """tests/reliability/fuzz_worker.py in a child process, fed one case at a time."""
@@ -195,9 +230,15 @@ class FuzzWorker:
         self.starts += 1
         self.stderr = open(self.work / f"worker_{id(self)}_{self.starts}.err", "w+")
         self.proc = subprocess.Popen(
-            [sys.executable, str(HERE / "fuzz_worker.py"), self.fmu_dir], cwd=HERE,
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.stderr, text=True,
-            bufsize=1, env=self.env)
+            [sys.executable, str(HERE / "fuzz_worker.py"), self.fmu_dir],
+            cwd=HERE,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self.stderr,
+            text=True,
+            bufsize=1,
+            env=self.env,
+        )
 
     def _stop(self, kill=False):
         if self.proc is not None:
@@ -258,20 +299,36 @@ class FuzzWorker:
 
 NAN, INF = math.nan, math.inf
 BIG = sys.float_info.max
-WILD_REALS = [NAN, INF, -INF, 0.0, -0.0, -1.0, 1e300, -1e300, 1e-300, -1e-300, 5e-324, BIG,
-              -BIG, 100.0, 1e-14, 2.0 ** 53]
-WILD_INTS = [-(2 ** 31), -1, 0, 4, 5, 100, 2 ** 31 - 1]
+WILD_REALS = [
+    NAN,
+    INF,
+    -INF,
+    0.0,
+    -0.0,
+    -1.0,
+    1e300,
+    -1e300,
+    1e-300,
+    -1e-300,
+    5e-324,
+    BIG,
+    -BIG,
+    100.0,
+    1e-14,
+    2.0**53,
+]
+WILD_INTS = [-(2**31), -1, 0, 4, 5, 100, 2**31 - 1]
 
 
 def log_uniform(lo, hi):
-    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0 ** e)
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0**e)
 
 
 # valid (and mostly realistic) values of every parameter and input: the flights must run
 VALID = {
     "eta": st.one_of(st.floats(0.0, 2.0), st.floats(0.0, 100.0), st.just(0.0)),
     "Lambda": st.one_of(st.floats(0.3, 10.0), log_uniform(1e-3, 100.0)),
-    "dynamics": st.sampled_from([1, 2, 3]),
+    "dynamics": st.sampled_from([1, 2, 3, 4]),  # 4 in planet mode (see valid_init)
     "planet": st.integers(0, 4),
     "upsilon_0": st.floats(0.5, 19.0),
     "theta_0": st.floats(-0.3, 0.3),
@@ -287,17 +344,36 @@ VALID = {
     "h_0": st.floats(0.0, 120000.0),
     "I_sp": st.floats(100.0, 500.0),
     "V_rest": st.floats(6.0, 50.0),  # >= 0.01 V_H on every planet (see REST_FLOOR)
+    "rotation": st.sampled_from([0, 1, 2]),  # dynamics 4 only
+    "atmosphere": st.sampled_from([0, 1]),  # dynamics 4 only
 }
-INTEGERS = {"dynamics", "planet", "event"}
+INTEGERS = {"dynamics", "planet", "event", "rotation", "atmosphere"}
 INPUTS = ["eta", "Lambda"]
 PARAMETERS = [n for n in VALID if n not in INPUTS]
-NOT_SETTABLE = ["V_H", "t_H", "H", "upsilon", "theta", "mu", "Delta", "mass_ratio",
-                "load_factor", "tau", "V", "h", "D", "q", "Mach", "event", "event_time"]
+NOT_SETTABLE = [
+    "V_H",
+    "t_H",
+    "H",
+    "upsilon",
+    "theta",
+    "mu",
+    "Delta",
+    "mass_ratio",
+    "load_factor",
+    "tau",
+    "V",
+    "h",
+    "D",
+    "q",
+    "Mach",
+    "event",
+    "event_time",
+]
 
 
 def wild(name):
     if name in INTEGERS:
-        return st.one_of(st.sampled_from(WILD_INTS), st.integers(-(2 ** 31), 2 ** 31 - 1))
+        return st.one_of(st.sampled_from(WILD_INTS), st.integers(-(2**31), 2**31 - 1))
     return st.one_of(st.sampled_from(WILD_REALS), st.floats(allow_nan=True, allow_infinity=True))
 
 
@@ -315,8 +391,7 @@ def weighted(*pairs):
     return st.sampled_from(table).flatmap(lambda strategy: strategy)
 
 
-STEP_EDGES = [5e-324, 1e-300, 1e-12, 1e3, 1e6, 1e300, BIG, 0.0, -0.0, -0.1, -1e300, NAN, INF,
-              -INF]
+STEP_EDGES = [5e-324, 1e-300, 1e-12, 1e3, 1e6, 1e300, BIG, 0.0, -0.0, -0.1, -1e300, NAN, INF, -INF]
 
 
 def steps(scale, long=True):
@@ -324,13 +399,17 @@ def steps(scale, long=True):
     mode, where the time is in s), sometimes an edge value. long=False: no valid step longer
     than 2 (see SLOW)."""
     if not long:
-        return weighted((12, log_uniform(1e-3, 2.0).map(lambda h: h * scale)),
-                        (3, log_uniform(1e-12, 1e-3).map(lambda h: h * scale)),
-                        (1, st.sampled_from([h for h in STEP_EDGES if not 2.0 < h <= BIG])))
-    return weighted((12, log_uniform(1e-3, 2.0).map(lambda h: h * scale)),
-                    (3, log_uniform(1e-12, 1e-3).map(lambda h: h * scale)),
-                    (1, log_uniform(2.0, 1e4).map(lambda h: h * scale)),
-                    (1, st.sampled_from(STEP_EDGES)))
+        return weighted(
+            (12, log_uniform(1e-3, 2.0).map(lambda h: h * scale)),
+            (3, log_uniform(1e-12, 1e-3).map(lambda h: h * scale)),
+            (1, st.sampled_from([h for h in STEP_EDGES if not 2.0 < h <= BIG])),
+        )
+    return weighted(
+        (12, log_uniform(1e-3, 2.0).map(lambda h: h * scale)),
+        (3, log_uniform(1e-12, 1e-3).map(lambda h: h * scale)),
+        (1, log_uniform(2.0, 1e4).map(lambda h: h * scale)),
+        (1, st.sampled_from(STEP_EDGES)),
+    )
 
 
 # Point-mass flight (dynamics 3) can spend a very long time in regimes that are stiff for the
@@ -340,10 +419,10 @@ def steps(scale, long=True):
 # 7e5 integrator steps) over long intervals, which end correctly (Discard at rest or ground,
 # finite values) but do not fit a CI budget. The fuzz therefore gives dynamics 3 no valid step
 # longer than 2 time units (t_H in planet mode; its refused edge steps stay, and EDGE_CASE_3
-# takes a huge step) and a rest speed >= 0.01.
+# takes a huge step) and a rest speed >= 0.01. Dynamics 4 is a point mass too.
 def slow(params):
-    """Is this (pre + init) list dynamics 3 once applied in order?"""
-    return dict(params).get("dynamics", 1) == 3
+    """Is this (pre + init) list dynamics 3 or 4 once applied in order?"""
+    return dict(params).get("dynamics", 1) in (3, 4)
 
 
 def name_value(names, p_valid=3):
@@ -354,21 +433,38 @@ def ops(scale, long=True):
     return weighted(
         (8, st.tuples(st.just("step"), steps(scale, long))),
         # abrupt jumps of the inputs anywhere in their ranges, and bad inputs
-        (3, st.sampled_from(INPUTS).flatmap(lambda n: st.tuples(st.just("set"), st.just(n),
-                                                                VALID[n]))),
-        (1, st.sampled_from(INPUTS).flatmap(lambda n: st.tuples(st.just("set"), st.just(n),
-                                                                wild(n)))),
+        (
+            3,
+            st.sampled_from(INPUTS).flatmap(
+                lambda n: st.tuples(st.just("set"), st.just(n), VALID[n])
+            ),
+        ),
+        (
+            1,
+            st.sampled_from(INPUTS).flatmap(
+                lambda n: st.tuples(st.just("set"), st.just(n), wild(n))
+            ),
+        ),
         # variables that must not be set after initialisation, unknown value references
         (1, name_value(PARAMETERS + NOT_SETTABLE, p_valid=1).map(lambda nv: ("set", *nv))),
-        (1, st.tuples(st.just("setvr"), st.sampled_from([35, 36, 1000, 2 ** 32 - 1, 2, 12, 33, 0]),
-                      st.sampled_from(["Real", "Integer"]), st.integers(-5, 5))))
+        # (37 and 38: just past the table of 37 variables)
+        (
+            1,
+            st.tuples(
+                st.just("setvr"),
+                st.sampled_from([37, 38, 1000, 2**32 - 1, 2, 12, 33, 0]),
+                st.sampled_from(["Real", "Integer"]),
+                st.integers(-5, 5),
+            ),
+        ),
+    )
 
 
 ORBIT_SPEED = {c: planets.get(c).upsilon_o * planets.get(c).V_H for c in range(1, 5)}  # m/s
 T_H = {c: planets.get(c).t_H for c in range(1, 5)}  # s: the time unit of the planet modes
 
 
-REST_FLOOR = {1: 1e-6, 2: 1e-6, 3: 1e-2}  # lowest rest speed drawn, per dynamics (see slow)
+REST_FLOOR = {1: 1e-6, 2: 1e-6, 3: 1e-2, 4: 1e-2}  # lowest rest speed, per dynamics (see slow)
 V_H = {c: planets.get(c).V_H for c in range(1, 5)}
 
 
@@ -381,7 +477,7 @@ def maybe(draw, p, name, strategy):
 def valid_init(draw):
     """A consistent valid set of parameters and inputs (planet 0 or a planet mode)."""
     planet = draw(weighted((3, st.just(0)), (2, st.integers(1, 4))))
-    p = {"planet": planet, "dynamics": draw(VALID["dynamics"])}
+    p = {"planet": planet, "dynamics": draw(VALID["dynamics"] if planet else st.integers(1, 3))}
     maybe(draw, p, "eta", VALID["eta"])
     maybe(draw, p, "Lambda", VALID["Lambda"])
     maybe(draw, p, "theta_0", VALID["theta_0"])
@@ -393,18 +489,30 @@ def valid_init(draw):
         for name in ("mu_0", "i_sp", "g_ratio", "gamma"):
             maybe(draw, p, name, VALID[name])
     else:
-        v0 = p["V_0"] = ORBIT_SPEED[planet] * draw(st.floats(0.02, 0.99))
-        p["V_rest"] = max(v0 * draw(log_uniform(1e-4, 0.5)),
-                          REST_FLOOR[p["dynamics"]] * V_H[planet])
+        # level 4's bound is the circular speed at h_0 relative to the rotating planet: below
+        # 0.85 of the flat orbital speed on every planet up to 120 km, flying east or west
+        top = 0.85 if p["dynamics"] == 4 else 0.99
+        v0 = p["V_0"] = ORBIT_SPEED[planet] * draw(st.floats(0.02, top))
+        p["V_rest"] = max(
+            v0 * draw(log_uniform(1e-4, 0.5)), REST_FLOOR[p["dynamics"]] * V_H[planet]
+        )
         for name in ("h_0", "I_sp", "ballistic_coefficient"):
             maybe(draw, p, name, VALID[name])
+        if p["dynamics"] == 4:
+            for name in ("rotation", "atmosphere"):
+                maybe(draw, p, name, VALID[name])
     return draw(st.permutations(list(p.items())))
 
 
 @st.composite
 def run_cases(draw):
-    start = draw(weighted((6, st.just(0.0)), (2, st.floats(-1e3, 1e3)),
-                          (1, st.sampled_from([NAN, INF, -INF, 1e300, -1e300, 1e16]))))
+    start = draw(
+        weighted(
+            (6, st.just(0.0)),
+            (2, st.floats(-1e3, 1e3)),
+            (1, st.sampled_from([NAN, INF, -INF, 1e300, -1e300, 1e16])),
+        )
+    )
     settable = PARAMETERS + INPUTS
     pre = draw(st.lists(name_value(settable), max_size=2))
     init = draw(weighted((4, valid_init()), (1, st.lists(name_value(settable), max_size=7))))
@@ -412,30 +520,62 @@ def run_cases(draw):
     planet = dict(pre + init).get("planet", 0)
     scale = T_H.get(planet, 1.0)
     n_ops = draw(st.integers(1, 40))
-    return {"kind": "run", "start": start, "pre": pre, "init": init,
-            "ops": draw(st.lists(ops(scale, not slow(pre + init)), min_size=n_ops,
-                                 max_size=n_ops))}
+    return {
+        "kind": "run",
+        "start": start,
+        "pre": pre,
+        "init": init,
+        "ops": draw(st.lists(ops(scale, not slow(pre + init)), min_size=n_ops, max_size=n_ops)),
+    }
 
 
 # every edge value at least once, whatever the generator draws: a valid flight first
 EDGE_CASE = {
-    "kind": "run", "start": 0.0, "pre": [["eta", NAN]],
+    "kind": "run",
+    "start": 0.0,
+    "pre": [["eta", NAN]],
     "init": [["planet", 0], ["dynamics", 2], ["upsilon_0", 12.0], ["Lambda", 3.0]],
-    "ops": [["step", 0.1], ["step", 5e-324], ["step", 1e-300], ["step", 0.0], ["step", -0.0],
-            ["step", -1.0], ["step", NAN], ["step", INF], ["step", -INF],
-            ["set", "eta", NAN], ["set", "eta", INF], ["set", "eta", -1.0], ["set", "eta", 1e300],
-            ["set", "Lambda", 0.0], ["set", "Lambda", 1e-300], ["set", "Lambda", -INF],
-            ["set", "Lambda", 100.0], ["set", "eta", 100.0], ["step", 1e-3],  # abrupt jump
-            ["set", "eta", 0.0], ["set", "Lambda", 1e-6], ["step", 1e-3],
-            ["set", "upsilon_0", 1.0], ["set", "upsilon", 1.0], ["set", "V_H", 1.0],
-            ["set", "event", 0], ["setvr", 1000, "Real", 1], ["setvr", 2, "Real", 1],
-            ["step", 1e300], ["step", 1.0], ["set", "Lambda", 2.0]],
+    "ops": [
+        ["step", 0.1],
+        ["step", 5e-324],
+        ["step", 1e-300],
+        ["step", 0.0],
+        ["step", -0.0],
+        ["step", -1.0],
+        ["step", NAN],
+        ["step", INF],
+        ["step", -INF],
+        ["set", "eta", NAN],
+        ["set", "eta", INF],
+        ["set", "eta", -1.0],
+        ["set", "eta", 1e300],
+        ["set", "Lambda", 0.0],
+        ["set", "Lambda", 1e-300],
+        ["set", "Lambda", -INF],
+        ["set", "Lambda", 100.0],
+        ["set", "eta", 100.0],
+        ["step", 1e-3],  # abrupt jump
+        ["set", "eta", 0.0],
+        ["set", "Lambda", 1e-6],
+        ["step", 1e-3],
+        ["set", "upsilon_0", 1.0],
+        ["set", "upsilon", 1.0],
+        ["set", "V_H", 1.0],
+        ["set", "event", 0],
+        ["setvr", 1000, "Real", 1],
+        ["setvr", 2, "Real", 1],
+        ["step", 1e300],
+        ["step", 1.0],
+        ["set", "Lambda", 2.0],
+    ],
 }
 
 # dynamics 3 with huge steps (the generator keeps its valid steps <= 2, see slow): a point-mass
 # glide in planet mode to the ground, and (the second example) in planet 0 to rest
 EDGE_CASE_3 = {
-    "kind": "run", "start": 0.0, "pre": [],
+    "kind": "run",
+    "start": 0.0,
+    "pre": [],
     "init": [["planet", 1], ["dynamics", 3], ["V_0", 5000.0], ["h_0", 40000.0], ["Lambda", 2.0]],
     "ops": [["step", 1.0], ["step", 1e300], ["step", 1.0], ["set", "eta", 0.5], ["step", BIG]],
 }
@@ -449,6 +589,9 @@ REASONS = [
     r"\b\w+ = \S+( [\w/]+)? (is outside the valid range|is not a finite number; the valid "
     r"range is) [\[(]",
     r"\b\w+ = \S+ is not one of \[",
+    r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 \(dynamics = ",
+    r"dynamics = 4 needs a planet: ",
+    r"dynamics = 4 is not in the native FMU yet; ",
     r"the flight has already stopped \((orbit|rest|ground)\); reset the FMU",
     r"integration failed, state kept at t = ",
     r"\w+ cannot be set( after initialisation|: it is an? )",
@@ -516,15 +659,17 @@ class RunChecker:
                 assert errs, f"{where}: Error without a logged reason"
                 for m in errs:
                     assert REASON.search(m[2]), f"{where}: the reason is not given: {m[2]!r}"
-                if kind in ("set", "pre", "init") and not any(STATE_REFUSAL.search(m[2])
-                                                               for m in errs):
+                if kind in ("set", "pre", "init") and not any(
+                    STATE_REFUSAL.search(m[2]) for m in errs
+                ):
                     name = label.split(":")[-1]
                     assert any(name in m[2] for m in errs), f"{where}: {name} not named"
                 self.stats["error " + _reason_kind(errs[0][2])] += 1
                 if prev is not None:  # the state is kept
                     assert (reals, ints) == prev, (
                         f"{where}: values changed by a refused call:\n"
-                        f"{_diff(self.names, prev, (reals, ints))}")
+                        f"{_diff(self.names, prev, (reals, ints))}"
+                    )
             elif status == DISCARD:
                 assert kind == "step", f"{where}: Discard only from a step"
                 assert out["event"] in EVENTS, f"{where}: Discard without an event"
@@ -548,8 +693,9 @@ class RunChecker:
                 if flying and not was_stopped and 0.0 < h < INF and math.isfinite(t + h):
                     # a valid step: done, or stopped at an event, or (never seen) the
                     # integrator could not go on
-                    assert status != ERROR or any("integration failed" in m[2] for m in msgs), \
+                    assert status != ERROR or any("integration failed" in m[2] for m in msgs), (
                         f"{where}: a valid step refused"
+                    )
                     self.stats["valid steps"] += 1
                 if status in (OK, WARNING):
                     assert not was_stopped and out["event"] == 0, where
@@ -557,15 +703,17 @@ class RunChecker:
                     t_scale = out["t_H"] if out["t_H"] > 0.0 else 1.0
                     assert out["tau"] == ((t + h) - t_start) / t_scale, (
                         f"{where}: tau = {out['tau']!r} != (t + h - t_start)/t_H at t = {t!r}, "
-                        f"h = {h!r}")
+                        f"h = {h!r}"
+                    )
                     t += h
                     self.stats["steps ok"] += 1
                 elif status == ERROR and was_stopped:
                     assert any("already stopped" in m[2] for m in msgs), where
                     self.stats["steps after a stop"] += 1
                 if not flying:  # the initialisation failed: every step is refused
-                    assert status == ERROR and any("initialisation failed" in m[2]
-                                                   for m in msgs), where
+                    assert status == ERROR and any("initialisation failed" in m[2] for m in msgs), (
+                        where
+                    )
             if label == "exit":
                 flying = status in (OK, WARNING)
             if flying and out["event"] != 0:  # (initialisation mode previews the outputs)
@@ -574,9 +722,17 @@ class RunChecker:
 
 
 def _reason_kind(text):
-    for key in ("already stopped", "integration failed", "cannot be set", "value reference",
-                "initialisation failed", "input refused", "communication step size",
-                "communication point", "start time"):
+    for key in (
+        "already stopped",
+        "integration failed",
+        "cannot be set",
+        "value reference",
+        "initialisation failed",
+        "input refused",
+        "communication step size",
+        "communication point",
+        "start time",
+    ):
         if key in text:
             return key
     return "other"
@@ -597,6 +753,7 @@ UNREAD = {"instantiate", "setup"} | {f"pre:{n}" for n in VALID}
 
 # -- 1. fuzzing -----------------------------------------------------------------------------------
 
+
 def test_fuzzed_runs_never_crash_and_never_give_nan(fmus):
     """>= RUN_EXAMPLES random runs (half for the sanitized build), every FMI call checked (see
     RunChecker)."""
@@ -612,18 +769,45 @@ def test_fuzzed_runs_never_crash_and_never_give_nan(fmus):
     @example(case=dict(EDGE_CASE, start=NAN))
     @example(case=dict(EDGE_CASE, start=1e300))
     @example(case=dict(EDGE_CASE, init=[["planet", 3], ["dynamics", 3], ["V_0", 7000.0]]))
-    @example(case=dict(EDGE_CASE, init=[["planet", 4], ["dynamics", 2], ["V_0", 1000.0]],
-                       pre=[["Lambda", 1e-300], ["eta", -INF]]))
-    @example(case=dict(EDGE_CASE, init=[["planet", 1], ["dynamics", 1], ["V_0", 5000.0],
-                                        ["I_sp", 5e-324], ["V_rest", 1e300]]))
+    @example(
+        case=dict(
+            EDGE_CASE,
+            init=[["planet", 4], ["dynamics", 2], ["V_0", 1000.0]],
+            pre=[["Lambda", 1e-300], ["eta", -INF]],
+        )
+    )
+    @example(
+        case=dict(
+            EDGE_CASE,
+            init=[
+                ["planet", 1],
+                ["dynamics", 1],
+                ["V_0", 5000.0],
+                ["I_sp", 5e-324],
+                ["V_rest", 1e300],
+            ],
+        )
+    )
     @example(case=EDGE_CASE_3)
-    @example(case=dict(EDGE_CASE_3, init=[["planet", 0], ["dynamics", 3], ["upsilon_0", 10.0],
-                                          ["Lambda", 2.0], ["theta_0", -0.05]]))
+    @example(
+        case=dict(
+            EDGE_CASE_3,
+            init=[
+                ["planet", 0],
+                ["dynamics", 3],
+                ["upsilon_0", 10.0],
+                ["Lambda", 2.0],
+                ["theta_0", -0.05],
+            ],
+        )
+    )
     def prop(case):
         case = dict(case, id=worker.cases)
         res = worker.run(case)
-        assert res is not None, f"the worker crashed or hung on {json.dumps(case)}: " \
-                                f"{(worker.crashes or worker.hangs)[-1]}"
+        assert res is not None, (
+            f"the worker crashed or hung on {json.dumps(case)}: "
+            f"{(worker.crashes or worker.hangs)[-1]}"
+        )
         stats["cases"] += 1
         slowest.append((res["seconds"], case))
         slowest.sort(key=lambda x: -x[0])
@@ -639,19 +823,33 @@ def test_fuzzed_runs_never_crash_and_never_give_nan(fmus):
     finally:
         worker.close()
     seconds = time.perf_counter() - t0
-    _report(f"fuzz_run_{fmus['variant']}", {"cases": stats["cases"],
-                         "crashes": len(worker.crashes),
-                         "sanitizer_reports": len(worker.reports),
-                         "hangs": len(worker.hangs), "seconds": round(seconds, 1),
-                         "worker_seconds": round(worker.seconds, 1),
-                         "slowest_cases": [[round(t, 2), c] for t, c in slowest],
-                         "stats": dict(sorted(stats.items()))})
+    _report(
+        f"fuzz_run_{fmus['variant']}",
+        {
+            "cases": stats["cases"],
+            "crashes": len(worker.crashes),
+            "sanitizer_reports": len(worker.reports),
+            "hangs": len(worker.hangs),
+            "seconds": round(seconds, 1),
+            "worker_seconds": round(worker.seconds, 1),
+            "slowest_cases": [[round(t, 2), c] for t, c in slowest],
+            "stats": dict(sorted(stats.items())),
+        },
+    )
     assert worker.crashes == [] and worker.hangs == []
     assert worker.reports == [], worker.reports[0]
     assert stats["cases"] >= n_cases
     # the search reached every outcome the contract speaks of
-    for key in ("status 0", "theta notes", "status 2", "status 3", "discard orbit",
-                "discard rest", "discard ground", "steps ok"):
+    for key in (
+        "status 0",
+        "theta notes",
+        "status 2",
+        "status 3",
+        "discard orbit",
+        "discard rest",
+        "discard ground",
+        "steps ok",
+    ):
         assert stats[key] > 0, (key, stats)
 
 
@@ -678,33 +876,49 @@ def test_the_sanitized_children_report_a_bug(tmp_path):
     from tavtools.build_native import compile_library
 
     (tmp_path / "bug.c").write_text(
-        "#include <stdlib.h>\n__attribute__((visibility(\"default\"))) int bug(int i)\n"
-        "{ int* p = calloc(4, sizeof *p); free(p); return p[i]; }\n")
+        '#include <stdlib.h>\n__attribute__((visibility("default"))) int bug(int i)\n'
+        "{ int* p = calloc(4, sizeof *p); free(p); return p[i]; }\n"
+    )
     lib = compile_library(tmp_path, ["bug.c"], tmp_path / "bug.so", sanitize=True)
     code = f"import ctypes; ctypes.CDLL({str(lib)!r}).bug(1)"
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          env=_sanitizer_env(), timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=_sanitizer_env(),
+        timeout=60,
+    )
     assert proc.returncode != 0 and SANITIZER_REPORT.search(proc.stderr), proc.stderr[-2000:]
     assert "AddressSanitizer: heap-use-after-free" in proc.stderr, proc.stderr[-2000:]
 
 
 # -- 2. rollback ----------------------------------------------------------------------------------
 
+
 def rollback_ops(scale, long=True):
     slot, blob = st.integers(0, 2), st.sampled_from(["a", "b"])
     return weighted(
         (6, st.tuples(st.just("step"), log_uniform(1e-3, 2.0).map(lambda h: h * scale))),
         (1, st.tuples(st.just("step"), steps(scale, long))),
-        (3, st.sampled_from(INPUTS).flatmap(lambda n: st.tuples(st.just("set"), st.just(n),
-                                                                VALID[n]))),
-        (1, st.sampled_from(INPUTS).flatmap(lambda n: st.tuples(st.just("set"), st.just(n),
-                                                                wild(n)))),
+        (
+            3,
+            st.sampled_from(INPUTS).flatmap(
+                lambda n: st.tuples(st.just("set"), st.just(n), VALID[n])
+            ),
+        ),
+        (
+            1,
+            st.sampled_from(INPUTS).flatmap(
+                lambda n: st.tuples(st.just("set"), st.just(n), wild(n))
+            ),
+        ),
         (2, st.tuples(st.just("get"), slot)),
         (2, st.tuples(st.just("restore"), slot)),
         (1, st.tuples(st.just("ser"), slot, blob)),
         (1, st.tuples(st.just("deser"), blob)),
         (1, st.tuples(st.just("fresh"), blob)),
-        (1, st.tuples(st.just("bad"), st.sampled_from(CORRUPTIONS))))
+        (1, st.tuples(st.just("bad"), st.sampled_from(CORRUPTIONS))),
+    )
 
 
 @st.composite
@@ -735,8 +949,10 @@ def test_rollback_replays_bit_identically(fmus):
     def prop(case):
         case = dict(case, id=worker.cases)
         res = worker.run(case)
-        assert res is not None, f"the worker crashed or hung on {json.dumps(case)}: " \
-                                f"{(worker.crashes or worker.hangs)[-1]}"
+        assert res is not None, (
+            f"the worker crashed or hung on {json.dumps(case)}: "
+            f"{(worker.crashes or worker.hangs)[-1]}"
+        )
         assert "harness_error" not in res, res["harness_error"]
         stats["cases"] += 1
         stats["steps"] += res["steps"]
@@ -760,12 +976,17 @@ def test_rollback_replays_bit_identically(fmus):
         prop()
     finally:
         worker.close()
-    _report(f"fuzz_rollback_{fmus['variant']}", {"cases": stats["cases"],
-                              "crashes": len(worker.crashes),
-                              "sanitizer_reports": len(worker.reports),
-                              "hangs": len(worker.hangs),
-                              "seconds": round(time.perf_counter() - t0, 1),
-                              "stats": dict(sorted(stats.items()))})
+    _report(
+        f"fuzz_rollback_{fmus['variant']}",
+        {
+            "cases": stats["cases"],
+            "crashes": len(worker.crashes),
+            "sanitizer_reports": len(worker.reports),
+            "hangs": len(worker.hangs),
+            "seconds": round(time.perf_counter() - t0, 1),
+            "stats": dict(sorted(stats.items())),
+        },
+    )
     assert worker.crashes == [] and worker.hangs == []
     assert worker.reports == [], worker.reports[0]
     assert stats["cases"] >= n_cases
@@ -779,7 +1000,7 @@ LONG_N, LONG_H = 1_000_000, 2e-5  # tau 0 -> 20 of a weak-thrust glide (rest at 
 LONG_PARAMS = {"dynamics": 1, "upsilon_0": 10.0, "Lambda": 5.0, "eta": 0.1}  # i_sp 10, v_o 19.4
 LONG_SCHEDULE = [[250_000, 0.0], [500_000, 0.1], [750_000, 0.05]]  # eta switched at these steps
 LONG_REL = 1e-9  # relative error allowed against the chained closed forms
-RSS_GROWTH = 5 * 2 ** 20  # bytes, after the warm-up (the first 1% of the steps)
+RSS_GROWTH = 5 * 2**20  # bytes, after the warm-up (the first 1% of the steps)
 
 
 def chained_closed_forms(tau, v0, Lam, etas, i_sp=10.0, v_o=19.4):
@@ -804,8 +1025,17 @@ def test_million_steps_hold_memory_and_accuracy(fmus):
     the first 1% within 5 MB, the time exactly the master's and upsilon, Delta, m/m0 within
     1e-9 relative of the closed forms chained at the switches."""
     every = 10_000
-    r = run_script("long_run.py", fmus["tav_dir"], LONG_N, LONG_H, json.dumps(LONG_PARAMS), every,
-                   json.dumps(LONG_SCHEDULE), cwd=HERE, env=fmus["env"])
+    r = run_script(
+        "long_run.py",
+        fmus["tav_dir"],
+        LONG_N,
+        LONG_H,
+        json.dumps(LONG_PARAMS),
+        every,
+        json.dumps(LONG_SCHEDULE),
+        cwd=HERE,
+        env=fmus["env"],
+    )
     assert r["statuses"] == {} and r["log"] == []
     rss = {int(k): v for k, v in r["rss"].items()}
     warm = rss[LONG_N // 100]
@@ -819,12 +1049,18 @@ def test_million_steps_hold_memory_and_accuracy(fmus):
         ref = chained_closed_forms(tau, LONG_PARAMS["upsilon_0"], LONG_PARAMS["Lambda"], etas)
         for name, got, exp in zip(worst, (v, d, m), ref):
             worst[name] = max(worst[name], abs(got - exp) / abs(exp))
-    _report("long_run", {"steps": LONG_N, "seconds": round(r["_seconds"], 1),
-                         "us_per_step": round(r["us_per_step"], 2),
-                         "rss_mb": {k: round(v / 2 ** 20, 2) for k, v in sorted(rss.items())},
-                         "rss_growth_after_warmup_bytes": growth,
-                         "max_rel_error": {k: float(f"{v:.3g}") for k, v in worst.items()}})
-    assert growth <= RSS_GROWTH, f"RSS grew by {growth / 2 ** 20:.2f} MB after the warm-up"
+    _report(
+        "long_run",
+        {
+            "steps": LONG_N,
+            "seconds": round(r["_seconds"], 1),
+            "us_per_step": round(r["us_per_step"], 2),
+            "rss_mb": {k: round(v / 2**20, 2) for k, v in sorted(rss.items())},
+            "rss_growth_after_warmup_bytes": growth,
+            "max_rel_error": {k: float(f"{v:.3g}") for k, v in worst.items()},
+        },
+    )
+    assert growth <= RSS_GROWTH, f"RSS grew by {growth / 2**20:.2f} MB after the warm-up"
     assert max(worst.values()) <= LONG_REL, worst
 
 
@@ -835,19 +1071,22 @@ MULTI = {
         {"dynamics": 1, "upsilon_0": 5.0, "Lambda": 2.0},  # driven by Propulsion
         {"dynamics": 2, "upsilon_0": 8.0, "Lambda": 4.0, "eta": 0.3, "i_sp": 5.0},
         {"dynamics": 3, "upsilon_0": 10.0, "Lambda": 2.0, "theta_0": -0.05},
-        {"dynamics": 3, "upsilon_0": 12.0, "Lambda": 3.0, "eta": 0.5, "mu_0": 0.002,
-         "rtol": 1e-10},
+        {"dynamics": 3, "upsilon_0": 12.0, "Lambda": 3.0, "eta": 0.5, "mu_0": 0.002, "rtol": 1e-10},
         {"planet": 1, "dynamics": 1, "V_0": 5000.0, "Lambda": 2.0, "eta": 0.2},
         {"planet": 2, "dynamics": 3, "V_0": 3000.0, "h_0": 30000.0, "Lambda": 1.5},
         {"planet": 3, "dynamics": 2, "V_0": 6000.0, "Lambda": 3.0, "eta": 0.1},
         {"planet": 4, "dynamics": 1, "V_0": 1500.0, "Lambda": 2.0},
     ],
     "prop": {"eta_0": 0.8, "burnout_mass_ratio": 0.5},
-    "coupled": 0, "h": 0.05, "n": 100,
+    "coupled": 0,
+    "h": 0.05,
+    "n": 100,
     # fmpy only (libcosim runs the initial values): abrupt input changes, and TAV 2 boosted to
     # orbit (Discard at step ~61) while the others fly on
-    "changes": {"30": [[1, "Lambda", 2.5], [4, "eta", 0.0]],
-                "60": [[2, "eta", 100.0], [7, "Lambda", 3.0]]},
+    "changes": {
+        "30": [[1, "Lambda", 2.5], [4, "eta", 0.0]],
+        "60": [[2, "eta", 100.0], [7, "Lambda", 3.0]],
+    },
 }
 
 
@@ -878,12 +1117,18 @@ def test_eight_tavs_and_propulsion_in_one_process_equal_their_solo_runs(fmus, ho
             assert statuses[i] == [OK] * n, (i, statuses[i])
     else:
         assert all(len(r) == n for r in rows.values())
-    _report(f"multi_{host}", {"instances": len(MULTI["tavs"]) + 1, "steps": n,
-                              "seconds": round(time.perf_counter() - t0, 1)})
+    _report(
+        f"multi_{host}",
+        {
+            "instances": len(MULTI["tavs"]) + 1,
+            "steps": n,
+            "seconds": round(time.perf_counter() - t0, 1),
+        },
+    )
 
 
 CYCLES = 100
-CYCLE_RSS = 4 * 2 ** 20  # bytes, fmpy, cycles 10 -> 100
+CYCLE_RSS = 4 * 2**20  # bytes, fmpy, cycles 10 -> 100
 
 
 @pytest.mark.parametrize("host", ["fmpy", "libcosim"])
@@ -901,20 +1146,26 @@ def test_hundred_instantiate_free_cycles_of_both_fmus(fmus, host):
     assert r["cycles"] == CYCLES and r["statuses"] == ["0"]
     assert {k: len(v) for k, v in r["finals"].items()} == {"1": 1, "2": 1, "3": 1}
     growth = r["rss"][-1] - r["rss"][9]
-    _report(f"cycles_{host}_{fmus['variant']}", {
-        "cycles": CYCLES, "seconds": round(r["_seconds"], 1), "rss_growth_after_10_bytes": growth,
-        "per_cycle_bytes": round(growth / (CYCLES - 10)),
-        "pythonfmu_export_copies": r["inner_copies"]})
+    _report(
+        f"cycles_{host}_{fmus['variant']}",
+        {
+            "cycles": CYCLES,
+            "seconds": round(r["_seconds"], 1),
+            "rss_growth_after_10_bytes": growth,
+            "per_cycle_bytes": round(growth / (CYCLES - 10)),
+            "pythonfmu_export_copies": r["inner_copies"],
+        },
+    )
     if host == "fmpy":
-        assert growth <= CYCLE_RSS, f"RSS grew by {growth / 2 ** 20:.2f} MB"
+        assert growth <= CYCLE_RSS, f"RSS grew by {growth / 2**20:.2f} MB"
         # pythonfmu's binary, loaded once per FMU however many instances (the native TAV.fmu
         # has none: the copy counted is Propulsion's)
         assert r["inner_copies"] == (2 if fmus["variant"] == "pythonfmu" else 1)
     else:
-        assert growth <= (CYCLES - 10) * 2 ** 20, f"RSS grew by {growth / 2 ** 20:.2f} MB"
+        assert growth <= (CYCLES - 10) * 2**20, f"RSS grew by {growth / 2**20:.2f} MB"
 
 
-RAW_RSS = 64 * 2 ** 10  # bytes, cycles 10 -> 100: a native instance holds 4.3 KB, so a leaked
+RAW_RSS = 64 * 2**10  # bytes, cycles 10 -> 100: a native instance holds 4.3 KB, so a leaked
 # instance per cycle would add ~390 KB (measured: 4-12 KB, Python's own pages)
 
 
@@ -923,19 +1174,24 @@ def _rss_env(env):
     so that RSS measures what the FMU keeps, not what ASan holds back to catch a late use."""
     if env is None:
         return None
-    return dict(env, ASAN_OPTIONS=env["ASAN_OPTIONS"] + ":quarantine_size_mb=0:"
-                                                       "thread_local_quarantine_size_kb=0")
+    return dict(
+        env,
+        ASAN_OPTIONS=env["ASAN_OPTIONS"] + ":quarantine_size_mb=0:"
+        "thread_local_quarantine_size_kb=0",
+    )
 
 
 def test_hundred_raw_instantiate_free_cycles_keep_rss_flat(fmus):
     """TAV alone, through its binary's fmi2* functions (ctypes, the library loaded once,
     nothing of Python made per cycle): 100 cycles of instantiate, initialise, three steps, read
     every Real, terminate, free; the same values every cycle and RSS flat after 10 cycles."""
-    r = run_script("cycles.py", "raw", fmus["tav_dir"], "-", CYCLES, cwd=HERE,
-                   env=_rss_env(fmus["env"]))
+    r = run_script(
+        "cycles.py", "raw", fmus["tav_dir"], "-", CYCLES, cwd=HERE, env=_rss_env(fmus["env"])
+    )
     assert r["cycles"] == CYCLES and r["statuses"] == ["0"]
     assert {k: len(v) for k, v in r["finals"].items()} == {"1": 1, "2": 1, "3": 1}
     growth = r["rss"][-1] - r["rss"][9]
-    _report(f"cycles_raw_{fmus['variant']}", {"cycles": CYCLES,
-                                              "rss_growth_after_10_bytes": growth})
-    assert growth <= RAW_RSS, f"RSS grew by {growth / 2 ** 10:.0f} KB"
+    _report(
+        f"cycles_raw_{fmus['variant']}", {"cycles": CYCLES, "rss_growth_after_10_bytes": growth}
+    )
+    assert growth <= RAW_RSS, f"RSS grew by {growth / 2**10:.0f} KB"

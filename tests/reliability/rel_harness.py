@@ -9,6 +9,7 @@ Statuses: fmpy returns the status of a call up to fmi2Warning and raises FMICall
 are used where fmpy's convenience methods drop the return value (doStep, setReal), so Warning is
 seen too.
 """
+
 import math
 import os
 import sys
@@ -64,8 +65,12 @@ class Instance:
         self.name = name or f"i{_COUNTER[0]}"
         self.log = LOGS.setdefault(self.name, [])
         del self.log[:]
-        self.fmu = FMU2Slave(guid=model.md.guid, unzipDirectory=model.dir,
-                             modelIdentifier=model.id, instanceName=self.name)
+        self.fmu = FMU2Slave(
+            guid=model.md.guid,
+            unzipDirectory=model.dir,
+            modelIdentifier=model.id,
+            instanceName=self.name,
+        )
         self._cb = fmi2_callbacks()  # the FMU keeps a pointer to it for the instance's life
         self.fmu.instantiate(loggingOn=logging_on, callbacks=self._cb)
         self.alive = True
