@@ -12,6 +12,7 @@ back to SI through the planet's scales.
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -570,39 +571,7 @@ def test_speed_of_sound_of_the_atmosphere_in_use():
 
 # ---- the C twin of the level-4 kernel ------------------------------------------------------------
 
-C_DRIVER = r"""
-#include "tav_dop853.c"
-#include <stdio.h>
-
-/* the right-hand side of the Python side below, in the same operations */
-static void fun(const void* ctx, const double* y, double* f)
-{
-    (void)ctx;
-    for (int i = 0; i < 5; i++) {
-        f[i] = y[(i + 1) % 5] * 0.3 - 0.2 * y[i] + 0.1 * i + y[i] * y[(i + 2) % 5] * 0.01;
-    }
-}
-
-int main(void)
-{
-    const double y[5] = {0.3, -0.5, 2.0, 0.0, -1.25};
-    double f[5], y_new[5], K[TAV_N_STAGES - 1][TAV_NMAX], f_new[5], F[TAV_NMAX][TAV_NF];
-    fun(0, y, f);
-    const double err = tav_step_5_5(fun, 0, y, f, 0.37, 1e-15, 1e-12, y_new, K);
-    fun(0, y_new, f_new);
-    tav_dense_5_5(fun, 0, y, y_new, f, f_new, K, 0.37, F);
-    printf("%a\n", err);
-    for (int i = 0; i < 5; i++) {
-        printf("%a\n", y_new[i]);
-    }
-    for (int i = 0; i < 5; i++) {
-        for (int c = 0; c < TAV_NF; c++) {
-            printf("%a\n", F[i][c]);
-        }
-    }
-    return 0;
-}
-"""
+C_DRIVER = Path(__file__).resolve().parent / "c_host" / "level4_kernel_driver.c"
 
 
 def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path):
@@ -619,7 +588,7 @@ def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path)
     if not any(shutil.which(c) for c in ("cc", "gcc", "clang")):
         pytest.skip("no C compiler on PATH")
     (tmp_path / "tav_constants.h").write_text(constants_header())
-    (tmp_path / "driver.c").write_text(C_DRIVER)
+    (tmp_path / "driver.c").write_text(C_DRIVER.read_text())
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
     exe = tmp_path / "driver"
     subprocess.run(
