@@ -36,6 +36,7 @@ from tavmodel import parameters as P
 from tavmodel import planets
 from tavmodel.codes import ATMOSPHERE_NAMES, SPHERICAL
 from tavmodel.planet_flight import PlanetFlight
+from tavmodel.scales import drag_deceleration
 
 from .limits import Limits
 from .mission import Mission, MissionError, finish, mission_from_dict, read_toml
@@ -214,7 +215,7 @@ def fly(planet: planets.Planet, mission: Mission, s: Setting) -> Row:
     samples = []
 
     def sample():
-        samples.append((f.t, f.V, f.h, f.D, f.mu * f.upsilon**2, f.q))
+        samples.append((f.t, f.V, f.h, f.D, drag_deceleration(f.mu, f.upsilon), f.q))
 
     sample()
     on_grid = set(grid)

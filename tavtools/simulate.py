@@ -23,9 +23,6 @@ from .model_description import input_names, output_names, read_model_description
 
 PathLike = Union[str, Path]
 
-#: the FMU's `event` output: how a flight stopped (tavmodel.codes)
-EVENT_NAMES = EVENTS
-
 
 class SimulationError(RuntimeError):
     """The FMU refused or failed: one line, with the FMU's own error message when it logged one."""
@@ -182,7 +179,7 @@ def stop_summary(result: np.ndarray, mission: Mission) -> str:
     ev = int(last["event"]) if "event" in result.dtype.names else 0
     unit = mission.time_unit
     if ev:
-        head = f"{EVENT_NAMES.get(ev, ev)} at t = {last['event_time']:.6g} {unit}"
+        head = f"{EVENTS.get(ev, ev)} at t = {last['event_time']:.6g} {unit}"
     else:
         head = f"flying at t = {last['time']:.6g} {unit} (stop_time)"
     parts = [

@@ -37,12 +37,14 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
+from tavmodel.codes import EVENTS
+
 from . import interrupt
 from . import progress as _progress
 from .limits import Limits
 from .mission import PLANET_NAME, Mission, finish
 from .model_description import table_units
-from .simulate import EVENT_NAMES, SimulationError, run_fmpy
+from .simulate import SimulationError, run_fmpy
 
 PathLike = Union[str, Path]
 OnResult = Optional[Callable[[int, dict], Any]]
@@ -481,7 +483,7 @@ def summary_row(mission: Mission, outcome: dict) -> dict:
         ev = int(last["event"])
         row.update(
             event=ev,
-            stop=EVENT_NAMES.get(ev, str(ev)),
+            stop=EVENTS.get(ev, str(ev)),
             t_end=float(last["event_time"]) if ev else float(last["time"]),
             time_unit=mission.time_unit,
             **{
