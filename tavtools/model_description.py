@@ -4,6 +4,7 @@ its variables by name and causality, the units of a simulation table, and `tav i
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any, Optional, Sequence, Union
 
@@ -20,27 +21,44 @@ class ModelDescriptionError(ValueError):
     """A modelDescription.xml that fmpy cannot read: one line naming the FMU."""
 
 
-def read_model_description(fmu: PathLike, limits: Optional[Limits] = None) -> Any:
-    """fmpy's ModelDescription of a .fmu file (checked as an untrusted archive first) or an
-    extracted FMU directory; every error names the file."""
-    from fmpy import read_model_description as fmpy_read
-
+def checked_source(fmu: PathLike, limits: Optional[Limits] = None) -> Any:
+    """The FMU as fmpy may read it: an extracted FMU folder's path, or a .fmu file's bytes
+    (io.BytesIO), read once with a bound and checked as an untrusted archive, so that what is
+    parsed is what was checked (the path is not opened again, where it could have changed)."""
     from . import archives
 
     path = Path(fmu)
     if not path.exists():
         raise FileNotFoundError(f"FMU {str(fmu)!r} not found (build it with `tav build`)")
-    if path.is_file():
-        with archives.open_zip(path, f"FMU {fmu}", limits) as z:
-            archives.check(z, f"FMU {fmu}", limits)
-            if "modelDescription.xml" not in z.namelist():
-                raise archives.ArchiveError(
-                    f"FMU {fmu}: not an FMU (no modelDescription.xml at its root)"
-                )
-    elif not (path / "modelDescription.xml").is_file():
-        raise FileNotFoundError(f"FMU folder {str(fmu)!r} has no modelDescription.xml")
+    if path.is_dir():
+        if not (path / "modelDescription.xml").is_file():
+            raise FileNotFoundError(f"FMU folder {str(fmu)!r} has no modelDescription.xml")
+        return str(path)
+    source = io.BytesIO(archives.read_bounded(path, f"FMU {fmu}", limits))
+    with archives.open_zip(source, f"FMU {fmu}", limits) as z:
+        archives.check(z, f"FMU {fmu}", limits)
+        if "modelDescription.xml" not in z.namelist():
+            raise archives.ArchiveError(
+                f"FMU {fmu}: not an FMU (no modelDescription.xml at its root)"
+            )
+    source.seek(0)
+    return source
+
+
+def read_model_description(
+    fmu: PathLike, limits: Optional[Limits] = None, source: Any = None
+) -> Any:
+    """fmpy's ModelDescription of a .fmu file (checked as an untrusted archive first) or an
+    extracted FMU directory; every error names the file. source is what
+    :func:`checked_source` gave for fmu, when the caller has it already."""
+    from fmpy import read_model_description as fmpy_read
+
+    if source is None:
+        source = checked_source(fmu, limits)
+    elif hasattr(source, "seek"):
+        source.seek(0)
     try:
-        return fmpy_read(str(path))
+        return fmpy_read(source)
     except Exception as e:  # lxml and fmpy's own checks: say which file
         msg = " ".join(str(e).split()) or type(e).__name__
         raise ModelDescriptionError(
@@ -78,7 +96,11 @@ def info_lines(
     """`fmpy info`-like text: the model, its default experiment, the variables and limits."""
     from fmpy import supported_platforms
 
-    md = read_model_description(fmu, limits)
+    source = checked_source(fmu, limits)
+    md = read_model_description(fmu, limits, source)
+    if hasattr(source, "seek"):
+        source.seek(0)
+    platforms = supported_platforms(source) if hasattr(source, "seek") else ["(extracted)"]
     de = md.defaultExperiment
     kinds = [k for k in ("coSimulation", "modelExchange") if getattr(md, k) is not None]
     lines = ["", "Model Info", ""]
@@ -92,7 +114,7 @@ def info_lines(
         ("Description", md.description),
         (
             "Platforms",
-            ", ".join(supported_platforms(str(fmu))) if Path(fmu).is_file() else "(extracted)",
+            ", ".join(platforms),
         ),
         ("Variables", len(md.modelVariables)),
         ("Generation Tool", md.generationTool),

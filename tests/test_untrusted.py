@@ -377,6 +377,25 @@ def test_ssp_build_packs_the_bytes_it_checked(fmus, tmp_path):
             assert z.read(f"resources/{name}") == data, name
 
 
+def test_tav_info_parses_the_bytes_it_checked(fmus, tmp_path):
+    """`tav info` reads an FMU once: from a named pipe, which gives its bytes once, it still
+    prints the model and its platform (a second open of the path after the check would block
+    on the pipe and find nothing)."""
+    work, tmp = user_tree(tmp_path)
+    os.mkfifo(work / "TAV.fmu")
+    blob = (fmus / "TAV.fmu").read_bytes()
+
+    def feed():
+        with open(work / "TAV.fmu", "wb") as f:
+            f.write(blob)
+
+    threading.Thread(target=feed, daemon=True).start()
+    p = tav("info", "TAV.fmu", cwd=work, tmpdir=tmp, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert re.search(r"Model Name\s+TAV\b", p.stdout), p.stdout
+    assert re.search(r"Platforms\s+linux64", p.stdout), p.stdout
+
+
 @pytest.mark.parametrize("importer", ["libcosim", "fmpy"])
 def test_a_valid_run_writes_only_into_its_output_folder(fmus, tmp_path, importer):
     work, tmp = user_tree(tmp_path)
