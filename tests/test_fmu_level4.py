@@ -17,6 +17,7 @@ import math
 import pytest
 
 from fmu_harness import DISCARD, ERROR, OK, TERMINATED, Instance, extracted, status_of
+from fmu_src import interface
 from tavmodel import planets
 from tavmodel.codes import EVENT_CODES
 from tavmodel.planet_flight import PlanetFlight
@@ -26,21 +27,20 @@ START = dict(planet=1, dynamics=4, V_0=6000.0, h_0=80000.0, theta_0=0.0, Lambda=
 #: (time [s], inputs set at that communication point): the engine off, then more lift
 CHANGES = {100.0: dict(eta=0.0), 400.0: dict(Lambda=1.5)}
 STEP = 10.0
-OUTPUTS = (
-    "upsilon",
-    "theta",
-    "mu",
-    "Delta",
-    "mass_ratio",
-    "load_factor",
-    "tau",
-    "V",
-    "h",
-    "D",
-    "q",
-    "Mach",
-    "event",
-)
+#: every output of the FMU, from its interface table
+OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
+
+
+def _library_outputs(f, reason=None):
+    """The FMU's outputs as PlanetFlight f gives them: the event as its code, and event_time
+    -1 while flying (the FMU starts at t = 0, so f.event_time is the FMU's time then)."""
+    special = {
+        "event": EVENT_CODES.get(reason, 0),
+        "event_time": -1.0 if f.event_time is None else f.event_time,
+    }
+    return [special[n] if n in special else getattr(f, n) for n in OUTPUTS]
+
+
 SETTINGS = [(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]
 
 
@@ -87,8 +87,7 @@ def _fly_both(s, f, step=STEP, changes=CHANGES, max_steps=2000):
         stopped = _stopped(s, status, flags)
         reason = f.advance(t + step)
         assert stopped is (reason is not None), (t, reason)
-        lib = [getattr(f, n) for n in OUTPUTS[:-1]] + [EVENT_CODES.get(reason, 0)]
-        assert s.values(OUTPUTS) == lib, t
+        assert s.values(OUTPUTS) == _library_outputs(f, reason), t
         if stopped:
             assert s.get("event_time") == f.t == _last_successful_time(s, flags)
             assert t < f.t < t + step
@@ -101,7 +100,7 @@ def test_an_earth_glide_at_dynamics_4_is_planetflight_s_bit_for_bit(fmu_dir, rot
     s = Instance(fmu_dir, rotation=rotation, atmosphere=atmosphere, **START)
     f = _library(rotation, atmosphere)
     assert s.exit() == OK, s.errors()
-    assert s.values(OUTPUTS) == [getattr(f, n) for n in OUTPUTS[:-1]] + [0]
+    assert s.values(OUTPUTS) == _library_outputs(f)
     assert _fly_both(s, f) == "ground"
     assert s.get("event") == 3 and 0.0 <= s.get("h") < 1e-6  # the ground is h = 0
     s.close()
