@@ -101,6 +101,7 @@ nav:
       - tavmodel.codes: api/codes.md
       - tavmodel.checks: api/checks.md
       - fmu_src (the FMUs' Python code): api/fmu_src.md
+      - tavfmi (the FMUs' FMI layer): api/tavfmi.md
   - Design decisions: design-decisions.md
   - Changelog: changelog.md
   - References: references.md
