@@ -12,7 +12,13 @@ each FMI version's rules with the exact event time, the refusals (fmi2Error/fmi3
 naming the parameter, its value and why, the instance kept), and rollback.
 """
 
+import csv
 import math
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -232,3 +238,37 @@ def test_a_level4_state_replays_bit_for_bit(fmu_dir):
         replay.append(s.outputs())
     assert replay == run
     s.close()
+
+
+def test_the_fmpy_simulate_command_of_the_docs_flies_planetflight_s_flight(fmu, tmp_path):
+    """The `fmpy simulate` command that docs/fidelity.md shows, run as printed (on this
+    version's TAV.fmu): every row of its table is PlanetFlight's at that time, bit for bit."""
+    root = Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "fidelity.md").read_text()
+    block = re.search(r"```bash\n(fmpy simulate build/TAV\.fmu .*?)```", page, re.S).group(1)
+    argv = shlex.split(block.replace("\\\n", " "))
+    assert argv[:3] == ["fmpy", "simulate", "build/TAV.fmu"]
+    out = tmp_path / "out.csv"
+    fmpy = Path(sys.executable).with_name("fmpy")
+    cmd = [str(fmpy), "simulate", str(fmu), *argv[3:], "--output-file", str(out)]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    integers = {v.name for v in interface.VARIABLES if v.type == "Integer"}
+    cut = argv.index("--stop-time")
+    pairs = argv[argv.index("--start-values") + 1 : cut]
+    kw = {k: (int if k in integers else float)(v) for k, v in zip(pairs[::2], pairs[1::2])}
+    stop = float(argv[cut + 1])
+    step = float(argv[argv.index("--output-interval") + 1])
+    planet = planets.get(kw.pop("planet"))
+    f = PlanetFlight(planet, **kw)
+    with open(out, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == round(stop / step) + 1
+    for i, row in enumerate(rows):
+        t = float(row["time"])
+        assert t == i * step
+        if t > 0.0:
+            f.advance(t)
+        expected = _library_outputs(f)
+        got = [float(row[n]) for n in OUTPUTS]
+        assert got == expected, t
