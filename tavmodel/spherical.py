@@ -479,18 +479,50 @@ def _hermite_powers(y0, y1, m0, m1):
     return y0, m0, 3.0 * (y1 - y0) - 2.0 * m0 - m1, 2.0 * (y0 - y1) + m0 + m1
 
 
-def _cubic_cells(z, y, dy, H, shift, columns=()):
-    """The Hermite cubic through nodes z (m, sorted; a breakpoint may be listed twice) with
-    values y and slopes dy (1/m), found by cell: (zeta of the first node, cells per unit zeta,
-    a tuple per cell). The cells are the smallest spacing wide, so each lies in one table
-    interval (the one bisect_right finds at its start, as atmosphere.py), and hold that
-    interval's (zeta_i, 1/its length in zeta, c0 + shift, c1, c2, c3), then (value, difference
-    to the next node) of each of columns, for a linear interpolation in the same fraction t."""
+def cubic_table(
+    z: Tuple[float, ...],
+    y: Tuple[float, ...],
+    dy: Tuple[float, ...],
+    H: float,
+    columns: Tuple[Tuple[float, ...], ...] = (),
+) -> Tuple[float, float, List[Optional[Tuple[float, ...]]], List[int]]:
+    """The Hermite cubic through nodes z with values y and slopes dy, prepared to be found by
+    cell (the mu-ratio functions below, and the native FMU's twin of them, which
+    fmu_native/sphere_tables.py writes from this).
+
+    The cells are the smallest spacing wide, so each lies in one table interval (the one
+    bisect_right finds at its start, as atmosphere.py). Each interval of positive length holds
+    (zeta_i, 1/its length in zeta, c0, c1, c2, c3), the cubic as c0 + t (c1 + t (c2 + t c3))
+    in its fraction t, then (value, difference to the next node) of each of columns, for a
+    linear interpolation in the same t.
+
+    Parameters
+    ----------
+    z : tuple of float
+        The nodes [m], sorted; a breakpoint may be listed twice (a zero-length interval).
+    y, dy : tuple of float
+        The values at the nodes and their slopes [1/m].
+    H : float
+        The scale height [m] that zeta = z/H is measured in.
+    columns : tuple of tuple of float
+        Further node values, interpolated linearly.
+
+    Returns
+    -------
+    tuple
+        (zeta of the first node, cells per unit zeta, the intervals (None for a zero-length
+        one), the interval of each cell).
+
+    Raises
+    ------
+    ValueError
+        A node not on a multiple of the smallest spacing.
+    """
     width = min(b - a for a, b in zip(z, z[1:]) if b > a)
     n = round((z[-1] - z[0]) / width)
     if any(abs((zi - z[0]) / width - round((zi - z[0]) / width)) > 1e-9 for zi in z):
         raise ValueError("the table's nodes are not on multiples of its smallest spacing")
-    intervals = []
+    intervals: List[Optional[Tuple[float, ...]]] = []
     for i in range(len(z) - 1):
         h = z[i + 1] - z[i]
         if h <= 0.0:
@@ -498,19 +530,50 @@ def _cubic_cells(z, y, dy, H, shift, columns=()):
             continue
         c0, c1, c2, c3 = _hermite_powers(y[i], y[i + 1], dy[i] * h, dy[i + 1] * h)
         linear = [x for col in columns for x in (col[i], col[i + 1] - col[i])]
-        intervals.append((z[i] / H, H / h, c0 + shift, c1, c2, c3, *linear))
-    cell = [min(bisect_right(z, z[0] + c * width) - 1, len(z) - 2) for c in range(n)]
-    return z[0] / H, H / width, [intervals[i] for i in cell]
+        intervals.append((z[i] / H, H / h, c0, c1, c2, c3, *linear))
+    cells = [min(bisect_right(z, z[0] + c * width) - 1, len(z) - 2) for c in range(n)]
+    return z[0] / H, H / width, intervals, cells
+
+
+def _cubic_cells(table, shift):
+    """The cells of a cubic_table with c0 + shift (the ballistic coefficient's ln k) in each."""
+    zeta0, per_zeta, intervals, cells = table
+    shifted = [None if iv is None else (iv[0], iv[1], iv[2] + shift, *iv[3:]) for iv in intervals]
+    return zeta0, per_zeta, [shifted[i] for i in cells]
+
+
+def tabulated_tables(a: "atm.TabulatedAtmosphere", H: float) -> Tuple[Any, ...]:
+    """What mu_at of a TabulatedAtmosphere is made of before the ballistic coefficient enters
+    (fmu_native/sphere_tables.py writes the native FMU's copy from it).
+
+    Parameters
+    ----------
+    a : TabulatedAtmosphere
+        The atmosphere.
+    H : float
+        The reference scale height [m] of zeta.
+
+    Returns
+    -------
+    tuple
+        (cubic_table of ln p with the columns Z and T, bottom, top): beyond the table, isothermal
+        with the end's local scale height, each end as (ln p there, z/H_end, H/H_end, Z T
+        there), so that mu = exp(ln p + ln(k/R_s) + z/H_end - zeta H/H_end - ln m)/(Z T).
+    """
+    z, lnp, Z, T = a._z, a._lnp, a._Z, a._T
+    table = cubic_table(z, lnp, a._dlnp, H, (Z, T))
+    bottom = (lnp[0], z[0] / a.H_bottom, H / a.H_bottom, Z[0] * T[0])
+    top = (lnp[-1], z[-1] / a.H_top, H / a.H_top, Z[-1] * T[-1])
+    return table, bottom, top
 
 
 def _tabulated_mu(a, H, k):
-    z, lnp, Z, T = a._z, a._lnp, a._Z, a._T
     lnk = math.log(k / a.R_s)  # rho = p/(Z R_s T)
-    zeta0, per_zeta, table = _cubic_cells(z, lnp, a._dlnp, H, lnk, (Z, T))
+    cubic, b, t = tabulated_tables(a, H)
+    zeta0, per_zeta, table = _cubic_cells(cubic, lnk)
     n = len(table)
-    # beyond the table: isothermal with the end's local scale height (TabulatedAtmosphere)
-    bottom = (lnp[0] + lnk + z[0] / a.H_bottom, H / a.H_bottom, Z[0] * T[0])
-    top = (lnp[-1] + lnk + z[-1] / a.H_top, H / a.H_top, Z[-1] * T[-1])
+    bottom = (b[0] + lnk + b[1], b[2], b[3])
+    top = (t[0] + lnk + t[1], t[2], t[3])
 
     def mu_at(zeta, lnm):
         c = int((zeta - zeta0) * per_zeta) if zeta >= zeta0 else -1
@@ -528,28 +591,55 @@ def _tabulated_mu(a, H, k):
     return mu_at
 
 
-def _us1976_mu(H, k):
-    """US 1976's density (atmosphere.US1976.density) times k e^-lnm: the closed-form layers in
-    geopotential to 86 km (each layer's base on a whole km of geopotential, so its index is
-    the km), the ln rho Hermite of the high-altitude table above; below 0 the lowest layer
-    continued, above 1000 km ln rho continued with its top slope."""
-    r0, m0_r = atm.R0, atm.M0 / atm.R_STAR
+def us1976_tables(H: float) -> Tuple[Any, ...]:
+    """What mu_at of US 1976 is made of before the ballistic coefficient enters
+    (fmu_native/sphere_tables.py writes the native FMU's copy from it).
+
+    Parameters
+    ----------
+    H : float
+        The reference scale height [m] of zeta.
+
+    Returns
+    -------
+    tuple
+        (km, layers, zeta_86, cubic, top): km[i] the layer of geopotential km i below 86 km
+        (each layer's base on a whole km); each layer (H_b, L_b, P_b M0/R*, T_b, a) with
+        a = -g0 M0/(R* T_b) (the ln rho slope of an isothermal layer, L_b = 0) or
+        -g0 M0/(R* L_b) (the exponent of T_M/T_b); zeta_86 = 86 km / H; the cubic_table of
+        ln rho above; top = (ln rho at 1000 km, its slope times 1000 km, the slope times H).
+    """
+    m0_r = atm.M0 / atm.R_STAR
     km = [0] * 86  # geopotential km -> layer (84.852 km at 86 km geometric)
     for b, base in enumerate(atm._H_BASE):
         for i in range(int(base / 1000.0), 86):
             km[i] = b
     layers = []
     for H_b, T_b, P_b, L_b in zip(atm._H_BASE, atm._T_BASE, atm._P_BASE, atm._LAPSE):
-        if L_b == 0.0:  # rho = P_b exp(-GMR (Hg - H_b)/T_b) M0/(R* T_b): (ln q, slope)
-            layers.append((H_b, 0.0, math.log(P_b * m0_r * k / T_b), -atm._GMR / T_b, 0.0))
-        else:  # rho = P_b (T_M/T_b)^(-GMR/L_b) M0/(R* T_M)
-            layers.append((H_b, L_b, P_b * m0_r * k, T_b, -atm._GMR / L_b))
-    zeta_86 = atm._Z_86 / H
+        a = -atm._GMR / T_b if L_b == 0.0 else -atm._GMR / L_b
+        layers.append((H_b, L_b, P_b * m0_r, T_b, a))
     z, lnr, dlnr = atm._TZ, atm._TLNR, atm._TDLNR
+    top = (lnr[-1], dlnr[-1] * z[-1], dlnr[-1] * H)
+    return km, layers, atm._Z_86 / H, cubic_table(z, lnr, dlnr, H), top
+
+
+def _us1976_mu(H, k):
+    """US 1976's density (atmosphere.US1976.density) times k e^-lnm: the closed-form layers in
+    geopotential to 86 km (each layer's base on a whole km of geopotential, so its index is
+    the km), the ln rho Hermite of the high-altitude table above; below 0 the lowest layer
+    continued, above 1000 km ln rho continued with its top slope."""
+    r0 = atm.R0
+    km, kfree, zeta_86, cubic, top_kfree = us1976_tables(H)
+    layers = []
+    for H_b, L_b, pm, T_b, a in kfree:
+        if L_b == 0.0:  # rho = P_b exp(-GMR (Hg - H_b)/T_b) M0/(R* T_b): (ln q, slope)
+            layers.append((H_b, 0.0, math.log(pm * k / T_b), a, 0.0))
+        else:  # rho = P_b (T_M/T_b)^(-GMR/L_b) M0/(R* T_M)
+            layers.append((H_b, L_b, pm * k, T_b, a))
     lnk = math.log(k)
-    zeta0, per_zeta, table = _cubic_cells(z, lnr, dlnr, H, lnk)
+    zeta0, per_zeta, table = _cubic_cells(cubic, lnk)
     n = len(table)
-    top = (lnr[-1] + lnk - dlnr[-1] * z[-1], dlnr[-1] * H)
+    top = (top_kfree[0] + lnk - top_kfree[1], top_kfree[2])
 
     def mu_at(zeta, lnm):
         if zeta <= zeta_86:
