@@ -37,6 +37,7 @@ import uuid
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from . import sphere_tables
 from .translate import Translator, c_string
 
 HERE = Path(__file__).resolve().parent
@@ -59,6 +60,10 @@ HEADERS = [
     "tav_fp.h",
 ]
 GENERATED = ["tav_equations.h", "tav_constants.h", "tav_levels.h", "tav_variables.h"]
+# the level-4 atmospheres: tav_sphere.c and the tables sphere_tables.py writes for it
+COMMON_SOURCES.append("tav_sphere.c")
+HEADERS.append("tav_sphere.h")
+GENERATED.append("tav_sphere_tables.h")
 FMI_HEADERS = {
     2: ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
     3: ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"],
@@ -909,6 +914,7 @@ def write_sources(dest, fmi_version):
         "tav_equations.h": equations_header(),
         "tav_constants.h": constants_header(),
         "tav_levels.h": levels_header(),
+        "tav_sphere_tables.h": sphere_tables.header(),
     }
     # the token: a hash of every input of the FMU, so that a different build never takes a
     # state or an instance meant for another
