@@ -53,40 +53,53 @@ def hx(x):
     return float(x).hex()
 
 
-@pytest.fixture(scope="module")
-def driver(tmp_path_factory):
-    """run(commands) -> the driver's answer lines."""
+def build_driver(d, sanitize=False):
+    """run(commands) -> the driver's answer lines; the driver built in d with the native
+    build's flags (and its sanitizers: a report ends the process, which fails the run)."""
     from fmu_native import sphere_tables
     from fmu_native.generate import SRC
     from tavtools import compiler
-    from tavtools.build_native import CFLAGS
+    from tavtools.build_native import CFLAGS, SANITIZE
 
     try:
         compiler.command()
     except RuntimeError as exc:
         pytest.skip(str(exc))
-    d = tmp_path_factory.mktemp("sphere")
     (d / "tav_sphere_tables.h").write_text(sphere_tables.header())
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
+    flags += SANITIZE if sanitize else []
     exe = d / "sphere_driver"
     sources = [DRIVER, SRC / "tav_sphere.c", SRC / "tav_checks.c"]
-    compiler.run(
-        flags + ["-Werror", f"-I{SRC}", f"-I{d}", *map(str, sources), "-lm", "-o", str(exe)],
-        "test driver of tav_sphere.c",
-    )
+    try:
+        compiler.run(
+            flags + ["-Werror", f"-I{SRC}", f"-I{d}", *map(str, sources), "-lm", "-o", str(exe)],
+            "test driver of tav_sphere.c",
+        )
+    except RuntimeError as exc:
+        if sanitize and "sanitize" in str(exc) and "unrecognized" in str(exc):
+            pytest.skip(f"the C compiler has no sanitizers: {exc}")
+        raise
 
     def run(commands):
-        out = subprocess.run(
-            [str(exe)],
-            input="\n".join(commands) + "\n",
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout.splitlines()
+        proc = subprocess.run(
+            [str(exe)], input="\n".join(commands) + "\n", capture_output=True, text=True
+        )
+        assert proc.returncode == 0 and not proc.stderr, proc.stderr[-2000:]
+        out = proc.stdout.splitlines()
         assert len(out) == len(commands)
         return out
 
     return run
+
+
+@pytest.fixture(scope="module")
+def driver(tmp_path_factory):
+    return build_driver(tmp_path_factory.mktemp("sphere"))
+
+
+@pytest.fixture(scope="module")
+def sanitized_driver(tmp_path_factory):
+    return build_driver(tmp_path_factory.mktemp("sphere_sanitized"), sanitize=True)
 
 
 def make_command(planet_index, atmosphere, beta):
@@ -200,6 +213,22 @@ def test_mu_of_the_isothermal_sphere_is_the_pythons_bit_for_bit(driver, mu_groun
     sphere = sp.Sphere.isothermal(mu_ground)
     rng = random.Random(SEED)
     compare_mu(driver, f"iso {hx(mu_ground)}", sphere, points(sphere, edge_zetas(None, 0), rng))
+
+
+@pytest.mark.parametrize("atmosphere", [0, 1])
+@pytest.mark.parametrize("planet", PLANETS, ids=lambda p: p.name)
+def test_under_the_sanitizers_every_edge_is_answered_the_same(sanitized_driver, planet, atmosphere):
+    # ASan and UBSan with float-cast-overflow: no read outside a table, no cast of a double
+    # out of int's range (the cell and km indices), at every edge and the points far outside
+    index = PLANETS.index(planet)
+    sphere = sp.Sphere.of_planet(planet, 300.0, atmosphere=atmosphere)
+    pairs = points(sphere, edge_zetas(planet, atmosphere), random.Random(SEED))
+    compare_mu(sanitized_driver, make_command(index, atmosphere, 300.0), sphere, pairs)
+    zetas = sound_zetas(planet, atmosphere, random.Random(SEED))
+    out = sanitized_driver(
+        [make_command(index, atmosphere, 300.0)] + [f"sound {hx(z)}" for z in zetas]
+    )
+    assert all(same(int(c, 16), python_sound(sphere, z)) for z, c in zip(zetas, out[1:]))
 
 
 def test_where_python_raises_the_c_rejects_the_stage_or_takes_the_limit(driver):
