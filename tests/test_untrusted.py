@@ -172,10 +172,31 @@ def test_archive_bounds_are_refused_with_the_flag_that_raises_them(fmus, tmp_pat
         data=os.urandom(3 << 20),
         compress=zipfile.ZIP_STORED,
     )
+    dense = add_entry(
+        fmus / "TAV.fmu", work / "dense.fmu", "resources/zeros.bin", data=bytes(3 << 20)
+    )
+    assert dense.stat().st_size < 2 << 20
     (work / "m.toml").write_text(MISSION)
     before = snapshot(tmp_path)
+    # the FMU is read once, bounded: a file larger than the bound is refused before it is read
     p = tav("simulate", "m.toml", "--fmu", big, "--limit", "unpacked_mb=2", cwd=work, tmpdir=tmp)
-    one_line_error(p, "big.fmu", "unpacked size in MiB", "unpacked_mb = 2", "--limit unpacked_mb=N")
+    one_line_error(p, "big.fmu", "file size in MiB", "unpacked_mb = 2", "--limit unpacked_mb=N")
+    # a small file that unpacks beyond the bound is refused from its central directory
+    p = tav(
+        "simulate",
+        "m.toml",
+        "--fmu",
+        dense,
+        "--limit",
+        "unpacked_mb=2",
+        "--limit",
+        "ratio=1e9",
+        cwd=work,
+        tmpdir=tmp,
+    )
+    one_line_error(
+        p, "dense.fmu", "unpacked size in MiB", "unpacked_mb = 2", "--limit unpacked_mb=N"
+    )
     p = tav("simulate", "m.toml", "--fmu", big, "--limit", "entries=10", cwd=work, tmpdir=tmp)
     with zipfile.ZipFile(big) as z:
         entries = len(z.infolist())
