@@ -12,6 +12,14 @@ from math import cos, sin
 
 from .scales import Real
 
+#: The largest exponent the flight hands to exp() where a state may lie far outside the flight
+#: (the integrator's trial stages, ln mu, the ground's m0/m = e^-ln m): e^700 ~ 1.0e304 is still
+#: finite with a margin of e^9.78 ~ 1.8e4 below the double's overflow at e^709.78, so a product
+#: of it with the other factors of a rate (mu v^2, ...) stays finite or is caught. Beyond it a
+#: trial stage is rejected (the step shrinks) or the value is capped there. tavmodel.flight,
+#: tavmodel.spherical and the native FMU's C (tav_constants.h) all read it from here.
+EXPONENT_CAP = 700.0
+
 # --- point-mass flight over a flat planet with centrifugal relief [IV.4, IV.5, IV.9] -------
 
 

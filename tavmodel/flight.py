@@ -34,8 +34,11 @@ HALF_PI = math.pi / 2
 THETA_WARNING = 0.2  # rad; beyond it the small-angle equilibrium model is doubtful
 #: ln(m/m0) below which a flight with a ground (planet mode) refuses to go: there m/m0 ~ 1e-304,
 #: and a little further the ground's mu-ratio mu_ground m0/m overflows (e^709) and m/m0 itself
-#: underflows to 0 (e^-745), where no pressure or altitude follows from mu
-LN_MASS_RATIO_MIN = -700.0
+#: underflows to 0 (e^-745), where no pressure or altitude follows from mu: the exponent cap
+LN_MASS_RATIO_MIN = -eq.EXPONENT_CAP
+#: The largest mu-ratio an output reports (a state's ln mu, or a level-4 atmosphere's mu far below
+#: the ground in a dense output, capped at the exponent cap rather than overflowing)
+MU_REPORTED_MAX = math.exp(eq.EXPONENT_CAP)
 
 
 class Flight:
@@ -193,6 +196,7 @@ class Flight:
         # the equations bound here, not looked up in their module at each of the ~13 calls
         # per step (a tenth of a point-mass right-hand side's cost)
         exp = math.exp
+        cap = eq.EXPONENT_CAP
         VI1, V6, V11 = eq.dv_dtau_VI1, eq.dv_dtau_V6, eq.theta_V11
         IV4, IV5, IV9, dDelta = (
             eq.dv_dtau_IV4,
@@ -226,7 +230,7 @@ class Flight:
 
             def f(y):
                 v, theta, lnmu = y[0], y[1], y[2]
-                if lnmu > 700.0 or v == 0.0:  # a trial stage far outside: reject the step
+                if lnmu > cap or v == 0.0:  # a trial stage far outside: reject the step
                     return inf5
                 mu = exp(lnmu)
                 try:
@@ -256,7 +260,7 @@ class Flight:
             if self.dynamics == POINT_MASS:
                 # p/p_ground = mu m / (mu_ground m0): the ground moves up in mu as mass burns
                 def ground(y):
-                    return math.exp(min(y[2] + y[4], 700.0)) / mu_g - 1.0
+                    return math.exp(min(y[2] + y[4], eq.EXPONENT_CAP)) / mu_g - 1.0
             else:
                 # Lambda read when evaluated, so that an input change needs no new event (a
                 # proxy: the solver holding this event must not keep its flight alive)
@@ -267,7 +271,10 @@ class Flight:
                 # exp(-ln m) overflows (the ground speed is then 0 to the double's precision)
                 def ground(y):
                     return (
-                        eq.upsilon_V8(mu_g * math.exp(min(-y[2], 700.0)), flight.Lambda, v_o) - y[0]
+                        eq.upsilon_V8(
+                            mu_g * math.exp(min(-y[2], eq.EXPONENT_CAP)), flight.Lambda, v_o
+                        )
+                        - y[0]
                     )
 
             events.append(Event("ground", ground, +1))
@@ -379,12 +386,12 @@ class Flight:
         Lam = self.Lambda
         if self.dynamics == POINT_MASS:
             theta = y[1]
-            mu = math.exp(y[2]) if y[2] < 700.0 else math.exp(700.0)
+            mu = math.exp(y[2]) if y[2] < eq.EXPONENT_CAP else MU_REPORTED_MAX
             self.Delta = y[3]
             lnm = y[4]
         elif self.dynamics == SPHERICAL:  # -- dynamics 4: mu from the sphere's atmosphere --
             theta, self.zeta, self.Delta, lnm = y[1], y[2], y[3], y[4]
-            mu = min(self.sphere.mu_at(self.zeta, lnm), math.exp(700.0))
+            mu = min(self.sphere.mu_at(self.zeta, lnm), MU_REPORTED_MAX)
         else:
             v_o = self.upsilon_o
             mu = eq.mu_V7(v, Lam, v_o)

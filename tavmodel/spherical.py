@@ -38,7 +38,7 @@ from typing import Any, Callable, List, Optional, Tuple
 from . import atmosphere as atm
 from . import checks
 from . import parameters as P
-from .equations import dlnm_dtau_IV8
+from .equations import EXPONENT_CAP, dlnm_dtau_IV8
 from .integrator import Event
 
 #: mu_at(zeta, ln m): the mu-ratio [-] at the altitude zeta = h/H for m/m0 = exp(ln m).
@@ -51,7 +51,7 @@ MuAt = Callable[[float, float], float]
 ZETA_TRIAL_MIN = -1.0
 #: A flight starts at most one planet radius up (h_0 <= R): beyond, it is not in an atmosphere.
 ZETA_0_MAX_OVER_2VO2 = 1.0
-_LN_MU_MAX = 700.0  # a trial stage whose mu would leave the double range is rejected
+_LN_MU_MAX = EXPONENT_CAP  # a trial stage whose mu would leave the double range is rejected
 
 
 def r_ratio(zeta: float, upsilon_o: float) -> float:
