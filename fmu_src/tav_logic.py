@@ -22,7 +22,7 @@ from tavmodel import parameters as P
 from tavmodel import planets
 from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
-from tavmodel.planet_flight import PlanetFlight, check_level_settings
+from tavmodel.planet_flight import LEVEL4_NEEDS_PLANET, PlanetFlight, check_level_settings
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
@@ -144,9 +144,7 @@ class TavLogic:
         P.dynamics.check(self.dynamics)
         if self.planet == NONDIMENSIONAL and self.dynamics == SPHERICAL:
             raise ValueError(
-                f"dynamics = {self.dynamics!r} needs a planet: level 4 flies over a "
-                f"spherical planet, in planet mode only (planet = 1-4); the valid "
-                f"dynamics at planet = 0 are {list(DYNAMICS)}"
+                LEVEL4_NEEDS_PLANET.format(value=repr(self.dynamics), choices=list(DYNAMICS))
             )
         # before the mode's own checks, in both modes (the native FMU checks in this order)
         check_level_settings(self.dynamics, self.rotation, self.atmosphere)

@@ -39,6 +39,26 @@ LEVEL4_ONLY = (
 )
 
 
+#: The refusal of dynamics 4 in the non-dimensional mode (planet = 0): value the dynamics, choices
+#: the list of the dynamics valid there (the FMUs' logic raises it; the native FMU's generator
+#: writes it as a C format).
+LEVEL4_NEEDS_PLANET = (
+    "dynamics = {value} needs a planet: level 4 flies over a spherical planet, in planet "
+    "mode only (planet = 1-4); the valid dynamics at planet = 0 are {choices}"
+)
+
+
+#: The refusal of a level-4 start at or above the circular speed (PlanetFlight; the native FMU's
+#: generator writes it as a C format): V_0 and h_0 as repr, V_max the circular speed at h_0 in
+#: m/s to 6 digits, way one of ROTATION_WAYS, planet the planet's name.
+LEVEL4_ABOVE_CIRCULAR = (
+    "V_0 = {V_0} m/s is outside the valid range (0, {V_max}) m/s at h_0 = {h_0} m {way}: at "
+    "or above {planet}'s circular speed there (dynamics 4)"
+)
+#: How each `rotation` code flies, as the refusal above says it.
+ROTATION_WAYS = ("on the non-rotating planet", "flying due east", "flying due west")
+
+
 def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
     """Raise ValueError unless dynamics, rotation and atmosphere are valid codes and rotation
     and atmosphere are their defaults (0) at dynamics 1-3.
@@ -224,11 +244,14 @@ class PlanetFlight:
             spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o, sphere.omega
         )
         if not upsilon(V_0, s.V_H) < v_c:
-            way = ("on the non-rotating planet", "flying due east", "flying due west")[rotation]
             raise ValueError(
-                f"V_0 = {V_0!r} m/s is outside the valid range (0, "
-                f"{v_c * s.V_H:.6g}) m/s at h_0 = {h_0!r} m {way}: at or above "
-                f"{body.name}'s circular speed there (dynamics 4)"
+                LEVEL4_ABOVE_CIRCULAR.format(
+                    V_0=repr(V_0),
+                    V_max=f"{v_c * s.V_H:.6g}",
+                    h_0=repr(h_0),
+                    way=ROTATION_WAYS[rotation],
+                    planet=body.name,
+                )
             )
 
     # -- flying -----------------------------------------------------------------------------------
@@ -333,4 +356,12 @@ class PlanetFlight:
         self._set_outputs()
 
 
-__all__ = ["LEVEL4_ONLY", "P_FLOOR", "PlanetFlight", "check_level_settings"]
+__all__ = [
+    "LEVEL4_ABOVE_CIRCULAR",
+    "LEVEL4_NEEDS_PLANET",
+    "LEVEL4_ONLY",
+    "ROTATION_WAYS",
+    "P_FLOOR",
+    "PlanetFlight",
+    "check_level_settings",
+]
