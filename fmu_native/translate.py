@@ -4,7 +4,7 @@ typed twice.
 Only the narrow subset of Python that tavmodel/equations.py, tavmodel/scales.py and the
 isothermal atmosphere are written in is accepted: a docstring, argument checks
 (``checks.NAME(...)`` statements), assignments to local names, and one ``return`` of an
-arithmetic expression of floats or of a dict of such expressions. Anything else raises
+arithmetic expression of floats or of a dict or a list of such expressions. Anything else raises
 TranslationError naming the function and the construct, so that an equation the translator
 cannot carry stops the build instead of diverging.
 
@@ -17,6 +17,8 @@ What each construct becomes:
     (``self.pressure(...)``, ``self.atmosphere.altitude_from_pressure(...)``) passes the
     callee's fields along;
   * a dict return: one C function per key (``NAME_h`` for ``"h"``);
+  * a list return: one C function that writes the items into its last argument, ``double* out``
+    (the level-4 rates: one call, the shared terms computed once, as in Python);
   * argument checks: a separate ``NAME_checks(err, size, ...)`` that runs the same checks in C
     (tav_checks.h, the wording of tavmodel.checks) and returns 0 with the message when one
     fails, as the Python function would raise.
@@ -54,6 +56,15 @@ CHECKS = {
 
 class TranslationError(ValueError):
     pass
+
+
+class ListResult(list):
+    """The C parameters of a translated function that returns a list (a list of its parameter
+    names), with n, the length of the list it writes into its last argument, double* out."""
+
+    def __init__(self, params, n):
+        super().__init__(params)
+        self.n = n
 
 
 def c_double(value):
@@ -113,8 +124,7 @@ class Translator:
             args = args[1:]
         fields = self._fields(fn, cls, where) if cls is not None else []
         params = fields + args
-        body = self._body(fn, where, cls, params, func.__module__)
-        checks, assigns, ret, divisors = body
+        checks, assigns, ret, divisors = self._body(fn, where, cls, params, func.__module__)
         doc = (inspect.getdoc(func) or "").splitlines()
         head = f"/* {where}" + (f": {doc[0]}".replace("*/", "* /") if doc else "") + " */\n"
         sig = ", ".join(f"double {p}" for p in params) or "void"
@@ -124,7 +134,21 @@ class Translator:
                 head + f"static inline int {c_name}_checks(char* err, size_t size, "
                 f"{sig})\n{{\n" + _void_unused(params, body) + body + "    return 1;\n}\n"
             )
-        if isinstance(ret, dict):
+        if isinstance(ret, list):  # a list return: one function filling out[0 .. n-1]
+            body = "".join(f"    const double {n} = {e};\n" for n, e in assigns) + "".join(
+                f"    out[{i}] = {e};\n" for i, e in enumerate(ret)
+            )
+            out_sig = (sig + ", " if params else "") + "double* out"
+            self.out.append(
+                head
+                + f"static inline void {c_name}({out_sig})\n{{\n"
+                + _void_unused(params, body)
+                + body
+                + "}\n"
+            )
+            registered = ListResult(params, len(ret))
+            self._divides_by_zero(head, c_name, sig, params, assigns, divisors)
+        elif isinstance(ret, dict):
             result = {}
             for key, expr in ret.items():
                 name = f"{c_name}_{key}"
@@ -153,20 +177,7 @@ class Translator:
                 + body
                 + "}\n"
             )
-            if divisors:  # where Python raises ZeroDivisionError, C would divide by zero
-                body = (
-                    "".join(f"    const double {n} = {e};\n    (void){n};\n" for n, e in assigns)
-                    + "    return "
-                    + " || ".join(f"{d} == 0.0" for d in divisors)
-                    + ";\n"
-                )
-                self.out.append(
-                    head
-                    + f"static inline int {c_name}_divides_by_zero({sig})\n{{\n"
-                    + _void_unused(params, body)
-                    + body
-                    + "}\n"
-                )
+            self._divides_by_zero(head, c_name, sig, params, assigns, divisors)
             registered = params
         self.functions[func] = (c_name, params)
         if cls is not None:
@@ -174,6 +185,25 @@ class Translator:
         else:
             self.by_name[(func.__module__, fn.name)] = (c_name, params)
         return registered
+
+    def _divides_by_zero(self, head, c_name, sig, params, assigns, divisors):
+        """NAME_divides_by_zero: 1 where Python raises ZeroDivisionError (C would divide by
+        zero), for the C composition to see it coming."""
+        if not divisors:
+            return
+        body = (
+            "".join(f"    const double {n} = {e};\n    (void){n};\n" for n, e in assigns)
+            + "    return "
+            + " || ".join(f"{d} == 0.0" for d in divisors)
+            + ";\n"
+        )
+        self.out.append(
+            head
+            + f"static inline int {c_name}_divides_by_zero({sig})\n{{\n"
+            + _void_unused(params, body)
+            + body
+            + "}\n"
+        )
 
     def module(self, module, prefix, names=None):
         """Every function defined in a module (in source order), named prefix + its name.
@@ -270,6 +300,8 @@ class Translator:
                     if not (isinstance(k, ast.Constant) and isinstance(k.value, str)):
                         raise TranslationError(f"{where}: dict keys must be strings")
                     ret[k.value] = expr(v)
+            elif isinstance(stmt, ast.Return) and isinstance(stmt.value, ast.List):
+                ret = [expr(e) for e in stmt.value.elts]
             elif isinstance(stmt, ast.Return) and stmt.value is not None:
                 ret = expr(stmt.value)
             else:
