@@ -9,8 +9,8 @@ Nothing here is typed a second time; each output is read from where the Python r
                    tavmodel.planet_flight, the codes of tavmodel.codes, the planets
                    (tavmodel.planets, their isothermal atmospheres and scales, as exact
                    doubles)
-  tav_levels.h     the check of dynamics, rotation and atmosphere (tavmodel.planet_flight's
-                   check_level_settings, with the refusal of dynamics 4, not flown here yet)
+  tav_levels.h     the check of dynamics, rotation and atmosphere (fmu_src/tav_logic.py's:
+                   dynamics 4 needs a planet; tavmodel.planet_flight's check_level_settings)
   tav_variables.h  the variable table of fmu_src/interface.py (names, value references, types,
                    causalities, start values), plus the Model Exchange variables of this FMU
   modelDescription.xml (FMI 2.0 or 3.0) and, for FMI 3.0, sources/buildDescription.xml
@@ -37,7 +37,7 @@ import uuid
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from .translate import Translator, c_string
+from .translate import ListResult, Translator, c_string
 
 HERE = Path(__file__).resolve().parent
 SRC = HERE / "src"
@@ -65,20 +65,31 @@ FMI_HEADERS = {
 }
 
 # Model Exchange: the continuous state is the integrator's state of the point mass (tavmodel.
-# flight: y = [upsilon, theta, ln mu, Delta, ln m]); the equilibrium dynamics use slots 0, 3, 4
-# and keep theta and ln mu (then algebraic: V.11, V.7) at 0 with derivative 0. mu and m are
-# integrated as logarithms because they span decades; every state is then O(1) to O(1e3), so a
-# nominal of 1 (absolute tolerance = relative tolerance) fits them all.
+# flight: y = [upsilon, theta, ln mu, Delta, ln m]); dynamics 4 holds its own five there, with
+# the altitude zeta = h/H in the third slot (y = [upsilon, theta, zeta, Delta, ln m]: the names
+# stay, importers and parameter files depend on them); the equilibrium dynamics use slots 0, 3,
+# 4 and keep theta and ln mu (then algebraic: V.11, V.7) at 0 with derivative 0. mu and m are
+# integrated as logarithms because they span decades; every state is then O(1) to O(1e3) (zeta
+# up to 2 v_o^2, some 1e3 scale heights: one radius), so a nominal of 1 (absolute tolerance =
+# relative tolerance) fits them all.
 ME_STATES = [
     ("x_upsilon", "upsilon-number V/V_H (the Model Exchange state)"),
-    ("x_theta", "flight-path angle [rad] (dynamics 3; 0 in the equilibrium dynamics)"),
-    ("x_ln_mu", "ln of the mu-ratio (dynamics 3; 0 in the equilibrium dynamics)"),
+    ("x_theta", "flight-path angle [rad] (dynamics 3 and 4; 0 in the equilibrium dynamics)"),
+    (
+        "x_ln_mu",
+        "ln of the mu-ratio (dynamics 3); the altitude zeta = h/H (dynamics 4); 0 in the "
+        "equilibrium dynamics",
+    ),
     ("x_Delta", "non-dimensional distance D/(2H)"),
     ("x_ln_mass_ratio", "ln(m/m0)"),
 ]
 ME_NOMINAL = 1.0
 ME_INDICATORS = [
-    ("z_orbit", "event indicator upsilon - upsilon_o: orbit where it reaches 0 from below"),
+    (
+        "z_orbit",
+        "event indicator upsilon - upsilon_o (dynamics 4: minus the circular speed at the "
+        "flight's radius): orbit where it reaches 0 from below",
+    ),
     ("z_rest", "event indicator upsilon - upsilon_rest: rest where it reaches 0 from above"),
     ("z_ground", "event indicator of the ground (planet mode; -1 otherwise): reaches 0 from below"),
 ]
@@ -96,6 +107,20 @@ EXPECTED = {
     "eq_dv_dtau_V6": ["v", "theta", "eta", "Lambda", "upsilon_o"],
     "eq_theta_V11": ["v", "eta", "Lambda", "upsilon_o", "i_sp", "g_ratio"],
     "eq_dv_dtau_VI1": ["v", "eta", "Lambda", "upsilon_o"],
+    "sph_point_mass_rates": [
+        "v",
+        "theta",
+        "zeta",
+        "mu",
+        "eta",
+        "Lambda",
+        "upsilon_o",
+        "omega",
+        "dlnm",
+    ],
+    "sph_r_ratio": ["zeta", "upsilon_o"],
+    "sph_upsilon_circular": ["r_R", "upsilon_o", "omega"],
+    "sph_omega_number": ["rotation_rate", "t_H", "direction"],
     "sc_upsilon": ["V", "V_H"],
     "sc_mu_ratio": ["p", "g", "ballistic_coefficient"],
     "sc_i_sp": ["I_sp", "t_H"],
@@ -122,6 +147,11 @@ EXPECTED = {
 }
 
 
+#: The functions of tavmodel/spherical.py the level-4 C (tav_flight.c, tav_logic.c) calls, as
+#: sph_NAME; the atmosphere (Sphere.mu_at, speed_of_sound) is tav_sphere.c's.
+SPHERICAL_FUNCTIONS = ("r_ratio", "point_mass_rates", "omega_number", "upsilon_circular")
+
+
 def _fmu_src_module(name):
     """A module of fmu_src/ as the FMU bundles it (a top-level name: "interface")."""
     if str(FMU_SRC) not in sys.path:
@@ -143,12 +173,13 @@ def hexfloat(x):
 
 
 def equations_header():
-    from tavmodel import atmosphere, equations, scales
+    from tavmodel import atmosphere, equations, scales, spherical
 
     tr = Translator({(scales.Scales, "atmosphere"): atmosphere.IsothermalAtmosphere})
     table = {}
     table.update({c: p for c, p in tr.module(equations, "eq_").values()})
     table.update({c: p for c, p in tr.module(scales, "sc_").values()})
+    table.update({c: p for c, p in tr.module(spherical, "sph_", SPHERICAL_FUNCTIONS).values()})
     iso = atmosphere.IsothermalAtmosphere
     table["atm_pressure"] = tr.function(iso.pressure, "atm_pressure")
     table["atm_altitude_from_pressure"] = tr.function(
@@ -166,6 +197,26 @@ def equations_header():
         if isinstance(params, dict):
             continue
         args = ", ".join(f"a[{i}]" for i in range(len(params)))
+        if isinstance(params, ListResult):  # one entry per item: NAME[i]
+            for i in range(params.n):
+                wrappers.append(
+                    f"static double tav_w_{c_name}_{i}(const double* a) {{ double out[{params.n}]; "
+                    f"{c_name}({args}, out); return out[{i}]; }}"
+                )
+                rows.append(
+                    f"    {{{c_string(f'{c_name}[{i}]')}, {len(params)}, tav_w_{c_name}_{i}}},"
+                )
+                if f"{c_name}_divides_by_zero(" in tr.text():  # the whole list's predicate
+                    rows.append(
+                        f"    {{{c_string(f'{c_name}[{i}]_divides_by_zero')}, {len(params)}, "
+                        f"tav_w_{c_name}_divides_by_zero}},"
+                    )
+            if f"{c_name}_divides_by_zero(" in tr.text():
+                wrappers.append(
+                    f"static double tav_w_{c_name}_divides_by_zero(const double* a) {{ "
+                    f"return {c_name}_divides_by_zero({args}); }}"
+                )
+            continue
         wrappers.append(
             f"static double tav_w_{c_name}(const double* a) {{ (void)a; return {c_name}({args}); }}"
         )
@@ -206,18 +257,11 @@ def equations_header():
 
 # -- tav_levels.h -------------------------------------------------------------------------------
 
-#: why the native FMU refuses dynamics 4 (the pythonfmu TAV.fmu flies it)
-NATIVE_LEVEL4 = (
-    "dynamics = {value} is not in the native FMU yet; use the pythonfmu "
-    "build/TAV.fmu (tav build), which flies it; the valid dynamics here are "
-    "{choices}"
-)
-
 
 def levels_header():
-    """tav_check_levels: tavmodel.planet_flight.check_level_settings on the FMU's dynamics,
-    rotation and atmosphere, with the refusal of dynamics 4 first (only tav_logic.c includes
-    it)."""
+    """tav_check_levels: fmu_src/tav_logic.py's checks of dynamics, rotation and atmosphere
+    (TavLogic._new_flight: dynamics 4 needs a planet, then tavmodel.planet_flight's
+    check_level_settings) on the FMU's parameters (only tav_logic.c includes it)."""
     from tavmodel import codes, planet_flight
     from tavmodel import parameters as P
 
@@ -227,7 +271,9 @@ def levels_header():
     level4_only = c_string(
         planet_flight.LEVEL4_ONLY.format(name="%s", value="%ld", dynamics="%ld", default="%ld")
     )
-    native = c_string(NATIVE_LEVEL4.format(value="%ld", choices=list(codes.DYNAMICS)))
+    needs_planet = c_string(
+        planet_flight.LEVEL4_NEEDS_PLANET.format(value="%ld", choices=list(codes.DYNAMICS))
+    )
     return f"""/* Generated by fmu_native/generate.py: do not edit. */
 #ifndef TAV_LEVELS_H
 #define TAV_LEVELS_H
@@ -240,22 +286,27 @@ def levels_header():
 static const long TAV_ROTATION_CHOICES[] = {choices(P.rotation)};
 static const long TAV_ATMOSPHERE_CHOICES[] = {choices(P.atmosphere)};
 
-/* 1, or 0 with why in err: dynamics {codes.SPHERICAL} (not flown here yet), a code out of its
- * choices, a rotation or atmosphere other than 0 at dynamics 1-3 */
-static int tav_check_levels(char* err, size_t size, long dynamics, long rotation,
+/* 1, or 0 with why in err: a code out of its choices, dynamics {codes.SPHERICAL} at planet =
+ * {codes.NONDIMENSIONAL}, a rotation or atmosphere other than 0 at dynamics 1-3 */
+static int tav_check_levels(char* err, size_t size, long planet, long dynamics, long rotation,
                             long atmosphere)
 {{
-    if (dynamics == {codes.SPHERICAL}) {{
-        snprintf(err, size, {native}, dynamics);
+    if (!tav_check_one_of(err, size, "dynamics", dynamics, TAV_DYNAMICS_CHOICES,
+                          sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])) {{
         return 0;
     }}
-    if (!tav_check_one_of(err, size, "dynamics", dynamics, TAV_DYNAMICS_CHOICES,
-                          sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])
-        || !tav_check_one_of(err, size, "rotation", rotation, TAV_ROTATION_CHOICES,
-                             sizeof TAV_ROTATION_CHOICES / sizeof TAV_ROTATION_CHOICES[0])
+    if (planet == {codes.NONDIMENSIONAL} && dynamics == {codes.SPHERICAL}) {{
+        snprintf(err, size, {needs_planet}, dynamics);
+        return 0;
+    }}
+    if (!tav_check_one_of(err, size, "rotation", rotation, TAV_ROTATION_CHOICES,
+                          sizeof TAV_ROTATION_CHOICES / sizeof TAV_ROTATION_CHOICES[0])
         || !tav_check_one_of(err, size, "atmosphere", atmosphere, TAV_ATMOSPHERE_CHOICES,
                              sizeof TAV_ATMOSPHERE_CHOICES / sizeof TAV_ATMOSPHERE_CHOICES[0])) {{
         return 0;
+    }}
+    if (dynamics == {codes.SPHERICAL}) {{
+        return 1;
     }}
     if (rotation != {P.rotation.default}) {{
         snprintf(err, size, {level4_only}, "rotation", rotation, dynamics, dynamics,
@@ -289,7 +340,7 @@ def _range_macro(p):
 
 def constants_header():
     from tavmodel import _dop853_tableau as T
-    from tavmodel import codes, flight, integrator, planet_flight, planets
+    from tavmodel import codes, equations, flight, integrator, planet_flight, planets, spherical
     from tavmodel import parameters as P
 
     out = [
@@ -348,18 +399,64 @@ def constants_header():
     )
     define("TAV_THETA_WARNING", hexfloat(flight.THETA_WARNING), f"{flight.THETA_WARNING!r} rad")
     define("TAV_THETA_WARNING_TEXT", c_string(str(flight.THETA_WARNING)), "as Python prints it")
+    define(
+        "TAV_MU_REPORTED_MAX",
+        hexfloat(flight.MU_REPORTED_MAX),
+        "MU_REPORTED_MAX = exp(EXPONENT_CAP): the largest mu an output reports",
+    )
+    out.append("")
+    out.append("/* --- tavmodel.equations and tavmodel.spherical (dynamics 4) --- */")
+    define(
+        "TAV_EXPONENT_CAP",
+        hexfloat(equations.EXPONENT_CAP),
+        f"EXPONENT_CAP = {equations.EXPONENT_CAP!r}: the largest exponent handed to exp()",
+    )
+    define(
+        "TAV_ZETA_TRIAL_MIN",
+        hexfloat(spherical.ZETA_TRIAL_MIN),
+        f"ZETA_TRIAL_MIN = {spherical.ZETA_TRIAL_MIN!r}: a trial stage further down is rejected",
+    )
+    define(
+        "TAV_ZETA_0_MAX_OVER_2VO2",
+        hexfloat(spherical.ZETA_0_MAX_OVER_2VO2),
+        f"{spherical.ZETA_0_MAX_OVER_2VO2!r}: h_0 at most one radius",
+    )
+    rotations = sorted(spherical.ROTATIONS)
+    if rotations != list(range(len(rotations))):
+        raise RuntimeError(f"spherical.ROTATIONS is not 0..n-1: {rotations}")
+    out.append(
+        "/* spherical.ROTATIONS: the direction (omega_number's) of each `rotation` code */\n"
+        "static const double TAV_ROTATIONS[] = {"
+        + ", ".join(hexfloat(spherical.ROTATIONS[k]) for k in rotations)
+        + "};"
+    )
     out.append("")
     out.append("/* --- tavmodel.codes: the dynamics --- */")
     define("TAV_DYNAMICS_SIMPLE", codes.EQUILIBRIUM_SIMPLE, "")
     define("TAV_DYNAMICS_EQUILIBRIUM", codes.EQUILIBRIUM, "")
     define("TAV_DYNAMICS_POINT_MASS", codes.POINT_MASS, "")
+    define("TAV_DYNAMICS_SPHERICAL", codes.SPHERICAL, "planet mode only")
     out.append(
         "static const long TAV_DYNAMICS_CHOICES[] = {"
-        + ", ".join(str(d) for d in sorted(codes.DYNAMICS))
+        + ", ".join(str(d) for d in sorted(codes.LEVELS))
         + "};"
     )
     out.append("")
     out.append("/* --- tavmodel.planet_flight --- */")
+    define(
+        "TAV_LEVEL4_ABOVE_CIRCULAR",
+        c_string(
+            planet_flight.LEVEL4_ABOVE_CIRCULAR.format(
+                V_0="%s", V_max="%.6g", h_0="%s", way="%s", planet="%s"
+            )
+        ),
+        "V_0, the circular speed, h_0, the way, the planet",
+    )
+    out.append(
+        "static const char* const TAV_ROTATION_WAYS[] = {"
+        + ", ".join(c_string(w) for w in planet_flight.ROTATION_WAYS)
+        + "};"
+    )
     define(
         "TAV_P_FLOOR",
         hexfloat(planet_flight.P_FLOOR),
@@ -385,6 +482,7 @@ def constants_header():
     out.append(
         "typedef struct {\n    const char* name;\n    double g, R, p0, T, R_s, gamma;\n"
         "    double H, V_H, t_H, upsilon_o, g_ratio; /* Planet's properties */\n"
+        "    double rotation_rate; /* sidereal, rad/s (< 0 retrograde) */\n"
         "    double atm_p0, atm_H; /* its IsothermalAtmosphere */\n} TavPlanet;"
     )
     rows = []
@@ -403,6 +501,7 @@ def constants_header():
             p.t_H,
             p.upsilon_o,
             p.g_ratio,
+            p.rotation_rate,
             atm.p0,
             atm.H,
         ]

@@ -14,11 +14,11 @@ EQUILIBRIUM = 2
 #: Point mass: IV.4, IV.5 with centrifugal relief, IV.9 with the sign fix.
 POINT_MASS = 3
 #: Point mass over a spherical, optionally rotating planet (tavmodel.spherical), planet mode
-#: only in the FMUs (the native FMU does not fly it yet).
+#: only in the FMUs.
 SPHERICAL = 4
-#: The dynamics codes of the paper's model, in order (the native FMU flies these).
+#: The dynamics codes of the paper's model, in order (the FMUs fly these at planet = 0).
 DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
-#: The dynamics codes Flight, PlanetFlight and the Python FMUs fly.
+#: The dynamics codes Flight, PlanetFlight and the FMUs (Python and native) fly.
 LEVELS = DYNAMICS + (SPHERICAL,)
 #: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
 DYNAMICS_NAMES = {

@@ -36,10 +36,9 @@ from tavmodel import _dop853_tableau as T  # noqa: E402
 SIZES = ((3, 1), (5, 3), (5, 5), (1, 1), (2, 2))
 #: the sizes the native FMU integrates (its flight's dynamics)
 C_SIZES = ((3, 1), (5, 3), (5, 5))
-#: C sizes compiled only with their macro defined: dynamics 4's, until the native FMU flies
-#: level 4 (compiled in, its unused code alone grew the sanitized FMU's RSS over the reliability
-#: suite's 100 load-free cycles from 3.9 to 4.4 MB, past that test's 4 MB bound)
-C_GUARDED = {(5, 5): "TAV_DOP853_LEVEL4"}
+#: C sizes compiled only with their macro defined (none: dynamics 4's (5, 5) was guarded until
+#: the native FMU flew level 4)
+C_GUARDED = {}
 N = T.N_STAGES  # 12 stages; k12 is fun(y_new) (FSAL), k13-k15 serve the dense output only
 PY_FILE = ROOT / "tavmodel" / "_dop853_kernels.py"
 C_FILE = ROOT / "fmu_native" / "src" / "tav_dop853_kernels.h"

@@ -261,7 +261,6 @@ static void tav_dense_5_3(TavFun fun, const void* ctx, const double* y_old, cons
     F[4][7] = y4;
 }
 
-#ifdef TAV_DOP853_LEVEL4
 /* One DOP853 trial step of size h from (y, f = fun(y)), 5 equations: y_new,
  * the stages 1-11 in K[0..10] for the dense output, and the scaled norm of the 5(3)
  * error estimate as the value (INFINITY if y_new is not finite). */
@@ -400,8 +399,6 @@ static void tav_dense_5_5(TavFun fun, const void* ctx, const double* y_old, cons
     F[4][7] = y4;
 }
 
-#endif
-
 /* (n, m) -> (step, dense): n equations, the right-hand side reading y[0..m-1] */
 static const struct {
     int n, m;
@@ -412,9 +409,7 @@ static const struct {
 } TAV_KERNELS[] = {
     {3, 1, tav_step_3_1, tav_dense_3_1},
     {5, 3, tav_step_5_3, tav_dense_5_3},
-#ifdef TAV_DOP853_LEVEL4
     {5, 5, tav_step_5_5, tav_dense_5_5},
-#endif
 };
 
 #endif

@@ -14,7 +14,10 @@
 /* Python's min(a, b): the first argument unless the second is strictly smaller */
 static double py_min(double a, double b) { return b < a ? b : a; }
 
-/* Flight._events(): orbit (rising), rest (falling), ground (rising, planet mode only) */
+#define R(buf, x) (tav_repr((buf), sizeof(buf), (x)), (buf))
+
+/* Flight._events(): orbit (rising), rest (falling), ground (rising, planet mode only; always at
+ * dynamics 4, spherical.flight_events) */
 const int TAV_EVENT_DIRECTIONS[TAV_EVMAX] = {+1, -1, +1};
 const int TAV_EVENT_CODES[TAV_EVMAX] = {TAV_EVENT_ORBIT, TAV_EVENT_REST, TAV_EVENT_GROUND};
 
@@ -46,11 +49,24 @@ void tav_flight_rhs(const TavFlight* fl, const double* y, double* f)
         f[0] = eq_dv_dtau_V6(v, theta, eta, Lam, v_o);
         f[1] = v;
         f[2] = fl->dlnm;
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* spherical.flight_rhs's f */
+        const double v = y[0], theta = y[1], zeta = y[2];
+        double mu;
+        /* a trial stage far outside (Python: v = 0, below ZETA_TRIAL_MIN or NaN, mu inf; sin/cos
+         * of an infinite theta raise ValueError): reject the step */
+        if (v == 0.0 || !(zeta >= TAV_ZETA_TRIAL_MIN)
+            || (mu = tav_sphere_mu(&fl->sphere, zeta, y[4])) == INFINITY || isinf(theta)) {
+            for (int i = 0; i < 5; i++) {
+                f[i] = INFINITY;
+            }
+            return;
+        }
+        sph_point_mass_rates(v, theta, zeta, mu, eta, Lam, v_o, fl->omega, fl->dlnm, f);
     } else {
         const double v = y[0], theta = y[1], lnmu = y[2];
         /* a trial stage far outside (Python: mu overflows, 1/v; sin/cos of an infinite theta
          * raise ValueError): reject the step */
-        if (lnmu > 700.0 || v == 0.0 || isinf(theta)) {
+        if (lnmu > TAV_EXPONENT_CAP || v == 0.0 || isinf(theta)) {
             for (int i = 0; i < 5; i++) {
                 f[i] = INFINITY;
             }
@@ -72,6 +88,14 @@ int tav_flight_n_events(const TavFlight* fl)
 
 double tav_flight_event(const TavFlight* fl, int event, const double* y)
 {
+    if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* spherical.flight_events */
+        if (event == 0) { /* orbit: v reaches the circular speed at the flight's r */
+            const double v_o = fl->upsilon_o, vo2 = v_o * v_o, w = fl->omega * vo2;
+            const double r_R = 1.0 + y[2] / (2.0 * vo2);
+            return r_R > 0.0 ? y[0] - (v_o / sqrt(r_R) - w * r_R) : -INFINITY;
+        }
+        return event == 1 ? y[0] - fl->upsilon_rest : -y[2];
+    }
     switch (event) {
     case 0:
         return y[0] - fl->upsilon_o;
@@ -80,11 +104,11 @@ double tav_flight_event(const TavFlight* fl, int event, const double* y)
     default:
         if (fl->dynamics == TAV_DYNAMICS_POINT_MASS) {
             /* p/p_ground = mu m / (mu_ground m0): the ground moves up in mu as mass burns */
-            return exp(py_min(y[2] + y[4], 700.0)) / fl->mu_ground - 1.0;
+            return exp(py_min(y[2] + y[4], TAV_EXPONENT_CAP)) / fl->mu_ground - 1.0;
         }
         /* in speed, not mu: V.7 is not monotone past v = 0, where a trial step may land;
          * the exponent capped because the solver may step beyond TAV_LN_MASS_RATIO_MIN */
-        return eq_upsilon_V8(fl->mu_ground * exp(py_min(-y[2], 700.0)), fl->Lambda,
+        return eq_upsilon_V8(fl->mu_ground * exp(py_min(-y[2], TAV_EXPONENT_CAP)), fl->Lambda,
                              fl->upsilon_o) - y[0];
     }
 }
@@ -131,9 +155,15 @@ void tav_flight_set_outputs(TavFlight* fl)
     double theta, mu, lnm;
     if (fl->dynamics == TAV_DYNAMICS_POINT_MASS) {
         theta = y[1];
-        mu = y[2] < 700.0 ? exp(y[2]) : exp(700.0);
+        mu = y[2] < TAV_EXPONENT_CAP ? exp(y[2]) : TAV_MU_REPORTED_MAX;
         fl->Delta = y[3];
         lnm = y[4];
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* mu from the sphere's atmosphere */
+        theta = y[1];
+        fl->zeta = y[2];
+        fl->Delta = y[3];
+        lnm = y[4];
+        mu = py_min(tav_sphere_mu(&fl->sphere, fl->zeta, lnm), TAV_MU_REPORTED_MAX);
     } else {
         const double v_o = fl->upsilon_o;
         mu = eq_mu_V7(v, Lam, v_o);
@@ -163,7 +193,7 @@ void tav_flight_set_outputs(TavFlight* fl)
 
 int tav_flight_theta_is_large(TavFlight* fl)
 {
-    if (fl->dynamics != TAV_DYNAMICS_POINT_MASS && !fl->theta_warned
+    if (fl->dynamics < TAV_DYNAMICS_POINT_MASS && !fl->theta_warned
         && fabs(fl->theta) > TAV_THETA_WARNING) {
         fl->theta_warned = 1;
         return 1;
@@ -173,17 +203,44 @@ int tav_flight_theta_is_large(TavFlight* fl)
 
 /* -- running ----------------------------------------------------------------------------------- */
 
+void tav_flight_on_limit(const TavFlight* fl, int event, double* y)
+{
+    /* the event is located to a few ulps; put the state exactly on the limit it reached */
+    const int spherical = fl->dynamics == TAV_DYNAMICS_SPHERICAL;
+    if (TAV_EVENT_CODES[event] == TAV_EVENT_ORBIT) {
+        y[0] = fl->upsilon_o;
+        if (spherical) { /* dynamics 4: the circular speed there */
+            y[0] = sph_upsilon_circular(sph_r_ratio(y[2], fl->upsilon_o), fl->upsilon_o,
+                                        fl->omega);
+        }
+    } else if (TAV_EVENT_CODES[event] == TAV_EVENT_REST) {
+        y[0] = fl->upsilon_rest;
+    } else if (TAV_EVENT_CODES[event] == TAV_EVENT_GROUND && spherical) { /* dynamics 4: h = 0 */
+        y[2] = 0.0;
+    }
+}
+
 static void stop(TavFlight* fl, int event, const double* y)
 {
     memcpy(fl->y, y, sizeof(double) * (size_t)fl->n);
-    /* the event is located to a few ulps; put the state exactly on the limit it reached */
-    if (TAV_EVENT_CODES[event] == TAV_EVENT_ORBIT) {
-        fl->y[0] = fl->upsilon_o;
-    } else if (TAV_EVENT_CODES[event] == TAV_EVENT_REST) {
-        fl->y[0] = fl->upsilon_rest;
-    }
+    tav_flight_on_limit(fl, event, fl->y);
     fl->tau = fl->solver.event_time;
     fl->reason = TAV_EVENT_CODES[event];
+}
+
+/* spherical.check_start: zeta_0 in [0, 2 v_o^2] (h_0 up to one radius), theta_0 in
+ * [-pi/2, pi/2], |omega| below 1/v_o, upsilon_0 in (0, the circular speed at zeta_0) */
+static int check_start(double omega, double v_o, double upsilon_0, double theta_0, double zeta_0,
+                       char* err, size_t size)
+{
+    const double zeta_max = TAV_ZETA_0_MAX_OVER_2VO2 * 2.0 * v_o * v_o;
+    if (!tav_check_interval(err, size, "zeta_0", zeta_0, 0.0, zeta_max, 0, 0, "")
+        || !tav_check_interval(err, size, "theta_0", theta_0, -TAV_HALF_PI, TAV_HALF_PI, 0, 0, "")
+        || !tav_check_interval(err, size, "omega", omega, -1.0 / v_o, 1.0 / v_o, 1, 1, "")) {
+        return 0;
+    }
+    const double v_c = sph_upsilon_circular(sph_r_ratio(zeta_0, v_o), v_o, omega);
+    return tav_check_interval(err, size, "upsilon_0", upsilon_0, 0.0, v_c, 1, 1, "");
 }
 
 int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t size,
@@ -193,9 +250,42 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     if (!tav_check_one_of(err, size, "dynamics", a->dynamics, TAV_DYNAMICS_CHOICES,
                           sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])
         || !tav_check_positive(err, size, "upsilon_o", a->upsilon_o, "")
-        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, TAV_RANGE_upsilon_o)
-        || !tav_check_interval(err, size, "upsilon_0", a->upsilon_0, 0.0, a->upsilon_o, 1, 1, "")
-        || !tav_check_interval(err, size, "upsilon_rest", a->upsilon_rest, TAV_UPSILON_REST_MIN,
+        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, TAV_RANGE_upsilon_o)) {
+        return -1;
+    }
+    /* -- dynamics 4: the start and the planet (its orbit speed depends on r and omega) -- */
+    TavSphere sphere;
+    int has_ground = a->has_ground;
+    double mu_ground = a->mu_ground;
+    if (a->dynamics == TAV_DYNAMICS_SPHERICAL) {
+        if (a->sphere == NULL && has_ground) {
+            if (!tav_sphere_isothermal(&sphere, mu_ground, err, size)) {
+                return -1;
+            }
+        } else if (a->sphere == NULL || has_ground) {
+            char m[40];
+            snprintf(err, size, a->sphere == NULL
+                     ? "sphere = None is not a tavmodel.spherical.Sphere; the valid values at "
+                       "dynamics 4 are a Sphere, or None with mu_ground given (the isothermal "
+                       "non-rotating planet)"
+                     : "mu_ground = %s is set by the sphere at dynamics 4 (its atmosphere at "
+                       "zeta = 0); the valid value is None", R(m, mu_ground));
+            return -1;
+        } else {
+            sphere = *a->sphere;
+        }
+        const double omega = a->sphere == NULL ? 0.0 : a->omega;
+        if (!check_start(omega, a->upsilon_o, a->upsilon_0, a->theta_0, a->zeta_0, err, size)) {
+            return -1;
+        }
+        has_ground = 1;
+        mu_ground = tav_sphere_mu_ground(&sphere);
+    } else if (!tav_check_interval(err, size, "upsilon_0", a->upsilon_0, 0.0, a->upsilon_o, 1, 1,
+                                   "")) {
+        return -1;
+    }
+    /* -- end of dynamics 4 -- */
+    if (!tav_check_interval(err, size, "upsilon_rest", a->upsilon_rest, TAV_UPSILON_REST_MIN,
                                a->upsilon_0, 0, 1, "")
         /* finite ranges that keep every term of IV.8, IV.9 and V.11 finite */
         || !tav_check_interval(err, size, "i_sp", a->i_sp, TAV_I_SP_MIN, INFINITY, 0, 1, "")
@@ -210,18 +300,22 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
                                    ""))) {
         return -1;
     }
-    if (a->has_ground && !tav_check_positive(err, size, "mu_ground", a->mu_ground, "")) {
+    if (has_ground && !tav_check_positive(err, size, "mu_ground", mu_ground, "")) {
         return -1;
     }
     memset(fl, 0, sizeof *fl);
+    if (a->dynamics == TAV_DYNAMICS_SPHERICAL) {
+        fl->sphere = sphere;
+        fl->omega = a->sphere == NULL ? 0.0 : a->omega;
+    }
     fl->dynamics = (int)a->dynamics;
     fl->upsilon_o = a->upsilon_o;
     fl->i_sp = a->i_sp;
     fl->g_ratio = a->g_ratio;
     fl->upsilon_rest = a->upsilon_rest;
-    fl->has_ground = a->has_ground;
-    fl->mu_ground = a->mu_ground;
-    fl->ln_mass_ratio_min = a->has_ground ? TAV_LN_MASS_RATIO_MIN : -INFINITY;
+    fl->has_ground = has_ground;
+    fl->mu_ground = mu_ground;
+    fl->ln_mass_ratio_min = has_ground ? TAV_LN_MASS_RATIO_MIN : -INFINITY;
     fl->eta = a->eta;
     fl->Lambda = a->Lambda;
     fl->tau = 0.0;
@@ -233,6 +327,11 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
         y0[0] = a->upsilon_0;
         y0[1] = a->theta_0;
         y0[2] = log(a->mu_0);
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) {
+        fl->n = 5;
+        y0[0] = a->upsilon_0;
+        y0[1] = a->theta_0;
+        y0[2] = a->zeta_0;
     } else {
         fl->n = 3;
         y0[0] = a->upsilon_0;
@@ -243,8 +342,10 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     TavProblem p = problem(fl);
     *value_error = 0;
     /* the stages pass only the components each reads: v for dynamics 1 and 2, (v, theta,
-     * ln mu) for 3; Delta and ln m are quadratures of them */
-    const int reads = fl->dynamics == TAV_DYNAMICS_POINT_MASS ? 3 : 1;
+     * ln mu) for 3, all five for 4 (mu needs zeta and ln m); Delta and ln m are quadratures */
+    const int reads = fl->dynamics == TAV_DYNAMICS_POINT_MASS  ? 3
+                      : fl->dynamics == TAV_DYNAMICS_SPHERICAL ? 5
+                                                               : 1;
     if (tav_solver_init(&fl->solver, &p, fl->n, reads, 0.0, y0, a->rtol, atol, err, size) != 0) {
         return -1;
     }

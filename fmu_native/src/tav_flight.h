@@ -14,6 +14,7 @@
 #include <stddef.h>
 
 #include "tav_dop853.h"
+#include "tav_sphere.h"
 
 typedef struct {
     int dynamics;
@@ -26,19 +27,28 @@ typedef struct {
     double tau;
     int reason;  /* the event code that stopped the flight (TAV_EVENT_*), 0 flying */
     int theta_warned;
-    int n;       /* 3 (equilibrium: v, Delta, ln m) or 5 (point mass: v, theta, ln mu, Delta, ln m) */
+    int n;       /* 3 (equilibrium: v, Delta, ln m) or 5 (point mass: v, theta, ln mu, Delta, ln m;
+                  * dynamics 4: v, theta, zeta, Delta, ln m) */
     double y[TAV_NMAX];
-    /* outputs (Flight._set_outputs) */
-    double upsilon, theta, mu, Delta, mass_ratio, load_factor;
+    /* dynamics 4: the planet (Flight.sphere: its atmosphere, and its rotation omega) */
+    TavSphere sphere;
+    double omega;
+    /* outputs (Flight._set_outputs); zeta only at dynamics 4 */
+    double upsilon, theta, mu, Delta, mass_ratio, load_factor, zeta;
     TavSolver solver;
 } TavFlight;
 
-/* The arguments of Flight(...); has_ground says whether mu_ground is given (not None). */
+/* The arguments of Flight(...); has_ground says whether mu_ground is given (not None). Dynamics
+ * 4: zeta_0, and the sphere (its atmosphere, NULL for Sphere.isothermal(mu_ground), and its
+ * rotation number omega). */
 typedef struct {
     long dynamics;
     double upsilon_0, upsilon_o, i_sp, g_ratio, eta, Lambda, theta_0, mu_0, rtol, upsilon_rest;
     int has_ground;
     double mu_ground;
+    double zeta_0;
+    const TavSphere* sphere;
+    double omega;
 } TavFlightArgs;
 
 /* Flight(**args): 0, or -1 with the message of the ValueError (*value_error = 1) or of the
@@ -57,11 +67,13 @@ void tav_flight_hold_inputs(TavFlight* f, double eta, double Lambda);
 int tav_flight_theta_is_large(TavFlight* f);
 
 /* the model itself, for Model Exchange and the tests: the right-hand side, the events and the
- * outputs at a state y of the flight's layout (n components) */
+ * outputs at a state y of the flight's layout (n components); on_limit puts a state that
+ * reached event exactly on the limit (Flight._stop) */
 void tav_flight_rhs(const TavFlight* f, const double* y, double* dydtau);
 double tav_flight_event(const TavFlight* f, int event, const double* y);
 void tav_flight_set_outputs(TavFlight* f); /* from f->y */
 int tav_flight_n_events(const TavFlight* f);
+void tav_flight_on_limit(const TavFlight* f, int event, double* y);
 extern const int TAV_EVENT_DIRECTIONS[TAV_EVMAX];
 extern const int TAV_EVENT_CODES[TAV_EVMAX];
 

@@ -34,7 +34,8 @@ void tav_log(TavLogic* L, TavStatus status, const char* category, const char* fm
 
 static double py_max(double a, double b) { return b > a ? b : a; }
 
-/* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m] ---------------------- */
+/* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m] (dynamics 4: zeta in
+ * the place of ln mu, the flight's own state) ------------------------------------------------------- */
 
 static void x_to_y(const TavFlight* f, const double* x, double* y)
 {
@@ -94,6 +95,48 @@ void tav_logic_init(TavLogic* L, int fmi, int model_exchange, TavLog log, void* 
 
 /* -- the flight from the parameters (TavLogic._new_flight) ------------------------------------------ */
 
+/* PlanetFlight at dynamics 4: h_0, the sphere (Sphere.of_planet), the start in planet mode's
+ * own terms (_check_level4_start), then the Flight */
+static int new_level4_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, double v0,
+                             TavFlightArgs* a, char* err, size_t size, int* value_error)
+{
+    TavData* d = &L->d;
+    const double h_0 = V(h_0);
+    const long rotation = (long)V(rotation);
+    if (!tav_check_interval(err, size, "h_0", h_0, TAV_RANGE_h_0)) {
+        return -1;
+    }
+    TavSphere sphere;
+    if (!tav_sphere_of_planet(&sphere, (int)(body - TAV_PLANETS), (int)V(atmosphere),
+                              d->ballistic_coefficient, err, size)) {
+        return -1;
+    }
+    const double omega = sph_omega_number(body->rotation_rate, body->t_H, TAV_ROTATIONS[rotation]);
+    const double zeta_0 = h_0 / body->H;
+    char a1[40], a2[40];
+    if (!tav_check_finite(err, size, "omega", omega) /* Sphere() */
+        || !tav_check_interval(err, size, "h_0", h_0, 0.0, TAV_ZETA_0_MAX_OVER_2VO2 * body->R, 0,
+                               0, " m")) {
+        return -1;
+    }
+    const double v_c = sph_upsilon_circular(sph_r_ratio(zeta_0, body->upsilon_o),
+                                            body->upsilon_o, omega);
+    if (!(sc_upsilon(V(V_0), body->V_H) < v_c)) {
+        snprintf(err, size, TAV_LEVEL4_ABOVE_CIRCULAR, R(a1, V(V_0)), v_c * body->V_H,
+                 R(a2, h_0), TAV_ROTATION_WAYS[rotation], body->name);
+        return -1;
+    }
+    a->upsilon_0 = v0;
+    a->upsilon_o = body->upsilon_o;
+    a->i_sp = sc_i_sp(V(I_sp), body->t_H);
+    a->g_ratio = body->g_ratio;
+    a->upsilon_rest = sc_upsilon(V(V_rest), body->V_H);
+    a->zeta_0 = zeta_0;
+    a->sphere = &sphere;
+    a->omega = omega;
+    return tav_flight_init(fl, a, err, size, value_error);
+}
+
 static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* value_error)
 {
     TavData* d = &L->d;
@@ -101,10 +144,12 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     const long planet = (long)V(planet), dynamics = (long)V(dynamics);
     if (!tav_check_one_of(err, size, "planet", planet, TAV_PLANET_CHOICES,
                           sizeof TAV_PLANET_CHOICES / sizeof TAV_PLANET_CHOICES[0])
-        || !tav_check_levels(err, size, dynamics, (long)V(rotation), (long)V(atmosphere))) {
+        || !tav_check_levels(err, size, planet, dynamics, (long)V(rotation),
+                             (long)V(atmosphere))) {
         return -1;
     }
-    TavFlightArgs a = {dynamics, 0, 0, 0, 0, V(eta), V(Lambda), V(theta_0), 0, V(rtol), 0, 0, 0};
+    TavFlightArgs a = {dynamics, 0, 0, 0, 0, V(eta), V(Lambda), V(theta_0), 0, V(rtol), 0, 0, 0,
+                       0, NULL, 0};
     if (planet == 0) {
         d->planet_mode = 0;
         d->t_scale = 1.0;
@@ -148,6 +193,9 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     V(H) = body->H;
     d->mach_per_upsilon = sc_mach_from_upsilon(1.0, body->gamma);
     const double v0 = sc_upsilon(V(V_0), body->V_H);
+    if (dynamics == TAV_DYNAMICS_SPHERICAL) {
+        return new_level4_flight(L, fl, body, v0, &a, err, size, value_error);
+    }
     if (!(v0 < body->upsilon_o)) {
         char vv[40];
         snprintf(err, size, "V_0 = %s m/s is outside the valid range (0, %.6g) m/s: at or above "
@@ -192,7 +240,21 @@ static int copy_outputs(TavLogic* L, char* err, size_t size)
     V(tau) = f->tau;
     V(Mach) = f->upsilon * d->mach_per_upsilon;
     V(event) = f->reason;
-    if (d->planet_mode) {
+    if (d->planet_mode && f->dynamics == TAV_DYNAMICS_SPHERICAL) {
+        /* PlanetFlight's dynamics 4: V planet-relative, h geometric, D along the surface, q =
+         * rho V^2/2 (mu's isothermal-equivalent pressure is rho V_H^2/2), Mach of the
+         * atmosphere in use */
+#define DIM(key) scales_to_dimensional_##key(d->V_H, d->t_H, d->H, 1.0, d->g, \
+    d->ballistic_coefficient, d->atm_H, d->atm_p0, f->upsilon, f->mu, f->tau, f->Delta, \
+    f->mass_ratio)
+        V(V) = DIM(V);
+        V(h) = py_max(f->zeta * d->H, 0.0);
+        V(D) = DIM(D);
+#undef DIM
+        V(q) = sc_dynamic_pressure(scales_pressure(d->g, d->ballistic_coefficient, f->mu,
+                                                   f->mass_ratio), f->upsilon);
+        V(Mach) = V(V) / tav_sphere_speed_of_sound(&f->sphere, f->zeta);
+    } else if (d->planet_mode) {
         double mu = f->mu;
         const double p = scales_pressure(d->g, d->ballistic_coefficient, mu, f->mass_ratio);
         if (!(p >= TAV_P_FLOOR)) { /* only where h = H ln(p0/p) has no finite value */
@@ -755,12 +817,10 @@ TavStatus tav_me_event_update(TavLogic* L, int* terminate, int* states_changed)
         if (TAV_EVENT_DIRECTIONS[e] * tav_flight_event(f, e, y) >= 0.0) {
             /* the importer located the crossing; put the state exactly on the limit */
             me_outputs(L);
-            if (TAV_EVENT_CODES[e] == TAV_EVENT_ORBIT) {
-                y[0] = f->upsilon_o;
-            } else if (TAV_EVENT_CODES[e] == TAV_EVENT_REST) {
-                y[0] = f->upsilon_rest;
+            tav_flight_on_limit(f, e, y);
+            for (int i = 0; i < f->n; i++) {
+                *states_changed |= y[i] != f->y[i];
             }
-            *states_changed = y[0] != f->y[0];
             L->rhs_valid = 0;
             memcpy(f->y, y, sizeof y);
             y_to_x(f, f->y, d->x);
@@ -845,8 +905,8 @@ static int plausible(const TavData* d)
     if (!d->has_flight) {
         return 1;
     }
-    return (f->dynamics >= 1 && f->dynamics <= 3) && (f->n == 3 || f->n == 5)
-           && (f->n == 5) == (f->dynamics == TAV_DYNAMICS_POINT_MASS)
+    return (f->dynamics >= 1 && f->dynamics <= TAV_DYNAMICS_SPHERICAL) && (f->n == 3 || f->n == 5)
+           && (f->n == 5) == (f->dynamics >= TAV_DYNAMICS_POINT_MASS)
            && f->reason >= 0 && f->reason < TAV_N_EVENT_NAMES && f->solver.n == f->n
            && f->solver.event >= -1 && f->solver.event < tav_flight_n_events(f)
            && memchr(d->failure, '\0', sizeof d->failure) != NULL;
@@ -881,6 +941,21 @@ int tav_deserialize(const unsigned char* in, size_t size, TavData* d, char* err,
         snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
                  "wrong: a corrupted state)");
         return -1;
+    }
+    if (tmp.has_flight && tmp.flight.dynamics == TAV_DYNAMICS_SPHERICAL) {
+        /* the sphere is rebuilt from the state's parameters, not taken from its bytes: its
+         * indices into the atmosphere tables must stay inside them (a state is input from
+         * outside), and it is a function of those parameters anyway */
+        const long planet = (long)tmp.value[VR_planet];
+        char why[TAV_MESSAGE];
+        if (planet < 1 || planet > TAV_N_PLANETS
+            || !tav_sphere_of_planet(&tmp.flight.sphere, (int)(planet - 1),
+                                     (int)tmp.value[VR_atmosphere], tmp.ballistic_coefficient,
+                                     why, sizeof why)) {
+            snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
+                     "wrong: a corrupted state)");
+            return -1;
+        }
     }
     *d = tmp;
     return 0;
