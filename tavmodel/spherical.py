@@ -202,7 +202,10 @@ def flight_rhs(
 
     def f(y):
         v, zeta = y[0], y[2]
-        if v == 0.0 or not zeta >= ZETA_TRIAL_MIN:  # a trial stage far outside: reject
+        # a trial stage far outside (below the floor, NaN, or zeta = +inf: a stage after one
+        # that was rejected holds infinities, where a standard atmosphere's cell index would
+        # overflow): reject
+        if v == 0.0 or not ZETA_TRIAL_MIN <= zeta < inf:
             return inf5
         mu = mu_at(zeta, y[4])
         if mu == inf:

@@ -479,3 +479,19 @@ def test_runtime_imports_only_the_standard_library():
         env={"PYTHONPATH": str(root)},
     )
     assert result.returncode == 0, result.stderr + result.stdout
+
+
+@pytest.mark.parametrize("planet", [planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN])
+def test_a_trial_stage_far_outside_is_rejected_not_raised(planet):
+    """The integrator's stages after a rejected one hold infinities (y + h a inf): the
+    right-hand side answers such a state, in either atmosphere, with infinities (the step is
+    rejected and shrinks), never with an exception; NaN, +inf, -inf and zeta below the trial
+    floor alike. A valid state next to them still gives finite rates."""
+    for atmosphere in (0, 1):
+        sphere = sp.Sphere.of_planet(planet, 300.0, 1, atmosphere)
+        f, set_inputs = sp.flight_rhs(sphere.mu_at, planet.upsilon_o, sphere.omega, 10.0, 1.0)
+        set_inputs(0.0, 1.0)
+        for zeta in (math.inf, -math.inf, math.nan, sp.ZETA_TRIAL_MIN * 1.01):
+            assert f([10.0, 0.1, zeta, 0.0, 0.0]) == [math.inf] * 5, (atmosphere, zeta)
+        assert f([math.inf, math.inf, math.inf, math.inf, math.inf]) == [math.inf] * 5
+        assert all(math.isfinite(r) for r in f([10.0, 0.1, 5.0, 0.0, 0.0]))

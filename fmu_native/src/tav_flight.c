@@ -52,9 +52,9 @@ void tav_flight_rhs(const TavFlight* fl, const double* y, double* f)
     } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* spherical.flight_rhs's f */
         const double v = y[0], theta = y[1], zeta = y[2];
         double mu;
-        /* a trial stage far outside (Python: v = 0, below ZETA_TRIAL_MIN or NaN, mu inf; sin/cos
-         * of an infinite theta raise ValueError): reject the step */
-        if (v == 0.0 || !(zeta >= TAV_ZETA_TRIAL_MIN)
+        /* a trial stage far outside (Python: v = 0, zeta below ZETA_TRIAL_MIN, NaN or +inf, mu
+         * inf; sin/cos of an infinite theta raise ValueError): reject the step */
+        if (v == 0.0 || !(zeta >= TAV_ZETA_TRIAL_MIN && zeta < INFINITY)
             || (mu = tav_sphere_mu(&fl->sphere, zeta, y[4])) == INFINITY || isinf(theta)) {
             for (int i = 0; i < 5; i++) {
                 f[i] = INFINITY;
