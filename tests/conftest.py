@@ -71,6 +71,34 @@ def fmu(fmi, tav_fmu, tav3_fmu):
     return tav_fmu if fmi == 2 else tav3_fmu
 
 
+@pytest.fixture(scope="module")
+def python_fmu(fmu):
+    """The Python TAV.fmu of version `fmi` (the native FMU's twin in its tests)."""
+    return fmu
+
+
+@pytest.fixture(scope="module")
+def native(fmi, native_fmu, native3_fmu):
+    """The native TAV.fmu of version `fmi`: build/native/TAV.fmu (2) or build/native/fmi3."""
+    return native_fmu if fmi == 2 else native3_fmu
+
+
+@pytest.fixture(scope="module")
+def native_dir(native, tmp_path_factory):
+    """The native TAV.fmu of version `fmi`, extracted."""
+    from fmu_harness import extracted
+
+    return extracted(native, tmp_path_factory, "native_dir")
+
+
+@pytest.fixture(scope="module")
+def python_dir(python_fmu, tmp_path_factory):
+    """The Python TAV.fmu of version `fmi`, extracted."""
+    from fmu_harness import extracted
+
+    return extracted(python_fmu, tmp_path_factory, "python_dir")
+
+
 @pytest.fixture(scope="session")
 def third_party():
     """fmusim and fmuCheck.linux64, built into build/third_party by ../shared/third_party/build.sh

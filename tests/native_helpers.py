@@ -22,3 +22,16 @@ def assert_tables_close(a, b, rtol, skip=(), label=""):
         worst = max(worst, float(np.max(err)) if len(err) else 0.0)
         np.testing.assert_allclose(y, x, rtol=rtol, atol=rtol * scale, err_msg=f"{label}: {name}")
     return worst
+
+
+def c_array(values_or_n):
+    """(a float array, a ctypes double pointer to it) for the FMI calls that fill or read one:
+    of the values given, or of n zeros."""
+    import ctypes
+
+    a = (
+        np.array(values_or_n, dtype=float)
+        if not isinstance(values_or_n, int)
+        else np.zeros(values_or_n)
+    )
+    return a, a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))

@@ -575,8 +575,8 @@ C_DRIVER = Path(__file__).resolve().parent / "c_host" / "level4_kernel_driver.c"
 
 
 def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path):
-    # the native FMU flies dynamics 4 in a later phase; its kernel (5, 5) is generated already
-    # (compiled with TAV_DOP853_LEVEL4): the same step, error norm and interpolant, bit for bit
+    # the kernel (5, 5) the native FMU flies dynamics 4 with: the same step, error norm and
+    # interpolant, bit for bit (tests/test_native_level4.py compares whole flights)
     import shutil
     import subprocess
 
@@ -596,7 +596,6 @@ def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path)
         + flags
         + [
             "-Werror",
-            "-DTAV_DOP853_LEVEL4",
             f"-I{SRC}",
             f"-I{tmp_path}",
             str(tmp_path / "driver.c"),

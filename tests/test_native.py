@@ -24,7 +24,6 @@ import numpy as np
 import pytest
 
 import fmu_oracles as oracles
-from fmu_harness import extracted
 from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_close, status_of
 from tavmodel import closed_forms as cf
 from tavmodel import codes, planets
@@ -39,21 +38,6 @@ OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
 # the Python runtime's operations in its order and calls the same libm (the issue asks 1e-12)
 AGREE = 0.0
 CLOSED = 1e-9  # native against the closed forms
-
-
-@pytest.fixture(scope="module")
-def native(fmi, native_fmu, native3_fmu):
-    return native_fmu if fmi == 2 else native3_fmu
-
-
-@pytest.fixture(scope="module")
-def python_fmu(fmi, tav_fmu, tav3_fmu):
-    return tav_fmu if fmi == 2 else tav3_fmu
-
-
-@pytest.fixture(scope="module")
-def native_dir(native, tmp_path_factory):
-    return extracted(native, tmp_path_factory, "native_dir")
 
 
 def _md(fmu):
@@ -406,11 +390,6 @@ def test_a_stop_ends_the_step_at_the_exact_event_time(native_dir, fmi, name):
     s.close()
 
 
-@pytest.fixture(scope="module")
-def python_dir(python_fmu, tmp_path_factory):
-    return extracted(python_fmu, tmp_path_factory, "python_dir")
-
-
 @pytest.fixture(params=["native", "pythonfmu"])
 def either_dir(request, native_dir, python_dir):
     """The contract tests below hold for both FMUs (the native one and build/TAV.fmu)."""
@@ -567,8 +546,6 @@ def test_refusals_answer_error_with_the_pythonfmu_fmu_s_message(native_dir, pyth
     st_n, msgs_n = _errors_after(native_dir, pre, call)
     st_p, msgs_p = _errors_after(python_dir, pre, call)
     assert st_n == st_p == ERROR
-    if case[0].startswith("param-dynamics="):  # the native FMU names its own choices, 1-3
-        msgs_p = [m.replace(f"{list(codes.LEVELS)}", f"{list(codes.DYNAMICS)}") for m in msgs_p]
     assert msgs_n and msgs_n == msgs_p, (msgs_n, msgs_p)
 
 
@@ -598,28 +575,35 @@ def test_level4_settings_at_dynamics_1_to_3_are_refused_with_the_pythonfmu_messa
 
 
 @pytest.mark.parametrize("planet", [0, 1, 3])
-def test_dynamics_4_is_refused_natively_where_the_pythonfmu_fmu_flies_it(
+def test_dynamics_4_is_flown_natively_where_the_pythonfmu_fmu_flies_it(
     native_dir, python_dir, planet
 ):
-    """The native FMU does not fly level 4 yet: fmi2Error/fmi3Error at initialisation, the log
-    naming dynamics, its value and where it is flown; the instance survives (a reset flies
-    the defaults). The pythonfmu FMU flies it in planet mode (and refuses it at planet = 0)."""
+    """Both FMUs fly dynamics 4 in planet mode and refuse it at planet = 0 with one message
+    (fmi2Error/fmi3Error at initialisation, naming dynamics, its value and the valid choices
+    there); the refused instance survives (a reset flies the defaults). The flights themselves
+    are compared in tests/test_native_level4.py."""
     params = dict(planet=planet, dynamics=4, V_0=5000.0, h_0=70000.0)
-    s = Instance(native_dir, **params)
-    assert s.exit() == ERROR
-    (msg,) = s.errors()
-    assert msg == (
-        "initialisation failed: dynamics = 4 is not in the native FMU yet; use the "
-        "pythonfmu build/TAV.fmu (tav build), which flies it; the valid dynamics "
-        "here are [1, 2, 3]"
-    ), msg
-    assert s.step(1.0)[0] == ERROR and s.errors()[-1] == msg
-    assert all(math.isfinite(x) for x in s.outputs())
-    assert status_of(s.fmu.reset) == OK
-    s.close()
-    p = Instance(python_dir, **params)
-    assert p.exit() == (ERROR if planet == 0 else OK), p.errors()
-    p.close()
+    msgs = []
+    for fmu_dir in (native_dir, python_dir):
+        s = Instance(fmu_dir, **params)
+        status = s.exit()
+        msgs.append(s.errors())
+        if planet == 0:
+            assert status == ERROR
+            (msg,) = s.errors()
+            assert msg == (
+                "initialisation failed: dynamics = 4 needs a planet: level 4 flies over a "
+                "spherical planet, in planet mode only (planet = 1-4); the valid dynamics at "
+                f"planet = 0 are {list(codes.DYNAMICS)}"
+            ), msg
+            assert s.step(1.0)[0] == ERROR and s.errors()[-1] == msg
+            assert all(math.isfinite(x) for x in s.outputs())
+            assert status_of(s.fmu.reset) == OK
+        else:
+            assert status == OK and s.errors() == []
+            assert s.step(1.0)[0] == OK and s.get("V") < 5000.0 and s.get("h") != 70000.0
+        s.close()
+    assert msgs[0] == msgs[1]
 
 
 @pytest.mark.parametrize("name, value", oracles.BAD_INPUTS)

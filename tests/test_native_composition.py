@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tavmodel import atmosphere, codes, equations, scales
+from tavmodel import atmosphere, equations, scales, spherical
 from tavmodel.codes import SPHERICAL
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,6 +37,7 @@ NMAX, EVMAX = 5, 3
 SEED = 20261216
 STATES_PER_FLIGHT = 60
 N_STATES = 100_000  # random states, over all flights (each: rhs, events, outputs)
+N_STATES_LEVEL4 = 30_000  # the same at dynamics 4 (some 500 flights)
 
 
 # -- the C library ---------------------------------------------------------------------------------
@@ -108,6 +109,11 @@ def _python_of(c_name):
         return getattr(equations, c_name[3:])
     if c_name.startswith("sc_"):
         return getattr(scales, c_name[3:])
+    if c_name.startswith("sph_") and c_name.endswith("]"):  # a list return: item i
+        name, i = c_name[4:-1].split("[")
+        return lambda *a: getattr(spherical, name)(*a)[int(i)]
+    if c_name.startswith("sph_"):
+        return getattr(spherical, c_name[4:])
     if c_name == "atm_pressure":
         return lambda p0, H, h: iso.pressure(types.SimpleNamespace(p0=p0, H=H), h)
     if c_name == "atm_altitude_from_pressure":
@@ -158,6 +164,8 @@ def test_every_translated_function_equals_its_python(lib):
         "sc_load_factor",
         "atm_pressure",
         "scales_to_dimensional_h",
+        "sph_point_mass_rates[1]",
+        "sph_upsilon_circular",
     } <= set(names)
     per_function = 3000
     compared = raised = 0
@@ -299,23 +307,22 @@ def random_parameters(rng):
     return out
 
 
-NATIVE_LEVEL4 = (
-    "initialisation failed: dynamics = 4 is not in the native FMU yet; use the "
-    "pythonfmu build/TAV.fmu (tav build), which flies it; the valid dynamics here "
-    "are [1, 2, 3]"
-)
-
-
-def native_view(log, params):
-    """The Python logic's log as the native FMU writes it: the native FMU flies dynamics 1-3
-    (codes.DYNAMICS) and names those as the valid choices; dynamics 4 it refuses (planet
-    permitting) with its own message (tests/test_native.py)."""
-    if params.get("dynamics") == SPHERICAL and params.get("planet", 0) in codes.PLANET_MODES:
-        # the refusals of the set calls before it stay; what initialisation logged is replaced
-        before = [e for e in log if e[0] == 3 and not e[2].startswith("initialisation failed")]
-        return before + [(3, "logStatusError", NATIVE_LEVEL4)]
-    levels, native = f"is not one of {list(codes.LEVELS)}", f"is not one of {list(codes.DYNAMICS)}"
-    return [(st, cat, m.replace(levels, native) if "dynamics = " in m else m) for st, cat, m in log]
+def level4_parameters(rng):
+    """Random planet-mode parameters at dynamics 4 (valid or not: the checks decide), drawn
+    where level-4 flights start: every planet, rotation and atmosphere, V_0 around the
+    circular speed, h_0 up to 200 km (and odd values now and then)."""
+    out = random_parameters(rng)
+    out.update(dynamics=SPHERICAL, planet=rng.choice([1, 2, 3, 4, 1, 2, 0]))
+    out["rotation"] = rng.choice([0, 1, 2, 0, 1, 2, 3])
+    out["atmosphere"] = rng.choice([0, 1, 0, 1, 2])
+    out["V_0"] = rng.uniform(200.0, 8000.0) if rng.random() < 0.9 else rng.choice(ODD)
+    out["h_0"] = rng.uniform(0.0, 2e5) if rng.random() < 0.9 else rng.choice(ODD + [2e6])
+    out["theta_0"] = rng.uniform(-0.3, 0.3) if rng.random() < 0.9 else rng.uniform(-2, 2)
+    out["Lambda"] = 10 ** rng.uniform(-1, 0.7)
+    out["eta"] = rng.choice([0.0, 0.0, rng.uniform(0, 2)])
+    out["ballistic_coefficient"] = 10 ** rng.uniform(1, 4)
+    out["V_rest"] = 10 ** rng.uniform(0, 3)
+    return out
 
 
 def messages(lib, T):
@@ -383,6 +390,17 @@ def random_states(rng, logic, n, trial=True):
             if not trial and f.mu_ground is not None:  # the ground stops it: p <= p0
                 lnmu = min(lnmu, math.log(f.mu_ground) - lnm)
             rows[k] = [v, rng.uniform(-3.5, 3.5), lnmu, rng.uniform(0, 1e4), lnm]
+        elif f.dynamics == SPHERICAL:  # zeta: below the trial floor, in and above the tables
+            zeta_max = 2.0 * v_o * v_o
+            z = rng.random()
+            if not trial:
+                zeta = 0.0 if z < 0.03 else rng.uniform(0, 60 if z < 0.8 else zeta_max)
+            elif z < 0.01:
+                zeta = rng.choice([math.nan, -1.0, math.inf])
+            else:
+                zeta = rng.uniform(-3.0 if z < 0.05 else -1.0, 60 if z < 0.8 else zeta_max)
+            theta = math.inf if trial and rng.random() < 0.005 else rng.uniform(-3.5, 3.5)
+            rows[k] = [v, theta, zeta, rng.uniform(0, 1e4), lnm]
         else:
             rows[k, :3] = [v, rng.uniform(0, 1e4), lnm]
     return rows
@@ -399,13 +417,13 @@ def python_outputs(logic, y, tau):
     return python_values(logic)
 
 
-def test_random_parameters_states_and_flights(lib):
-    rng = random.Random(SEED)
-    stats = dict(
+def new_stats():
+    return dict(
         parameter_sets=0,
         refused=0,
-        level4_refused=0,
         flights=0,
+        level4_flights=0,
+        level4_standard=0,
         states=0,
         steps=0,
         step_errors=0,
@@ -414,21 +432,19 @@ def test_random_parameters_states_and_flights(lib):
         input_stops=0,
         mass_limit=0,
     )
+
+
+def fly_random(lib, rng, draw, stats, n_states):
+    """Parameter sets from draw(rng) until n_states random states were compared: the same
+    acceptance, messages and values after initialisation, then the right-hand side, the events
+    and the outputs at random states, then random steps and input changes."""
     t0 = time.perf_counter()
-    while stats["states"] < N_STATES:
-        params = random_parameters(rng)
+    while stats["states"] < n_states:
+        params = draw(rng)
         T, logic = new_pair(lib, params)
         stats["parameter_sets"] += 1
         try:
-            # the same acceptance, the same messages, the same values after initialisation
-            # (dynamics 4: the native FMU's refusal, counted as refused)
-            expected = native_view(logic.log, params)
-            assert messages(lib, T) == expected, params
-            if expected and expected[-1][2] == NATIVE_LEVEL4:
-                assert not lib.tn_has_flight(T)
-                stats["refused"] += 1
-                stats["level4_refused"] += 1
-                continue
+            assert messages(lib, T) == logic.log, params
             assert bool(lib.tn_has_flight(T)) == (logic.flight is not None), params
             assert_same(c_values(lib, T), python_values(logic), ("init", params))
             logic.log.clear()
@@ -437,6 +453,8 @@ def test_random_parameters_states_and_flights(lib):
                 continue
             stats["flights"] += 1
             f = logic.nd_flight
+            stats["level4_flights"] += f.dynamics == SPHERICAL
+            stats["level4_standard"] += f.dynamics == SPHERICAL and logic.atmosphere == 1
             n = len(f.y)
             assert lib.tn_flight_n(T) == n
             saved = logic.flight.get_state()
@@ -489,10 +507,29 @@ def test_random_parameters_states_and_flights(lib):
         "\ncomposition: "
         + json.dumps(dict(stats, max_ulps=WORST["ulps"], seconds=round(seconds, 1)))
     )
+
+
+def test_random_parameters_states_and_flights(lib):
+    rng = random.Random(SEED)
+    stats = new_stats()
+    fly_random(lib, rng, random_parameters, stats, N_STATES)
     assert stats["flights"] > 500 and stats["refused"] > 200 and stats["stops"] > 50
     assert stats["steps"] > 5000 and stats["input_changes"] > 1000
     # stops at an input change (event_time, the log) and steps refused at the least mass ratio
     assert stats["input_stops"] > 5 and stats["mass_limit"] > 5
+
+
+def test_random_level4_parameters_states_and_flights(lib):
+    """Dynamics 4 (tavmodel.spherical through PlanetFlight): the start checks of planet mode,
+    the rates, the three events (orbit at the circular speed at r with omega, rest, ground
+    -zeta), the outputs (h, D, q and Mach of the atmosphere in use) and the steps, over every
+    planet, rotation and atmosphere."""
+    rng = random.Random(SEED + 4)
+    stats = new_stats()
+    fly_random(lib, rng, level4_parameters, stats, N_STATES_LEVEL4)
+    assert stats["level4_flights"] > 300 and stats["level4_standard"] > 100
+    assert stats["refused"] > 200 and stats["stops"] > 100
+    assert stats["steps"] > 3000 and stats["input_changes"] > 600
 
 
 def _steps(lib, T, logic, rng, stats):

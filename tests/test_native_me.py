@@ -21,7 +21,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import fmu_oracles as oracles
-from native_helpers import OK, Instance, status_of
+from native_helpers import OK, Instance, c_array, status_of
 from tavmodel import closed_forms as cf
 from tavmodel import planets
 
@@ -225,17 +225,6 @@ def test_fmpy_cli_model_exchange(native, tmp_path):
     assert d["time"][-1] == pytest.approx(float(cf.time_to_orbit(3.0, 4.0, 0.5, V_O)), rel=TOL)
 
 
-def _buf(values_or_n):
-    import ctypes
-
-    a = (
-        np.array(values_or_n, dtype=float)
-        if not isinstance(values_or_n, int)
-        else np.zeros(values_or_n)
-    )
-    return a, a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
-
-
 def test_model_exchange_calls_directly(native, tmp_path):
     """The continuous-time interface by hand: states, derivatives (= the right-hand side per
     unit of the FMU's time), indicators, nominals, the event update that terminates, and an
@@ -248,7 +237,7 @@ def test_model_exchange_calls_directly(native, tmp_path):
     fmu, fmi3 = s.fmu, s.fmi3
 
     def get(fn, n):
-        a, ptr = _buf(n)
+        a, ptr = c_array(n)
         fn(ptr, n)
         return a
 
@@ -277,7 +266,7 @@ def test_model_exchange_calls_directly(native, tmp_path):
     state = fmu.getFMUState() if fmi3 else fmu.getFMUstate()
     # the state at orbit speed: the indicator crosses, the event update stops the flight
     fmu.setTime(12.0)
-    moved, ptr = _buf(x + [p.upsilon_o - v0 + 1e-9, 0, 0, 1.0, -0.01])
+    moved, ptr = c_array(x + [p.upsilon_o - v0 + 1e-9, 0, 0, 1.0, -0.01])
     fmu.setContinuousStates(ptr, 5)
     assert indicators()[0] > 0
     fmu.enterEventMode()
@@ -289,7 +278,7 @@ def test_model_exchange_calls_directly(native, tmp_path):
     (fmu.setFMUState if fmi3 else fmu.setFMUstate)(state)
     assert s.get("event") == 0 and list(states()) == list(x)
     fmu.enterContinuousTimeMode()
-    _, ptr = _buf(4)
+    _, ptr = c_array(4)
     assert status_of(lambda: fmu.setContinuousStates(ptr, 4)) != OK  # nx is 5
     s.close()
 
@@ -319,7 +308,7 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
     ]
 
     def derivatives():
-        a, ptr = _buf(5)
+        a, ptr = c_array(5)
         (fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives)(ptr, 5)
         assert list(a) == s.values(names)  # the same values whichever way they are read
         return list(a)
@@ -335,7 +324,7 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
         ]
 
     def set_states(x):
-        _, ptr = _buf(x)
+        _, ptr = c_array(x)
         assert status_of(lambda: fmu.setContinuousStates(ptr, 5)) == OK
 
     assert s.exit() == OK

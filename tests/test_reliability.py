@@ -591,7 +591,6 @@ REASONS = [
     r"\b\w+ = \S+ is not one of \[",
     r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 \(dynamics = ",
     r"dynamics = 4 needs a planet: ",
-    r"dynamics = 4 is not in the native FMU yet; ",
     r"the flight has already stopped \((orbit|rest|ground)\); reset the FMU",
     r"integration failed, state kept at t = ",
     r"\w+ cannot be set( after initialisation|: it is an? )",
@@ -1129,6 +1128,13 @@ def test_eight_tavs_and_propulsion_in_one_process_equal_their_solo_runs(fmus, ho
 
 CYCLES = 100
 CYCLE_RSS = 4 * 2**20  # bytes, fmpy, cycles 10 -> 100
+# The sanitized native FMU: fmpy loads and unloads an FMU's binary for every instance, and each
+# load of the AddressSanitizer-instrumented binary keeps memory of ASan's (measured over 300
+# cycles, linear: 53 KB per cycle for the 1.39 MB binary that flies dynamics 4, 42 KB for the
+# 0.93 MB one before it; 0 B over 90 cycles when the binary stays loaded, the raw test below).
+# So its bound is per load: 64 KiB, 1.2 times the measured, 5.6 MiB over cycles 10 -> 100.
+# Leaks of the FMU itself are the raw test's and LeakSanitizer's (test_native_sanitize.py).
+CYCLE_RSS_SANITIZED_PER_LOAD = 64 * 2**10
 
 
 @pytest.mark.parametrize("host", ["fmpy", "libcosim"])
@@ -1138,9 +1144,11 @@ def test_hundred_instantiate_free_cycles_of_both_fmus(fmus, host):
 
     fmpy: RSS growth after 10 cycles within 4 MB (measured ~1 MB; in the steady state ~2.7 KB
     per cycle, of which ~1.9 KB are the entry scripts' globals the FMUs keep on purpose, see
-    fmu_src/tav_fmu.py). libcosim extracts the FMUs into a new folder for every execution and
-    the shim then loads a new copy of pythonfmu-export.so, which it never unloads (Python lives
-    in there): ~0.28 MB per FMU per execution; bounded here at 1 MB per execution."""
+    fmu_src/tav_fmu.py); the sanitized native FMU within 64 KiB per load of its binary
+    (CYCLE_RSS_SANITIZED_PER_LOAD). libcosim extracts the FMUs into a new folder for every
+    execution and the shim then loads a new copy of pythonfmu-export.so, which it never unloads
+    (Python lives in there): ~0.28 MB per FMU per execution; bounded here at 1 MB per
+    execution."""
     files = (fmus["tav_dir"], fmus["prop_dir"]) if host == "fmpy" else (fmus["tav"], fmus["prop"])
     r = run_script("cycles.py", host, *files, CYCLES, cwd=HERE, env=_rss_env(fmus["env"]))
     assert r["cycles"] == CYCLES and r["statuses"] == ["0"]
@@ -1157,7 +1165,10 @@ def test_hundred_instantiate_free_cycles_of_both_fmus(fmus, host):
         },
     )
     if host == "fmpy":
-        assert growth <= CYCLE_RSS, f"RSS grew by {growth / 2**20:.2f} MB"
+        bound = CYCLE_RSS
+        if fmus["variant"] == "native-sanitized":
+            bound = (CYCLES - 10) * CYCLE_RSS_SANITIZED_PER_LOAD
+        assert growth <= bound, f"RSS grew by {growth / 2**20:.2f} MB"
         # pythonfmu's binary, loaded once per FMU however many instances (the native TAV.fmu
         # has none: the copy counted is Propulsion's)
         assert r["inner_copies"] == (2 if fmus["variant"] == "pythonfmu" else 1)
