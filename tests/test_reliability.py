@@ -1129,12 +1129,13 @@ def test_eight_tavs_and_propulsion_in_one_process_equal_their_solo_runs(fmus, ho
 CYCLES = 100
 CYCLE_RSS = 4 * 2**20  # bytes, fmpy, cycles 10 -> 100
 # The sanitized native FMU: fmpy loads and unloads an FMU's binary for every instance, and each
-# load of the AddressSanitizer-instrumented binary keeps memory of ASan's (measured over 300
-# cycles, linear: 53 KB per cycle for the 1.39 MB binary that flies dynamics 4, 42 KB for the
-# 0.93 MB one before it; 0 B over 90 cycles when the binary stays loaded, the raw test below).
-# So its bound is per load: 64 KiB, 1.2 times the measured, 5.6 MiB over cycles 10 -> 100.
-# Leaks of the FMU itself are the raw test's and LeakSanitizer's (test_native_sanitize.py).
-CYCLE_RSS_SANITIZED_PER_LOAD = 64 * 2**10
+# load of the AddressSanitizer-instrumented binary keeps memory of ASan's (measured, linear over
+# 300 cycles: 53-55 KB per cycle in three runs for the 1.39 MB binary that flies dynamics 4,
+# 42 KB for the 0.93 MB one before it; 0-4 KB over 90 cycles when the binary stays loaded, the
+# raw test below). So its bound is per load: 72 KiB, 1.3 times the largest measured, 6.3 MiB
+# over cycles 10 -> 100. Leaks of the FMU itself are the raw test's and LeakSanitizer's
+# (test_native_sanitize.py).
+CYCLE_RSS_SANITIZED_PER_LOAD = 72 * 2**10
 
 
 @pytest.mark.parametrize("host", ["fmpy", "libcosim"])
@@ -1144,7 +1145,7 @@ def test_hundred_instantiate_free_cycles_of_both_fmus(fmus, host):
 
     fmpy: RSS growth after 10 cycles within 4 MB (measured ~1 MB; in the steady state ~2.7 KB
     per cycle, of which ~1.9 KB are the entry scripts' globals the FMUs keep on purpose, see
-    fmu_src/tav_fmu.py); the sanitized native FMU within 64 KiB per load of its binary
+    fmu_src/tav_fmu.py); the sanitized native FMU within 72 KiB per load of its binary
     (CYCLE_RSS_SANITIZED_PER_LOAD). libcosim extracts the FMUs into a new folder for every
     execution and the shim then loads a new copy of pythonfmu-export.so, which it never unloads
     (Python lives in there): ~0.28 MB per FMU per execution; bounded here at 1 MB per
