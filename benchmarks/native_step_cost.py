@@ -7,7 +7,9 @@ Per-step cost = (long run - short run) / (extra steps), best of the repeats, so 
 initialisation and start-up drop out. Cases: the glide of benchmarks/fmu_step_cost.py (upsilon_0
 10, L/D 5, steps of 0.001 tau) in dynamics 1, 2, 3, and the Mars point-mass entry of
 examples/mars_glide.toml (3.4 km/s at 75 km, level: a phugoid about the equilibrium glide; steps
-of 0.1 s = 0.0013 tau), all at the default rtol 1e-12.
+of 0.1 s = 0.0013 tau), all at the default rtol 1e-12; and that Mars entry at dynamics 4 beside
+dynamics 3 (section 1c: each rotation the start allows and each atmosphere, the added
+microseconds and the ratio, issue 14's 1.5x).
 
     python benchmarks/native_step_cost.py [--repeats 5] [--against OTHER/TAV.fmu]
 
@@ -62,6 +64,20 @@ CASES = {  # name: (start values, communication step in the FMU's time unit)
             Lambda=3.0,
             eta=0.0,
         ),
+        0.1,
+    ),
+}
+#: the Mars entry above at dynamics 4 (tavmodel.spherical), beside dynamics 3: the same start in
+#: planet mode, each (rotation, atmosphere); due west, since 3.4 km/s due east is above Mars's
+#: circular speed at 75 km (refused). Every one flies past the long run's 4100 s.
+MARS_ENTRY = CASES["dynamics 3, Mars entry (phugoid)"]
+LEVEL4_CASES = {
+    "dynamics 3": MARS_ENTRY,
+    "dynamics 4, isothermal, still": (dict(MARS_ENTRY[0], dynamics=4), 0.1),
+    "dynamics 4, isothermal, west": (dict(MARS_ENTRY[0], dynamics=4, rotation=2), 0.1),
+    "dynamics 4, Mars-GRAM, still": (dict(MARS_ENTRY[0], dynamics=4, atmosphere=1), 0.1),
+    "dynamics 4, Mars-GRAM, west": (
+        dict(MARS_ENTRY[0], dynamics=4, rotation=2, atmosphere=1),
         0.1,
     ),
 }
@@ -223,6 +239,47 @@ def against(master, dirs, a, rounds=3):
         )
 
 
+def level4(master, dirs, a, rounds=3):
+    """Dynamics 4 beside dynamics 3 on the Mars entry, one output read per step: per case,
+    rounds over all the cases in turn (a slow moment of the machine hits them alike), each the
+    best of a.repeats; the best of the rounds. Added us and the ratio are against dynamics 3."""
+    print()
+    print(
+        "1c. plain C master, one output read per step: dynamics 4 beside dynamics 3 on the Mars "
+        f"entry (us per step, best of {rounds} rounds; issue 14 asks level 4 within 1.5x)"
+    )
+    print(f"{'case':<36}{'us/step':>9}{'added us':>10}{'ratio':>7}{'solver steps':>14}")
+    best = {}
+    for _ in range(rounds):
+        for name, (start, dt) in LEVEL4_CASES.items():
+            us = c_master(
+                master, dirs["native"], start, dt, ["upsilon"], a.short, a.long, a.repeats
+            )
+            best[name] = min(best.get(name, us), us)
+    base = best["dynamics 3"]
+    for name, us in best.items():
+        steps = solver_steps(*LEVEL4_CASES[name], a.short, a.long)
+        print(f"{name:<36}{us:9.3f}{us - base:10.3f}{us / base:7.2f}{steps:14d}")
+    print(
+        "   solver steps: the DOP853 steps between the short and the long run's ends (the "
+        "native FMU takes the Python runtime's, bit for bit; tavmodel counts them)"
+    )
+
+
+def solver_steps(start, dt, short, long):
+    """The integrator steps PlanetFlight takes between t = short dt and long dt: the native
+    FMU's, whose flight is the Python's step for step."""
+    from tavmodel import planets
+    from tavmodel.planet_flight import PlanetFlight
+
+    kw = {k: v for k, v in start.items() if k != "planet"}
+    f = PlanetFlight(planets.BY_INDEX[start["planet"]], **kw)
+    f.advance(short * dt)
+    n = f.flight.solver.n_steps
+    f.advance(long * dt)
+    return f.flight.solver.n_steps - n
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--repeats", type=int, default=5)
@@ -250,6 +307,7 @@ def main():
         print(f"{name:<36}{floor:8.3f}{nat:8.3f}{nat - floor:8.3f}{every:13.3f}{mark:>12}")
     if a.against:
         against(master, dirs, a)
+    level4(master, dirs, a)
     print()
     start, dt = CASES["dynamics 3, Mars entry (phugoid)"]
     env = python_env()
