@@ -77,6 +77,22 @@ def test_simulate_gives_the_pythonfmu_fmu_s_rows(tmp_path, request, mission, fmi
     assert a.stdout.splitlines()[0].startswith("ground at t = ")
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_simulate_a_level4_mission_gives_the_pythonfmu_fmu_s_rows(tmp_path, request, fmi):
+    """The Mars glide at dynamics 4, due west in the Mars-GRAM atmosphere (flags over the
+    mission file): every row and the summary line identical, the ground reached."""
+    names = ("native_fmu", "tav_fmu") if fmi == 2 else ("native3_fmu", "tav3_fmu")
+    fmus = {k: request.getfixturevalue(f) for k, f in zip(("native", "pythonfmu"), names)}
+    args = ["simulate", EXAMPLES / "mars_glide.toml", "--dynamics", "4"]
+    runs = both(tmp_path, fmus, *args, "--start-values", "rotation", "2", "atmosphere", "1")
+    (a, da), (b, db) = runs["native"], runs["pythonfmu"]
+    ta, tb = table(da / "out.csv"), table(db / "out.csv")
+    assert ta == tb
+    assert len(ta[1]) > 1000 and ta[1][-1][ta[1][0].index("event")] == "3"  # the ground
+    assert a.stdout.splitlines()[0] == b.stdout.splitlines()[0]
+    assert a.stdout.startswith("ground at t = ")
+
+
 def test_simulate_from_flags_with_the_theta_note_and_an_orbit(tmp_path, fmus):
     """No mission file: flags only, dynamics 1 to orbit; the FMU's theta note is printed the
     same way by both (it is logged with status Warning, the step answers OK)."""
