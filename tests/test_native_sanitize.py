@@ -78,7 +78,14 @@ def test_random_call_sequences_under_the_sanitizers(fuzzer):
         ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0",
         UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1",
     )
-    total = {"cases": 0, "calls": 0, "errors": 0, "replays": 0, "corrupted_refused": 0}
+    total = {
+        "cases": 0,
+        "calls": 0,
+        "errors": 0,
+        "replays": 0,
+        "corrupted_refused": 0,
+        "level4_flights": 0,
+    }
     for seed in seeds:
         res = subprocess.run(
             [str(fuzzer), str(seed), str(CASES)],
@@ -97,6 +104,7 @@ def test_random_call_sequences_under_the_sanitizers(fuzzer):
     # the sequences did reach what they are for: refusals, restores, corrupted states
     assert total["errors"] > 0.2 * total["calls"] and total["replays"] > 0.3 * total["cases"]
     assert total["corrupted_refused"] > 0.5 * total["cases"]
+    assert total["level4_flights"] > 0.05 * total["cases"]  # dynamics 4 flown under ASan too
 
 
 def test_sources_compile_cleanly_with_every_warning(tmp_path):

@@ -65,7 +65,9 @@ static double value_for(unsigned vr)
     switch (vr) {
     case VR_eta: return below(3) ? span(0, 2) : span(-1, 120);
     case VR_Lambda: return pow(10.0, span(-7, 2.1));
-    case VR_dynamics: return 1 + below(3) + (below(12) == 0 ? 2 : 0);
+    case VR_dynamics: return 1 + below(4) + (below(12) == 0 ? 2 : 0);
+    case VR_rotation: return below(3) + (below(12) == 0 ? 2 : 0);
+    case VR_atmosphere: return below(2) + (below(12) == 0 ? 1 : 0);
     case VR_planet: return below(5) + (below(12) == 0 ? 3 : 0);
     case VR_upsilon_0: return span(0.05, 20);
     case VR_theta_0: return span(-1.6, 1.6);
@@ -83,7 +85,7 @@ static double value_for(unsigned vr)
     }
 }
 
-static long calls, errors, failures;
+static long calls, errors, failures, level4_flights;
 static char first_failure[512];
 
 static void fail(const char* what, long k)
@@ -329,6 +331,13 @@ static void fuzz_case(void)
     if (!isfinite(t)) {
         t = 0.0;
     }
+    if (below(4) == 0) { /* a level-4 start (below every planet's circular speed), perturbed below */
+        const unsigned vrs[] = {VR_planet, VR_dynamics, VR_rotation, VR_atmosphere, VR_V_0, VR_h_0};
+        const double vals[] = {1 + below(4), 4, below(3), below(2), span(200, 1500), span(0, 120e3)};
+        for (int i = 0; i < 6; i++) {
+            check_status(set_value(c, vrs[i], vals[i]), "level-4 set");
+        }
+    }
     for (int k = below(12); k > 0; k--) {
         unsigned vr = below(4) ? (unsigned)below(TAV_N_TABLE) : (unsigned)below(TAV_N_VR + 5);
         check_status(set_value(c, vr, value_for(vr)), "init set");
@@ -336,7 +345,12 @@ static void fuzz_case(void)
             read_all(c, values);
         }
     }
-    check_status(exit_init(c), "exit");
+    const int exit_status = exit_init(c);
+    check_status(exit_status, "exit");
+    double dynamics = 0.0;
+    if (exit_status == 0 && get_int(c, VR_dynamics, &dynamics) == 0 && dynamics == 4.0) {
+        level4_flights++; /* a level-4 flight started: the sphere and the (5, 5) kernel run */
+    }
     State saved = NULL;
     double t_saved = 0;
     double x[TAV_N_STATES] = {1, 0, 0, 0, 0};
@@ -461,8 +475,8 @@ int main(int argc, char** argv)
         fuzz_case();
     }
     printf("{\"fmi\": %d, \"cases\": %ld, \"calls\": %ld, \"errors\": %ld, \"replays\": %ld, "
-           "\"replay_mismatches\": %ld, \"corrupted_refused\": %ld, \"failures\": %ld, "
-           "\"first_failure\": \"%s\"}\n", FUZZ_FMI, cases, calls, errors, replays,
-           replay_mismatches, corrupted_refused, failures, first_failure);
+           "\"replay_mismatches\": %ld, \"corrupted_refused\": %ld, \"level4_flights\": %ld, "
+           "\"failures\": %ld, \"first_failure\": \"%s\"}\n", FUZZ_FMI, cases, calls, errors,
+           replays, replay_mismatches, corrupted_refused, level4_flights, failures, first_failure);
     return failures == 0 ? 0 : 1;
 }
