@@ -35,7 +35,7 @@ void tav_log(TavLogic* L, TavStatus status, const char* category, const char* fm
 static double py_max(double a, double b) { return b > a ? b : a; }
 
 /* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m] (dynamics 4: zeta in
- * the place of ln mu, the flight's own state) ------------------------------------------------------- */
+ * the place of ln mu, the flight's own state) -------------------------------------------------- */
 
 static void x_to_y(const TavFlight* f, const double* x, double* y)
 {

@@ -331,9 +331,11 @@ static void fuzz_case(void)
     if (!isfinite(t)) {
         t = 0.0;
     }
-    if (below(4) == 0) { /* a level-4 start (below every planet's circular speed), perturbed below */
-        const unsigned vrs[] = {VR_planet, VR_dynamics, VR_rotation, VR_atmosphere, VR_V_0, VR_h_0};
-        const double vals[] = {1 + below(4), 4, below(3), below(2), span(200, 1500), span(0, 120e3)};
+    if (below(4) == 0) { /* a level-4 start (below every planet's circular speed), perturbed */
+        const unsigned vrs[] = {VR_planet,   VR_dynamics, VR_rotation,
+                                VR_atmosphere, VR_V_0,    VR_h_0};
+        const double vals[] = {1 + below(4), 4,        below(3),
+                               below(2),     span(200, 1500), span(0, 120e3)};
         for (int i = 0; i < 6; i++) {
             check_status(set_value(c, vrs[i], vals[i]), "level-4 set");
         }
