@@ -334,8 +334,13 @@ static void fuzz_case(void)
     if (below(4) == 0) { /* a level-4 start (below every planet's circular speed), perturbed */
         const unsigned vrs[] = {VR_planet,   VR_dynamics, VR_rotation,
                                 VR_atmosphere, VR_V_0,    VR_h_0};
-        const double vals[] = {1 + below(4), 4,        below(3),
-                               below(2),     span(200, 1500), span(0, 120e3)};
+        double vals[6]; /* drawn in order: an initializer's order of evaluation is unspecified */
+        vals[0] = 1 + below(4);
+        vals[1] = 4;
+        vals[2] = below(3);
+        vals[3] = below(2);
+        vals[4] = span(200, 1500);
+        vals[5] = span(0, 120e3);
         for (int i = 0; i < 6; i++) {
             check_status(set_value(c, vrs[i], vals[i]), "level-4 set");
         }
