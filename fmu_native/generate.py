@@ -2,13 +2,15 @@
 
 Nothing here is typed a second time; each output is read from where the Python runtime has it:
 
-  tav_equations.h  tavmodel/equations.py, tavmodel/scales.py and the isothermal atmosphere,
+  tav_equations.h  tavmodel/equations.py, tavmodel/scales.py, the isothermal atmosphere and
+                   the level-4 functions of tavmodel/spherical.py (SPHERICAL_FUNCTIONS),
                    translated function by function (fmu_native/translate.py)
   tav_constants.h  the DOP853 step-size constants (tavmodel.integrator), the valid ranges of
-                   tavmodel.parameters, the limits of tavmodel.flight and
-                   tavmodel.planet_flight, the codes of tavmodel.codes, the planets
-                   (tavmodel.planets, their isothermal atmospheres and scales, as exact
-                   doubles)
+                   tavmodel.parameters, the limits of tavmodel.flight, tavmodel.spherical and
+                   tavmodel.planet_flight (with its level-4 refusals), the exponent cap of
+                   tavmodel.equations, the codes of tavmodel.codes, the planets
+                   (tavmodel.planets, their isothermal atmospheres, scales and rotation
+                   rates, as exact doubles)
   tav_levels.h     the check of dynamics, rotation and atmosphere (fmu_src/tav_logic.py's:
                    dynamics 4 needs a planet; tavmodel.planet_flight's check_level_settings)
   tav_variables.h  the variable table of fmu_src/interface.py (names, value references, types,
