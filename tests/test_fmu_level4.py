@@ -12,11 +12,18 @@ each FMI version's rules with the exact event time, the refusals (fmi2Error/fmi3
 naming the parameter, its value and why, the instance kept), and rollback.
 """
 
+import csv
 import math
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
 from fmu_harness import DISCARD, ERROR, OK, TERMINATED, Instance, extracted, status_of
+from fmu_src import interface
 from tavmodel import planets
 from tavmodel.codes import EVENT_CODES
 from tavmodel.planet_flight import PlanetFlight
@@ -26,21 +33,20 @@ START = dict(planet=1, dynamics=4, V_0=6000.0, h_0=80000.0, theta_0=0.0, Lambda=
 #: (time [s], inputs set at that communication point): the engine off, then more lift
 CHANGES = {100.0: dict(eta=0.0), 400.0: dict(Lambda=1.5)}
 STEP = 10.0
-OUTPUTS = (
-    "upsilon",
-    "theta",
-    "mu",
-    "Delta",
-    "mass_ratio",
-    "load_factor",
-    "tau",
-    "V",
-    "h",
-    "D",
-    "q",
-    "Mach",
-    "event",
-)
+#: every output of the FMU, from its interface table
+OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
+
+
+def _library_outputs(f, reason=None):
+    """The FMU's outputs as PlanetFlight f gives them: the event as its code, and event_time
+    -1 while flying (the FMU starts at t = 0, so f.event_time is the FMU's time then)."""
+    special = {
+        "event": EVENT_CODES.get(reason, 0),
+        "event_time": -1.0 if f.event_time is None else f.event_time,
+    }
+    return [special[n] if n in special else getattr(f, n) for n in OUTPUTS]
+
+
 SETTINGS = [(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)]
 
 
@@ -87,8 +93,7 @@ def _fly_both(s, f, step=STEP, changes=CHANGES, max_steps=2000):
         stopped = _stopped(s, status, flags)
         reason = f.advance(t + step)
         assert stopped is (reason is not None), (t, reason)
-        lib = [getattr(f, n) for n in OUTPUTS[:-1]] + [EVENT_CODES.get(reason, 0)]
-        assert s.values(OUTPUTS) == lib, t
+        assert s.values(OUTPUTS) == _library_outputs(f, reason), t
         if stopped:
             assert s.get("event_time") == f.t == _last_successful_time(s, flags)
             assert t < f.t < t + step
@@ -101,7 +106,7 @@ def test_an_earth_glide_at_dynamics_4_is_planetflight_s_bit_for_bit(fmu_dir, rot
     s = Instance(fmu_dir, rotation=rotation, atmosphere=atmosphere, **START)
     f = _library(rotation, atmosphere)
     assert s.exit() == OK, s.errors()
-    assert s.values(OUTPUTS) == [getattr(f, n) for n in OUTPUTS[:-1]] + [0]
+    assert s.values(OUTPUTS) == _library_outputs(f)
     assert _fly_both(s, f) == "ground"
     assert s.get("event") == 3 and 0.0 <= s.get("h") < 1e-6  # the ground is h = 0
     s.close()
@@ -233,3 +238,37 @@ def test_a_level4_state_replays_bit_for_bit(fmu_dir):
         replay.append(s.outputs())
     assert replay == run
     s.close()
+
+
+def test_the_fmpy_simulate_command_of_the_docs_flies_planetflight_s_flight(fmu, tmp_path):
+    """The `fmpy simulate` command that docs/fidelity.md shows, run as printed (on this
+    version's TAV.fmu): every row of its table is PlanetFlight's at that time, bit for bit."""
+    root = Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "fidelity.md").read_text()
+    block = re.search(r"```bash\n(fmpy simulate build/TAV\.fmu .*?)```", page, re.S).group(1)
+    argv = shlex.split(block.replace("\\\n", " "))
+    assert argv[:3] == ["fmpy", "simulate", "build/TAV.fmu"]
+    out = tmp_path / "out.csv"
+    fmpy = Path(sys.executable).with_name("fmpy")
+    cmd = [str(fmpy), "simulate", str(fmu), *argv[3:], "--output-file", str(out)]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    integers = {v.name for v in interface.VARIABLES if v.type == "Integer"}
+    cut = argv.index("--stop-time")
+    pairs = argv[argv.index("--start-values") + 1 : cut]
+    kw = {k: (int if k in integers else float)(v) for k, v in zip(pairs[::2], pairs[1::2])}
+    stop = float(argv[cut + 1])
+    step = float(argv[argv.index("--output-interval") + 1])
+    planet = planets.get(kw.pop("planet"))
+    f = PlanetFlight(planet, **kw)
+    with open(out, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == round(stop / step) + 1
+    for i, row in enumerate(rows):
+        t = float(row["time"])
+        assert t == i * step
+        if t > 0.0:
+            f.advance(t)
+        expected = _library_outputs(f)
+        got = [float(row[n]) for n in OUTPUTS]
+        assert got == expected, t
