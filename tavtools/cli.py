@@ -13,6 +13,8 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
+from tavmodel import codes
+
 from . import interrupt
 from .limits import LIMITS
 
@@ -89,7 +91,12 @@ def _mission_arguments(p: argparse.ArgumentParser) -> None:
         help="the FMU (default build/TAV.fmu, built if missing)",
     )
     p.add_argument("--planet", help="0 (non-dimensional), Earth, Mars, Venus or Titan")
-    p.add_argument("--dynamics", help="1, 2 or 3 (the FMU's dynamics parameter)")
+    p.add_argument(
+        "--dynamics",
+        help=f"{', '.join(map(str, codes.DYNAMICS))} or {codes.SPHERICAL} (the FMU's dynamics "
+        f"parameter; {codes.SPHERICAL} in planet mode only, with --start-values rotation R "
+        f"atmosphere A)",
+    )
     p.add_argument("--stop-time", help="stop time (s in planet mode, tau when planet = 0)")
     p.add_argument("--output-interval", help="communication step and output interval")
     p.add_argument(
