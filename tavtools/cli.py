@@ -13,8 +13,6 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-from tavmodel import codes
-
 from . import interrupt
 from .limits import LIMITS
 
@@ -93,9 +91,10 @@ def _mission_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planet", help="0 (non-dimensional), Earth, Mars, Venus or Titan")
     p.add_argument(
         "--dynamics",
-        help=f"{', '.join(map(str, codes.DYNAMICS))} or {codes.SPHERICAL} (the FMU's dynamics "
-        f"parameter; {codes.SPHERICAL} in planet mode only, with --start-values rotation R "
-        f"atmosphere A)",
+        # a literal: the ssp run path must not import tavmodel (an FMU's bundled copy would
+        # meet this one in the shared module cache); tests/test_cli.py checks it against codes
+        help="1, 2, 3 or 4 (the FMU's dynamics parameter; 4 in planet mode only, with "
+        "--start-values rotation R atmosphere A)",
     )
     p.add_argument("--stop-time", help="stop time (s in planet mode, tau when planet = 0)")
     p.add_argument("--output-interval", help="communication step and output interval")

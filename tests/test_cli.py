@@ -33,6 +33,19 @@ def test_every_command_has_help(capsys):
             assert re.search(r"\{([a-z,]+)\}", out).group(1).split(",") == COMMANDS
 
 
+def test_the_dynamics_help_names_every_level_of_tavmodel(capsys):
+    """--dynamics' help is a literal (the CLI must not import tavmodel): it names each of
+    tavmodel.codes.LEVELS, the last one as planet mode's only."""
+    from tavmodel import codes
+
+    with pytest.raises(SystemExit):
+        tav_main("simulate", "--help")
+    out = " ".join(capsys.readouterr().out.split())
+    *first, last = codes.LEVELS
+    assert f"--dynamics DYNAMICS {', '.join(map(str, first))} or {last} (" in out
+    assert f"{codes.SPHERICAL} in planet mode only" in out
+
+
 def test_argument_errors_are_one_line(tmp_path):
     """The trade-study commands print one line for a malformed command line, exit 2; a file
     that is not there is an error of the command, exit 1."""
