@@ -12,7 +12,8 @@ double (hex float), at build time (generate.write_sources):
                 ballistic coefficient enters
   US 1976       tavmodel.atmosphere's constants and node tables (speed_of_sound: the layers'
                 T_M below 86 km, sqrt(gamma p/rho) from the ln p and ln rho Hermites above)
-  tabulated     each TabulatedAtmosphere's nodes, Z and T columns, gamma, R_s and h_min
+  tabulated     each TabulatedAtmosphere's nodes, Z and T columns with their PCHIP slopes, gamma,
+                R_s and h_min
 
 The ballistic coefficient is a parameter of the FMU, so what depends on it (ln k, and US 1976's
 layer constants P_b M0/R* k) is computed in C by tav_sphere_of_planet, with the operations
@@ -48,7 +49,7 @@ def _intervals(name: str, cubic) -> List[str]:
         raise RuntimeError(f"{name}: more intervals than an unsigned short holds")
     rows = []
     for iv in intervals:
-        values = [0.0] * 10 if iv is None else list(iv) + [0.0] * (10 - len(iv))
+        values = [0.0] * 14 if iv is None else list(iv) + [0.0] * (14 - len(iv))
         rows.append("    {" + ", ".join(_lit(v) for v in values) + "}")
     return [
         f"static const TavSphereInterval {name}_INTERVALS[{len(intervals)}] = {{\n"
@@ -78,10 +79,10 @@ def header() -> str:
         "#define TAV_SPHERE_STD_TABULATED 2",
         "",
         "/* an interval of spherical.cubic_table: (zeta_i, 1/length in zeta, c0 (before ln k is "
-        "added),\n * c1, c2, c3) and the linear columns (Z, dZ, T, dT) of a tabulated "
-        "atmosphere */",
-        "typedef struct {\n    double zeta_i, per, c0, c1, c2, c3, Z0, dZ, T0, dT;\n"
-        "} TavSphereInterval;",
+        "added),\n * c1, c2, c3) and the cubic columns (Z0..Z3, T0..T3, in powers of the same t) "
+        "of a\n * tabulated atmosphere */",
+        "typedef struct {\n    double zeta_i, per, c0, c1, c2, c3;\n"
+        "    double Z0, Z1, Z2, Z3, T0, T1, T2, T3;\n} TavSphereInterval;",
         "",
         "/* --- tavmodel.atmosphere: US 1976 --- */",
     ]
@@ -160,14 +161,16 @@ def header() -> str:
             out.append(_array("double", f"{name}_Z", a._z))
             out.append(_array("double", f"{name}_ZCOL", a._Z))
             out.append(_array("double", f"{name}_T", a._T))
+            out.append(_array("double", f"{name}_DZCOL", a._dZ))
+            out.append(_array("double", f"{name}_DT", a._dT))
         else:
             raise RuntimeError(f"{p.name}: no C twin of the standard atmosphere {a!r}")
         fields.update(zeta0=cubic[0], per_zeta=cubic[1])
         out += _intervals(name, cubic)
         nodes = (
-            f"{name}_N_NODES, {name}_Z, {name}_ZCOL, {name}_T"
+            f"{name}_N_NODES, {name}_Z, {name}_ZCOL, {name}_T, {name}_DZCOL, {name}_DT"
             if kind == "TAV_SPHERE_STD_TABULATED"
-            else "0, NULL, NULL, NULL"
+            else "0, NULL, NULL, NULL, NULL, NULL"
         )
         c = ",\n      ".join(f".{k} = {_lit(v)}" for k, v in fields.items())
         rows.append(
@@ -186,8 +189,8 @@ def header() -> str:
         "    int n_cells;",
         "    const unsigned short* cell; /* the interval of each cell */",
         "    const TavSphereInterval* interval;",
-        "    int n_nodes; /* tabulated: the nodes and the columns Z and T */",
-        "    const double *z, *Z, *T;",
+        "    int n_nodes; /* tabulated: the nodes, the columns Z and T and their slopes */",
+        "    const double *z, *Z, *T, *dZ, *dT;",
         "    struct {",
         "        double H, V_H, g, p0, iso_gamma, iso_R_s, iso_T; /* planets.Planet */",
         "        double zeta0, per_zeta; /* the cells: zeta of the first node, cells per zeta */",

@@ -63,6 +63,7 @@ near 100 km and by less than 1e-4 above 130 km.
 import math
 from bisect import bisect_right
 from types import ModuleType
+from typing import Tuple
 
 from . import _atmosphere_mars, _atmosphere_titan, _atmosphere_venus, checks
 from . import parameters as P
@@ -474,20 +475,73 @@ class US1976:
 # ---- published reference atmospheres of Venus, Mars and Titan ---------------------------------
 
 
+def pchip_slopes(x: Tuple[float, ...], y: Tuple[float, ...]) -> Tuple[float, ...]:
+    """The monotone (PCHIP) node slopes dy/dx of the data y at the strictly increasing nodes x, as
+    scipy.interpolate.PchipInterpolator computes them (Fritsch and Butland 1984, SIAM J. Sci.
+    Stat. Comput. 5(2), 300-304: a weighted harmonic mean of the neighbouring secants, 0 at a
+    local extremum or a flat secant; at the ends the three-point formula, limited to keep the
+    Fritsch-Carlson monotonicity conditions).
+
+    The cubic Hermite through (x, y) with these slopes is C1 and never overshoots the data: it
+    is monotone wherever the data are, and stays between the neighbouring node values.
+
+    Parameters
+    ----------
+    x, y : tuple of float
+        The nodes (at least two, strictly increasing) and the values there.
+
+    Returns
+    -------
+    tuple of float
+        The slope at each node.
+    """
+    n = len(x)
+    h = [x[i + 1] - x[i] for i in range(n - 1)]
+    d = [(y[i + 1] - y[i]) / h[i] for i in range(n - 1)]
+    if n == 2:
+        return (d[0], d[0])
+    m = [0.0] * n
+    for k in range(1, n - 1):
+        if d[k - 1] == 0.0 or d[k] == 0.0 or (d[k - 1] > 0.0) != (d[k] > 0.0):
+            continue
+        w1, w2 = 2.0 * h[k] + h[k - 1], h[k] + 2.0 * h[k - 1]
+        m[k] = 1.0 / ((w1 / d[k - 1] + w2 / d[k]) / (w1 + w2))
+    m[0] = _pchip_end(h[0], h[1], d[0], d[1])
+    m[-1] = _pchip_end(h[-1], h[-2], d[-1], d[-2])
+    return tuple(m)
+
+
+def _sign(v):
+    return (v > 0.0) - (v < 0.0)
+
+
+def _pchip_end(h0, h1, d0, d1):
+    # scipy's PchipInterpolator._edge_case
+    m = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1)
+    if _sign(m) != _sign(d0):
+        return 0.0
+    if _sign(d0) != _sign(d1) and abs(m) > 3.0 * abs(d0):
+        return 3.0 * d0
+    return m
+
+
 class TabulatedAtmosphere:
     """A planet's standard atmosphere from a published table of T, p and rho by altitude.
 
     Inside the table: ln p is a cubic Hermite through the nodes with the generator's monotone
-    (PCHIP) slopes, so p falls strictly and its inverse is unique; T is linear between nodes;
-    rho = p / (Z R_s T) with Z = p/(rho R_s T) of the table linear between nodes, so p = Z rho
-    R_s T holds everywhere and rho is the published value at every node. Z carries what a
+    (PCHIP) slopes, so p falls strictly and its inverse is unique; T and Z = p/(rho R_s T) of
+    the table are cubic Hermites through the nodes with the PCHIP slopes of :func:`pchip_slopes`
+    (computed here, from the table and R_s), and rho = p / (Z R_s T), so p = Z rho R_s T holds
+    everywhere, rho is the published value at every node, and p, T, Z, rho and the speed of
+    sound are continuous with continuous first derivatives through every node (a kink in
+    rho's slope at every node would make the integrator reject a step at each). Z carries what a
     single R_s cannot: the table's own mean molar mass (it falls in a thermosphere: Z = 2.2 at
     150 km on Venus) and any non-ideal gas in it (Z = 0.95 at Titan's surface). Above the
     table: isothermal at the top temperature, p = p_top exp(-(h - h_top)/H_top) with the top's
     local scale height, any altitude. Below it (integrator trial steps, terrain below the datum
     such as Hellas at -8 km on Mars): isothermal at the bottom values with the bottom's scale
-    height, down to h_min = h_bottom - H_bottom. speed_of_sound is sqrt(gamma p/rho) with the
-    planet's gamma.
+    height, down to h_min = h_bottom - H_bottom (at these two ends alone the slopes of T and Z
+    jump to 0). speed_of_sound is sqrt(gamma p/rho) with the planet's gamma.
 
     Arguments: name (for messages), a generated table module (Z_M, T_K, P_PA, RHO, D_LNP_DZ,
     SOURCE), the planet's specific gas constant R_s and gamma.
@@ -539,6 +593,8 @@ class TabulatedAtmosphere:
         self._neg_lnp = tuple(-v for v in self._lnp)
         self._dlnp = tuple(table.D_LNP_DZ)
         self._Z = tuple(p / (r * self.R_s * t) for p, r, t in zip(table.P_PA, table.RHO, table.T_K))
+        self._dT = pchip_slopes(self._z, self._T)
+        self._dZ = pchip_slopes(self._z, self._Z)
         self.h_bottom, self.h_top = self._z[0], self._z[-1]
         self.H_bottom = -1.0 / self._dlnp[0]
         self.H_top = -1.0 / self._dlnp[-1]
@@ -577,39 +633,44 @@ class TabulatedAtmosphere:
             return self._lnp[-1] - (h - self.h_top) / self.H_top
         return _hermite(self._z, i, h, self._lnp, self._dlnp)[0]
 
-    def _linear(self, column, h):
-        i, f = self._locate(h)
+    def _column(self, column, slopes, h):
+        i, _ = self._locate(h)
         if i < 0:
             return column[0]
         if i == self._n - 1:
             return column[-1]
-        return column[i] + f * (column[i + 1] - column[i])
+        return _hermite(self._z, i, h, column, slopes)[0]
+
+    def _temperature(self, h):
+        return self._column(self._T, self._dT, h)
+
+    def _gas_factor(self, h):
+        return self._column(self._Z, self._dZ, h)
 
     def pressure(self, h: float) -> float:
         """Pressure [Pa] at h [m]."""
         return math.exp(self._ln_pressure(self._check_h(h)))
 
     def temperature(self, h: float) -> float:
-        """Temperature [K] at h [m] (the table's, linear between nodes; constant beyond it)."""
-        return self._linear(self._T, self._check_h(h))
+        """Temperature [K] at h [m] (the table's, a PCHIP cubic between nodes; constant beyond
+        it)."""
+        return self._temperature(self._check_h(h))
 
     def gas_factor(self, h: float) -> float:
         """Z = p/(rho R_s T) [-] at h [m]: 1 for an ideal gas of the planet's mean molar mass."""
-        return self._linear(self._Z, self._check_h(h))
+        return self._gas_factor(self._check_h(h))
 
     def density(self, h: float) -> float:
         """Mass density p / (Z R_s T) [kg/m3] at h [m]; the published value at every node."""
         h = self._check_h(h)
         return math.exp(self._ln_pressure(h)) / (
-            self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)
+            self._gas_factor(h) * self.R_s * self._temperature(h)
         )
 
     def speed_of_sound(self, h: float) -> float:
         """Speed of sound sqrt(gamma p/rho) [m/s] at h [m], with the planet's constant gamma."""
         h = self._check_h(h)
-        return math.sqrt(
-            self.gamma * self._linear(self._Z, h) * self.R_s * self._linear(self._T, h)
-        )
+        return math.sqrt(self.gamma * self._gas_factor(h) * self.R_s * self._temperature(h))
 
     def scale_height(self, h: float) -> float:
         """Local pressure scale height -1/(d ln p/dh) [m] at h [m]."""

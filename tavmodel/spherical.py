@@ -430,7 +430,7 @@ ATMOSPHERES = P.atmosphere.choices
 
 # ---- cheap mu(zeta, ln m) of the standard atmospheres --------------------------------------------
 # The right-hand side asks for the density some 13 times per step. These evaluate what
-# tavmodel.atmosphere evaluates (the same layers, Hermite cubics and linear columns; a test
+# tavmodel.atmosphere evaluates (the same layers and Hermite cubics; a test
 # holds them to its density within 1e-13), with each table interval's cubic expanded once into
 # powers of its fraction t and found by a uniform cell index from the altitude spacing (every
 # node lies on a multiple of the smallest spacing) instead of a bisection, in zeta directly.
@@ -496,8 +496,8 @@ def cubic_table(
     The cells are the smallest spacing wide, so each lies in one table interval (the one
     bisect_right finds at its start, as atmosphere.py). Each interval of positive length holds
     (zeta_i, 1/its length in zeta, c0, c1, c2, c3), the cubic as c0 + t (c1 + t (c2 + t c3))
-    in its fraction t, then (value, difference to the next node) of each of columns, for a
-    linear interpolation in the same t.
+    in its fraction t, then the four coefficients, in the same powers of the same t, of the
+    Hermite cubic of each of columns.
 
     Parameters
     ----------
@@ -507,8 +507,8 @@ def cubic_table(
         The values at the nodes and their slopes [1/m].
     H : float
         The scale height [m] that zeta = z/H is measured in.
-    columns : tuple of tuple of float
-        Further node values, interpolated linearly.
+    columns : tuple of (tuple of float, tuple of float)
+        Further (node values, node slopes [1/m]), each a Hermite cubic as y with dy.
 
     Returns
     -------
@@ -532,8 +532,12 @@ def cubic_table(
             intervals.append(None)
             continue
         c0, c1, c2, c3 = _hermite_powers(y[i], y[i + 1], dy[i] * h, dy[i + 1] * h)
-        linear = [x for col in columns for x in (col[i], col[i + 1] - col[i])]
-        intervals.append((z[i] / H, H / h, c0, c1, c2, c3, *linear))
+        more = [
+            x
+            for c, dc in columns
+            for x in _hermite_powers(c[i], c[i + 1], dc[i] * h, dc[i + 1] * h)
+        ]
+        intervals.append((z[i] / H, H / h, c0, c1, c2, c3, *more))
     cells = [min(bisect_right(z, z[0] + c * width) - 1, len(z) - 2) for c in range(n)]
     return z[0] / H, H / width, intervals, cells
 
@@ -559,12 +563,12 @@ def tabulated_tables(a: "atm.TabulatedAtmosphere", H: float) -> Tuple[Any, ...]:
     Returns
     -------
     tuple
-        (cubic_table of ln p with the columns Z and T, bottom, top): beyond the table, isothermal
-        with the end's local scale height, each end as (ln p there, z/H_end, H/H_end, Z T
+        (cubic_table of ln p with the cubic columns Z and T, bottom, top): beyond the table,
+        isothermal with the end's local scale height, each end as (ln p there, z/H_end, H/H_end, Z T
         there), so that mu = exp(ln p + ln(k/R_s) + z/H_end - zeta H/H_end - ln m)/(Z T).
     """
     z, lnp, Z, T = a._z, a._lnp, a._Z, a._T
-    table = cubic_table(z, lnp, a._dlnp, H, (Z, T))
+    table = cubic_table(z, lnp, a._dlnp, H, ((Z, a._dZ), (T, a._dT)))
     bottom = (lnp[0], z[0] / a.H_bottom, H / a.H_bottom, Z[0] * T[0])
     top = (lnp[-1], z[-1] / a.H_top, H / a.H_top, Z[-1] * T[-1])
     return table, bottom, top
@@ -581,12 +585,14 @@ def _tabulated_mu(a, H, k):
     def mu_at(zeta, lnm):
         c = int((zeta - zeta0) * per_zeta) if zeta >= zeta0 else -1
         if 0 <= c < n:
-            zi, per, c0, c1, c2, c3, Z0, dZ, T0, dT = table[c]
+            zi, per, c0, c1, c2, c3, Z0, Z1, Z2, Z3, T0, T1, T2, T3 = table[c]
             t = (zeta - zi) * per
             e = c0 + t * (c1 + t * (c2 + t * c3)) - lnm
             if e > _LN_MU_MAX:
                 return inf
-            return exp(e) / ((Z0 + t * dZ) * (T0 + t * dT))
+            return exp(e) / (
+                (Z0 + t * (Z1 + t * (Z2 + t * Z3))) * (T0 + t * (T1 + t * (T2 + t * T3)))
+            )
         e0, per, ZT = bottom if c < 0 else top
         e = e0 - zeta * per - lnm
         return exp(e) / ZT if e <= _LN_MU_MAX else inf

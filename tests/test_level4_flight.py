@@ -32,11 +32,12 @@ ROTATION_IDS = ["still", "east", "west"]
 ATMOSPHERE_IDS = ["isothermal", "standard"]
 # The oracle at rtol 1e-12, the Flight at its 1e-12. Measured over the cases below: speed,
 # flight-path angle and range agree to 1e-11-1e-10 on the isothermal atmospheres and to
-# 2e-9 on the standard ones, whose density has a kink at every table node (T and Z linear
-# between nodes), which both integrators step across; altitude to 6e-11 R (the oracle's
-# h = r - R gives up six digits of r). TOL = 1e-8 relative (1e-9 R in altitude) keeps a
-# fivefold margin and still catches any term of the equations: the smallest, the transport
-# term Omega^2 r, is 3.5e-3 g on Earth and moves a glide's speed by 1e-3.
+# 2e-9 on the standard ones (measured when T and Z were linear between table nodes, so that
+# the density had a kink at every node, which both integrators stepped across; now C1);
+# altitude to 6e-11 R (the oracle's h = r - R gives up six digits of r). TOL = 1e-8
+# relative (1e-9 R in altitude) keeps a fivefold margin and still catches any term of the
+# equations: the smallest, the transport term Omega^2 r, is 3.5e-3 g on Earth and moves a
+# glide's speed by 1e-3.
 REF_RTOL = 1e-12
 REF_ATOL = [1e-6, 1e-6, 1e-9, 1e-9, 1e-15]  # m, m, m/s, m/s, m/m0
 TOL = 1e-8

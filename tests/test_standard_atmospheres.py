@@ -22,7 +22,7 @@ import pytest
 from scipy.interpolate import PchipInterpolator
 
 from tavmodel import planets
-from tavmodel.atmosphere import TABLES, TabulatedAtmosphere
+from tavmodel.atmosphere import TABLES, TabulatedAtmosphere, pchip_slopes
 from tavmodel.scales import Scales
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -136,10 +136,48 @@ def test_pressure_is_scipy_pchip_of_the_source(body, atm):
     assert np.allclose(-1.0 / H, ref.derivative()(zs), rtol=1e-9, atol=0)
 
 
-def test_temperature_linear_between_nodes(body, atm):
-    z, T, _, _ = gen.read_source(body)
-    mid = 0.5 * (z[1:] + z[:-1])
-    assert np.allclose(vec(atm.temperature, mid), 0.5 * (T[1:] + T[:-1]), rtol=1e-12, atol=0)
+def test_temperature_and_gas_factor_are_scipy_pchip_of_the_source(body, atm):
+    # T and Z = p/(rho R_s T) are PCHIP cubics through the published nodes (no longer linear
+    # between them: the kink of rho's slope at every node cost the integrator a rejected step
+    # at each), so rho = p/(Z R_s T) is C1; scipy computes the reference from the source
+    z, T, p, rho = gen.read_source(body)
+    Z = p / (rho * BODIES[body].R_s * T)
+    rng = np.random.default_rng(3)
+    zs = np.concatenate([rng.uniform(z[0], z[-1], 3000), z])
+    assert np.allclose(vec(atm.temperature, zs), PchipInterpolator(z, T)(zs), rtol=1e-13, atol=0)
+    assert np.allclose(vec(atm.gas_factor, zs), PchipInterpolator(z, Z)(zs), rtol=1e-13, atol=0)
+    # monotone between nodes, so T stays within its neighbouring published values (no
+    # overshoot: T > 0 everywhere)
+    i = np.searchsorted(z, zs, side="right").clip(1, len(z) - 1)
+    got = vec(atm.temperature, zs)
+    assert np.all(got >= np.minimum(T[i - 1], T[i]) - 1e-9)
+    assert np.all(got <= np.maximum(T[i - 1], T[i]) + 1e-9)
+
+
+def test_pchip_slopes_are_scipys():
+    # the runtime's standard-library slopes against scipy's on data with extrema, flat runs and
+    # uneven spacing (every branch of Fritsch-Butland and of the end formula)
+    rng = np.random.default_rng(11)
+    for n in (2, 3, 5, 40):
+        x = np.cumsum(rng.uniform(0.1, 3.0, n))
+        for y in (rng.normal(size=n), np.round(rng.normal(size=n)), np.cumsum(rng.normal(size=n))):
+            ref = PchipInterpolator(x, y).derivative()(x)
+            got = pchip_slopes(tuple(x.tolist()), tuple(y.tolist()))
+            assert np.allclose(got, ref, rtol=1e-13, atol=1e-15), (n, y)
+
+
+@pytest.mark.parametrize("name", ["density", "temperature", "speed_of_sound", "pressure"])
+def test_slopes_continuous_at_interior_nodes(atm, name):
+    # C1: the one-sided slopes of ln f at each interior node agree to 1e-4 of the slope scale
+    # (the curvature over 0.1 m leaves < 1e-5; a kink as linear T and Z made, of 0.1-1 K/km in
+    # T at ~200 K, is 1e-3-1e-1 of ln rho's slope 1/H)
+    f = getattr(atm, name)
+    d = 0.1
+    for z in atm._z[1:-1]:
+        left = (math.log(f(z)) - math.log(f(z - d))) / d
+        right = (math.log(f(z + d)) - math.log(f(z))) / d
+        scale = 1.0 / atm.scale_height(z)
+        assert abs(right - left) <= 1e-4 * scale, (name, z, left, right)
 
 
 def test_fritsch_carlson_monotone_intervals(body):

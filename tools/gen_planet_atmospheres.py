@@ -10,7 +10,9 @@ runtime interpolates ln p with a cubic Hermite whose node slopes are the monoton
 table, so pressure is strictly decreasing, its inverse unique, and the local scale height
 -1/(d ln p/dh) continuous. The slopes come from the table's pressures, not from hydrostatics:
 the GRAM mean profiles are averages, and their p and rho are not hydrostatic to better than
-40 % on Mars at 60-70 km (see docs/fidelity.md).
+40 % on Mars at 60-70 km (see docs/fidelity.md). T and Z = p/(rho R_s T) are PCHIP cubics too,
+whose slopes TabulatedAtmosphere computes when it is built (atmosphere.pchip_slopes), since Z
+depends on the planet's R_s, which the tables do not hold.
 """
 
 import textwrap

@@ -98,7 +98,8 @@ static double tabulated_mu(const TavSphere* s, const TavSpherePlanet* P, double 
             if (e > TAV_LN_MU_MAX) {
                 return INFINITY;
             }
-            return exp(e) / ((c->Z0 + t * c->dZ) * (c->T0 + t * c->dT));
+            return exp(e) / ((c->Z0 + t * (c->Z1 + t * (c->Z2 + t * c->Z3)))
+                             * (c->T0 + t * (c->T1 + t * (c->T2 + t * c->T3))));
         }
         e = s->e_high - zeta * P->c.top_per - lnm;
         ZT = P->c.top_ZT;
@@ -257,8 +258,9 @@ static double us1976_sound(double z)
     return sqrt(TAV_US1976_GAMMA * p / rho);
 }
 
-/* TabulatedAtmosphere._linear of a column at h >= h_min */
-static double tabulated_linear(const TavSpherePlanet* P, const double* column, double h)
+/* TabulatedAtmosphere._column of a column with its slopes at h >= h_min */
+static double tabulated_column(const TavSpherePlanet* P, const double* column,
+                               const double* slopes, double h)
 {
     if (h < P->c.h_bottom) {
         return column[0];
@@ -267,8 +269,7 @@ static double tabulated_linear(const TavSpherePlanet* P, const double* column, d
         return column[P->n_nodes - 1];
     }
     const int i = bisect_right(P->z, P->n_nodes, h) - 1;
-    const double f = (h - P->z[i]) / (P->z[i + 1] - P->z[i]);
-    return column[i] + f * (column[i + 1] - column[i]);
+    return hermite(P->z, i, h, column, slopes);
 }
 
 double tav_sphere_speed_of_sound(const TavSphere* s, double zeta)
@@ -294,8 +295,8 @@ double tav_sphere_speed_of_sound(const TavSphere* s, double zeta)
         if (!(P->c.h_min <= h && h < INFINITY)) {
             return NAN;
         }
-        const double Z = tabulated_linear(P, P->Z, h);
-        const double T = tabulated_linear(P, P->T, h);
+        const double Z = tabulated_column(P, P->Z, P->dZ, h);
+        const double T = tabulated_column(P, P->T, P->dT, h);
         return sqrt(P->c.gamma * Z * P->c.R_s * T);
     }
     default: /* IsothermalAtmosphere.speed_of_sound */
