@@ -16,8 +16,8 @@ extra steps: a property of the atmosphere, not of the step) and the cost per int
 
 A second table counts the integrator steps (and rejected ones) of a lifting glide on each
 planet with each atmosphere: every place where a standard atmosphere's density has a kink (US
-1976's layer boundaries; every node of the Mars, Venus and Titan tables, where T and Z are
-linear) makes the step size collapse and recover.
+1976's layer boundaries) makes the step size collapse and recover, and the Mars, Venus and
+Titan tables (C1: PCHIP ln p, T and Z) cost steps where their second derivative jumps.
 
 Run pinned on a busy machine: taskset -c 0 .venv/bin/python benchmarks/level4_cost.py
 """

@@ -9,12 +9,16 @@ initialisation and start-up drop out. Cases: the glide of benchmarks/fmu_step_co
 examples/mars_glide.toml (3.4 km/s at 75 km, level: a phugoid about the equilibrium glide; steps
 of 0.1 s = 0.0013 tau), all at the default rtol 1e-12; and that Mars entry at dynamics 4 beside
 dynamics 3 (section 1c: each rotation the start allows and each atmosphere, the added
-microseconds and the ratio, issue 14's 1.5x).
+microseconds and the ratio, issue 14's 1.5x; and comparable flights over the standard
+atmospheres of Venus and Titan, with the integrator's accepted and rejected steps).
 
-    python benchmarks/native_step_cost.py [--repeats 5] [--against OTHER/TAV.fmu]
+    python benchmarks/native_step_cost.py [--repeats 5] [--against OTHER/TAV.fmu
+        [--against-src OTHER_TREE]] [--level4-only]
 
 --against: also the C-master rows of another native TAV.fmu (e.g. one built from an earlier
-commit), each case alternating between the two builds, so a change is measured in one run.
+commit), each case alternating between the two builds, so a change is measured in one run;
+--against-src: the source tree that build came from, whose tavmodel counts its solver steps.
+--level4-only: only section 1c.
 """
 
 import argparse
@@ -78,6 +82,18 @@ LEVEL4_CASES = {
     "dynamics 4, Mars-GRAM, still": (dict(MARS_ENTRY[0], dynamics=4, atmosphere=1), 0.1),
     "dynamics 4, Mars-GRAM, west": (
         dict(MARS_ENTRY[0], dynamics=4, rotation=2, atmosphere=1),
+        0.1,
+    ),
+}
+#: comparable flights over the other tabulated standard atmospheres (the Mars entry's L/D and
+#: ballistic coefficient, level starts high in each table), which also fly past 4100 s
+OTHER_ATMOSPHERES = {
+    "dynamics 4, VIRA (Venus), still": (
+        dict(MARS_ENTRY[0], planet=3, dynamics=4, atmosphere=1, V_0=6000.0, h_0=110000.0),
+        0.1,
+    ),
+    "dynamics 4, Titan-GRAM, still": (
+        dict(MARS_ENTRY[0], planet=4, dynamics=4, atmosphere=1, V_0=1500.0, h_0=300000.0),
         0.1,
     ),
 }
@@ -242,42 +258,71 @@ def against(master, dirs, a, rounds=3):
 def level4(master, dirs, a, rounds=3):
     """Dynamics 4 beside dynamics 3 on the Mars entry, one output read per step: per case,
     rounds over all the cases in turn (a slow moment of the machine hits them alike), each the
-    best of a.repeats; the best of the rounds. Added us and the ratio are against dynamics 3."""
+    best of a.repeats; the best of the rounds. Added us and the ratio are against dynamics 3
+    (of the same build); the Venus and Titan flights have no dynamics 3 twin here. With
+    --against, that build's rows beside this one's, measured in the same rounds."""
+    builds = ["native"] + (["against"] if "against" in dirs else [])
+    cases = {**LEVEL4_CASES, **OTHER_ATMOSPHERES}
     print()
     print(
         "1c. plain C master, one output read per step: dynamics 4 beside dynamics 3 on the Mars "
         f"entry (us per step, best of {rounds} rounds; issue 14 asks level 4 within 1.5x)"
     )
-    print(f"{'case':<36}{'us/step':>9}{'added us':>10}{'ratio':>7}{'solver steps':>14}")
+    head = f"{'case':<36}{'us/step':>9}{'added us':>10}{'ratio':>7}{'steps':>7}{'rejected':>10}"
+    print(head + ("   | against:" + head[36:] if "against" in dirs else ""))
     best = {}
     for _ in range(rounds):
-        for name, (start, dt) in LEVEL4_CASES.items():
-            us = c_master(
-                master, dirs["native"], start, dt, ["upsilon"], a.short, a.long, a.repeats
-            )
-            best[name] = min(best.get(name, us), us)
-    base = best["dynamics 3"]
-    for name, us in best.items():
-        steps = solver_steps(*LEVEL4_CASES[name], a.short, a.long)
-        print(f"{name:<36}{us:9.3f}{us - base:10.3f}{us / base:7.2f}{steps:14d}")
+        for name, (start, dt) in cases.items():
+            for b in builds:
+                us = c_master(master, dirs[b], start, dt, ["upsilon"], a.short, a.long, a.repeats)
+                best[b, name] = min(best.get((b, name), us), us)
+    roots = {"native": ROOT, "against": a.against_src}
+    for name in cases:
+        row = f"{name:<36}"
+        for b in builds:
+            us, base = best[b, name], best[b, "dynamics 3"]
+            steps = solver_steps(*cases[name], a.short, a.long, roots[b])
+            ratio = f"{us / base:7.2f}" if name in LEVEL4_CASES else f"{'':7}"
+            added = f"{us - base:10.3f}" if name in LEVEL4_CASES else f"{'':10}"
+            accepted, rejected = steps if steps else ("?", "?")
+            row += ("   | " if b == "against" else "") + f"{us:9.3f}{added}{ratio}"
+            row += f"{accepted:>7}{rejected:>10}"
+        print(row)
     print(
-        "   solver steps: the DOP853 steps between the short and the long run's ends (the "
-        "native FMU takes the Python runtime's, bit for bit; tavmodel counts them)"
+        "   steps, rejected: the DOP853 steps accepted and rejected between the short and the "
+        "long run's ends (the native FMU takes the Python runtime's, bit for bit; tavmodel "
+        "counts them; for --against, that of --against-src, '?' without it)"
     )
 
 
-def solver_steps(start, dt, short, long):
-    """The integrator steps PlanetFlight takes between t = short dt and long dt: the native
-    FMU's, whose flight is the Python's step for step."""
-    from tavmodel import planets
-    from tavmodel.planet_flight import PlanetFlight
+STEPS = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from tavmodel import planets
+from tavmodel.planet_flight import PlanetFlight
+start, dt, short, long = json.loads(sys.argv[2])
+kw = {k: v for k, v in start.items() if k != "planet"}
+f = PlanetFlight(planets.BY_INDEX[start["planet"]], **kw)
+f.advance(short * dt)
+n, r = f.flight.solver.n_steps, f.flight.solver.n_rejected
+f.advance(long * dt)
+print(json.dumps([f.flight.solver.n_steps - n, f.flight.solver.n_rejected - r]))
+"""
 
-    kw = {k: v for k, v in start.items() if k != "planet"}
-    f = PlanetFlight(planets.BY_INDEX[start["planet"]], **kw)
-    f.advance(short * dt)
-    n = f.flight.solver.n_steps
-    f.advance(long * dt)
-    return f.flight.solver.n_steps - n
+
+def solver_steps(start, dt, short, long, root=ROOT):
+    """(accepted, rejected): the integrator steps PlanetFlight takes between t = short dt and
+    long dt, the native FMU's, whose flight is the Python's step for step; counted by the
+    tavmodel of the tree root (None for no tree), in a process of its own."""
+    if root is None:
+        return None
+    out = subprocess.run(
+        [sys.executable, "-c", STEPS, str(root), json.dumps([start, dt, short, long])],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return tuple(json.loads(out.stdout))
 
 
 def main():
@@ -287,6 +332,8 @@ def main():
     p.add_argument("--long", type=int, default=41000)
     p.add_argument("--skip-importers", action="store_true", help="only the C master")
     p.add_argument("--against", type=Path, help="another native TAV.fmu to compare with")
+    p.add_argument("--against-src", type=Path, help="the source tree --against was built from")
+    p.add_argument("--level4-only", action="store_true", help="only section 1c")
     a = p.parse_args()
     fmus, dirs, master = build()
     if a.against:
@@ -295,6 +342,9 @@ def main():
             z.extractall(dirs["against"])
     print(f"machine: {machine()}")
     print(f"C master pinned to CPU 0; steps {a.long} - {a.short}, best of {a.repeats}")
+    if a.level4_only:
+        level4(master, dirs, a)
+        return
     print()
     print("1. plain C master, one output read per step (us per communication step)")
     print(f"{'case':<36}{'floor':>8}{'native':>8}{'added':>8}{'all outputs':>13}{'target':>8}")
