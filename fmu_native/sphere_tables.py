@@ -12,8 +12,8 @@ double (hex float), at build time (generate.write_sources):
                 ballistic coefficient enters
   US 1976       tavmodel.atmosphere's constants and node tables (speed_of_sound: the layers'
                 T_M below 86 km, sqrt(gamma p/rho) from the ln p and ln rho Hermites above)
-  tabulated     each TabulatedAtmosphere's nodes, Z and T columns with their PCHIP slopes, gamma,
-                R_s and h_min
+  tabulated     each TabulatedAtmosphere's nodes, Z and T columns (their ends: speed_of_sound),
+                gamma, R_s and h_min
 
 The ballistic coefficient is a parameter of the FMU, so what depends on it (ln k, and US 1976's
 layer constants P_b M0/R* k) is computed in C by tav_sphere_of_planet, with the operations
@@ -161,16 +161,14 @@ def header() -> str:
             out.append(_array("double", f"{name}_Z", a._z))
             out.append(_array("double", f"{name}_ZCOL", a._Z))
             out.append(_array("double", f"{name}_T", a._T))
-            out.append(_array("double", f"{name}_DZCOL", a._dZ))
-            out.append(_array("double", f"{name}_DT", a._dT))
         else:
             raise RuntimeError(f"{p.name}: no C twin of the standard atmosphere {a!r}")
         fields.update(zeta0=cubic[0], per_zeta=cubic[1])
         out += _intervals(name, cubic)
         nodes = (
-            f"{name}_N_NODES, {name}_Z, {name}_ZCOL, {name}_T, {name}_DZCOL, {name}_DT"
+            f"{name}_N_NODES, {name}_Z, {name}_ZCOL, {name}_T"
             if kind == "TAV_SPHERE_STD_TABULATED"
-            else "0, NULL, NULL, NULL, NULL, NULL"
+            else "0, NULL, NULL, NULL"
         )
         c = ",\n      ".join(f".{k} = {_lit(v)}" for k, v in fields.items())
         rows.append(
@@ -189,8 +187,8 @@ def header() -> str:
         "    int n_cells;",
         "    const unsigned short* cell; /* the interval of each cell */",
         "    const TavSphereInterval* interval;",
-        "    int n_nodes; /* tabulated: the nodes, the columns Z and T and their slopes */",
-        "    const double *z, *Z, *T, *dZ, *dT;",
+        "    int n_nodes; /* tabulated: the nodes and the columns Z and T */",
+        "    const double *z, *Z, *T;",
         "    struct {",
         "        double H, V_H, g, p0, iso_gamma, iso_R_s, iso_T; /* planets.Planet */",
         "        double zeta0, per_zeta; /* the cells: zeta of the first node, cells per zeta */",

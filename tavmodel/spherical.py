@@ -32,7 +32,7 @@ the start checks. Standard library only: these run on the FMU's hot path.
 
 import math
 from bisect import bisect_right
-from math import cos, exp, inf, sin, sqrt
+from math import cos, exp, inf, isfinite, sin, sqrt
 from typing import Any, Callable, List, Optional, Tuple
 
 from . import atmosphere as atm
@@ -319,6 +319,9 @@ class Sphere:
         The reference scale height [m] that zeta is measured in.
     description : str
         For repr.
+    sound_at : callable, optional
+        sound_at(zeta) -> the speed of sound [m/s], a cheaper twin of the atmosphere's (for
+        Mach at every output); None: atmosphere.speed_of_sound.
 
     Raises
     ------
@@ -326,7 +329,7 @@ class Sphere:
         omega not finite, or mu_at(0, 0) not positive.
     """
 
-    __slots__ = ("omega", "mu_at", "mu_ground", "atmosphere", "H", "description")
+    __slots__ = ("omega", "mu_at", "mu_ground", "atmosphere", "H", "description", "sound_at")
 
     def __init__(
         self,
@@ -335,6 +338,7 @@ class Sphere:
         atmosphere: Optional[Any] = None,
         H: Optional[float] = None,
         description: str = "",
+        sound_at: Optional[Callable[[float], float]] = None,
     ) -> None:
         checks.finite("omega", omega)
         self.mu_at = mu_at
@@ -342,6 +346,7 @@ class Sphere:
         self.atmosphere = atmosphere
         self.H = H
         self.description = description
+        self.sound_at = sound_at
         self.mu_ground = mu_at(0.0, 0.0)
         checks.positive("mu_ground", self.mu_ground)
 
@@ -377,7 +382,12 @@ class Sphere:
         checks.positive("H", H, " m")
         checks.positive("mu_scale", mu_scale)
         mu_at = _mu_function(atmosphere, H, mu_scale)
-        return cls(mu_at, omega, atmosphere, H, f"{atmosphere!r} over H={H!r} m")
+        sound_at = (
+            _tabulated_sound(atmosphere, H)
+            if isinstance(atmosphere, atm.TabulatedAtmosphere)
+            else None
+        )
+        return cls(mu_at, omega, atmosphere, H, f"{atmosphere!r} over H={H!r} m", sound_at)
 
     @classmethod
     def of_planet(
@@ -413,6 +423,8 @@ class Sphere:
         """The atmosphere's speed of sound at zeta, m/s (for Mach): below the bottom of its
         range at the bottom, above the top at the top (where the flight's density is
         continued isothermally)."""
+        if self.sound_at is not None:
+            return self.sound_at(zeta)
         a = self.atmosphere
         h = zeta * self.H
         h = max(h, getattr(a, "h_min", h))
@@ -598,6 +610,33 @@ def _tabulated_mu(a, H, k):
         return exp(e) / ZT if e <= _LN_MU_MAX else inf
 
     return mu_at
+
+
+def _tabulated_sound(a, H):
+    """TabulatedAtmosphere.speed_of_sound(zeta H), sqrt(gamma Z R_s T), on mu_at's cells (the
+    same Hermites of Z and T in powers of the fraction, found by cell instead of by bisection:
+    the output Mach asks for it at every communication step); constant beyond the table, as
+    there. A non-finite altitude goes to the atmosphere, which refuses it."""
+    cubic, _, _ = tabulated_tables(a, H)
+    zeta0, per_zeta, table = _cubic_cells(cubic, 0.0)
+    n = len(table)
+    gamma, R_s = a.gamma, a.R_s
+    low = sqrt(gamma * a._Z[0] * R_s * a._T[0])
+    high = sqrt(gamma * a._Z[-1] * R_s * a._T[-1])
+
+    def sound_at(zeta):
+        if not isfinite(zeta * H):
+            return a.speed_of_sound(zeta * H)
+        c = int((zeta - zeta0) * per_zeta) if zeta >= zeta0 else -1
+        if 0 <= c < n:
+            zi, per, _, _, _, _, Z0, Z1, Z2, Z3, T0, T1, T2, T3 = table[c]
+            t = (zeta - zi) * per
+            Z = Z0 + t * (Z1 + t * (Z2 + t * Z3))
+            T = T0 + t * (T1 + t * (T2 + t * T3))
+            return sqrt(gamma * Z * R_s * T)
+        return low if c < 0 else high
+
+    return sound_at
 
 
 def us1976_tables(H: float) -> Tuple[Any, ...]:

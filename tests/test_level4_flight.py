@@ -570,6 +570,25 @@ def test_speed_of_sound_of_the_atmosphere_in_use():
     assert iso.speed_of_sound(3.0) == pytest.approx(math.sqrt(1.31 * 191.8 * 210.0), rel=1e-14)
 
 
+@pytest.mark.parametrize("planet", [MARS, VENUS, TITAN], ids=lambda p: p.name)
+def test_the_tabulated_speed_of_sound_on_cells_is_the_atmospheres(planet):
+    # Sphere.speed_of_sound finds the Hermites of Z and T by mu_at's cells (Mach at every
+    # output): the same curve as TabulatedAtmosphere.speed_of_sound to rounding, below the
+    # table (down to and past h_min) and above it, at the nodes and between them
+    s = sp.Sphere.of_planet(planet, 300.0, atmosphere=1)
+    a = planet.standard_atmosphere()
+    rng = np.random.default_rng(8)
+    nodes = np.array(a._z)
+    hs = np.concatenate([nodes, nodes[1:] - 1e-3, rng.uniform(a.h_min, a.h_top, 3000),
+                         [a.h_min - 5e3, a.h_top + 1e3, a.h_top + 1e7]])  # fmt: skip
+    for h in hs:
+        want = a.speed_of_sound(max(h, a.h_min))
+        assert s.speed_of_sound(h / planet.H) == pytest.approx(want, rel=2e-15, abs=0), h
+    for zeta in (math.nan, math.inf, 1e308):
+        with pytest.raises(ValueError, match="h = "):
+            s.speed_of_sound(zeta)
+
+
 # ---- the C twin of the level-4 kernel ------------------------------------------------------------
 
 C_DRIVER = Path(__file__).resolve().parent / "c_host" / "level4_kernel_driver.c"

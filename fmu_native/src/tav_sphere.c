@@ -1,7 +1,8 @@
 /*
  * tav_sphere.c - see tav_sphere.h: the twin of tavmodel/spherical.py's mu_at closures
  * (_isothermal_mu, _us1976_mu, _tabulated_mu) and of Sphere.speed_of_sound over
- * tavmodel/atmosphere.py (IsothermalAtmosphere, US1976, TabulatedAtmosphere).
+ * tavmodel/atmosphere.py (IsothermalAtmosphere, US1976; TabulatedAtmosphere's on mu's cells,
+ * spherical._tabulated_sound).
  *
  * The numbers are tavmodel's, written by fmu_native/sphere_tables.py into tav_sphere_tables.h;
  * each expression here is the Python's, operation for operation in Python's order, so that the
@@ -258,18 +259,22 @@ static double us1976_sound(double z)
     return sqrt(TAV_US1976_GAMMA * p / rho);
 }
 
-/* TabulatedAtmosphere._column of a column with its slopes at h >= h_min */
-static double tabulated_column(const TavSpherePlanet* P, const double* column,
-                               const double* slopes, double h)
+/* spherical._tabulated_sound's sound_at: on mu's cells, constant beyond the table */
+static double tabulated_sound(const TavSpherePlanet* P, double zeta)
 {
-    if (h < P->c.h_bottom) {
-        return column[0];
+    const int last = P->n_nodes - 1;
+    if (zeta >= P->c.zeta0) {
+        const double x = (zeta - P->c.zeta0) * P->c.per_zeta;
+        if (x < P->n_cells) {
+            const TavSphereInterval* c = &P->interval[P->cell[(int)x]];
+            const double t = (zeta - c->zeta_i) * c->per;
+            const double Z = c->Z0 + t * (c->Z1 + t * (c->Z2 + t * c->Z3));
+            const double T = c->T0 + t * (c->T1 + t * (c->T2 + t * c->T3));
+            return sqrt(P->c.gamma * Z * P->c.R_s * T);
+        }
+        return sqrt(P->c.gamma * P->Z[last] * P->c.R_s * P->T[last]);
     }
-    if (h >= P->c.h_top) {
-        return column[P->n_nodes - 1];
-    }
-    const int i = bisect_right(P->z, P->n_nodes, h) - 1;
-    return hermite(P->z, i, h, column, slopes);
+    return sqrt(P->c.gamma * P->Z[0] * P->c.R_s * P->T[0]);
 }
 
 double tav_sphere_speed_of_sound(const TavSphere* s, double zeta)
@@ -288,17 +293,8 @@ double tav_sphere_speed_of_sound(const TavSphere* s, double zeta)
             h = TAV_US1976_H_MAX;
         }
         return TAV_US1976_H_MIN <= h && h <= TAV_US1976_H_MAX ? us1976_sound(h) : NAN;
-    case KIND_TABULATED: { /* no h_max: isothermal above the table */
-        if (P->c.h_min > h) {
-            h = P->c.h_min;
-        }
-        if (!(P->c.h_min <= h && h < INFINITY)) {
-            return NAN;
-        }
-        const double Z = tabulated_column(P, P->Z, P->dZ, h);
-        const double T = tabulated_column(P, P->T, P->dT, h);
-        return sqrt(P->c.gamma * Z * P->c.R_s * T);
-    }
+    case KIND_TABULATED: /* Python: a non-finite h is refused */
+        return isfinite(h) ? tabulated_sound(P, zeta) : NAN;
     default: /* IsothermalAtmosphere.speed_of_sound */
         return isfinite(h) ? sqrt(P->c.iso_gamma * P->c.iso_R_s * P->c.iso_T) : NAN;
     }
