@@ -32,11 +32,12 @@ ROTATION_IDS = ["still", "east", "west"]
 ATMOSPHERE_IDS = ["isothermal", "standard"]
 # The oracle at rtol 1e-12, the Flight at its 1e-12. Measured over the cases below: speed,
 # flight-path angle and range agree to 1e-11-1e-10 on the isothermal atmospheres and to
-# 2e-9 on the standard ones, whose density has a kink at every table node (T and Z linear
-# between nodes), which both integrators step across; altitude to 6e-11 R (the oracle's
-# h = r - R gives up six digits of r). TOL = 1e-8 relative (1e-9 R in altitude) keeps a
-# fivefold margin and still catches any term of the equations: the smallest, the transport
-# term Omega^2 r, is 3.5e-3 g on Earth and moves a glide's speed by 1e-3.
+# 2e-9 on the standard ones (measured when T and Z were linear between table nodes, so that
+# the density had a kink at every node, which both integrators stepped across; now C1);
+# altitude to 6e-11 R (the oracle's h = r - R gives up six digits of r). TOL = 1e-8
+# relative (1e-9 R in altitude) keeps a fivefold margin and still catches any term of the
+# equations: the smallest, the transport term Omega^2 r, is 3.5e-3 g on Earth and moves a
+# glide's speed by 1e-3.
 REF_RTOL = 1e-12
 REF_ATOL = [1e-6, 1e-6, 1e-9, 1e-9, 1e-15]  # m, m, m/s, m/s, m/m0
 TOL = 1e-8
@@ -567,6 +568,25 @@ def test_speed_of_sound_of_the_atmosphere_in_use():
     assert e.speed_of_sound(2e6 / EARTH.H) == EARTH.standard_atmosphere().speed_of_sound(1e6)
     iso = sp.Sphere.of_planet(MARS, 300.0, atmosphere=0)
     assert iso.speed_of_sound(3.0) == pytest.approx(math.sqrt(1.31 * 191.8 * 210.0), rel=1e-14)
+
+
+@pytest.mark.parametrize("planet", [MARS, VENUS, TITAN], ids=lambda p: p.name)
+def test_the_tabulated_speed_of_sound_on_cells_is_the_atmospheres(planet):
+    # Sphere.speed_of_sound finds the Hermites of Z and T by mu_at's cells (Mach at every
+    # output): the same curve as TabulatedAtmosphere.speed_of_sound to rounding, below the
+    # table (down to and past h_min) and above it, at the nodes and between them
+    s = sp.Sphere.of_planet(planet, 300.0, atmosphere=1)
+    a = planet.standard_atmosphere()
+    rng = np.random.default_rng(8)
+    nodes = np.array(a._z)
+    hs = np.concatenate([nodes, nodes[1:] - 1e-3, rng.uniform(a.h_min, a.h_top, 3000),
+                         [a.h_min - 5e3, a.h_top + 1e3, a.h_top + 1e7]])  # fmt: skip
+    for h in hs:
+        want = a.speed_of_sound(max(h, a.h_min))
+        assert s.speed_of_sound(h / planet.H) == pytest.approx(want, rel=2e-15, abs=0), h
+    for zeta in (math.nan, math.inf, 1e308):
+        with pytest.raises(ValueError, match="h = "):
+            s.speed_of_sound(zeta)
 
 
 # ---- the C twin of the level-4 kernel ------------------------------------------------------------
