@@ -946,12 +946,14 @@ int tav_deserialize(const unsigned char* in, size_t size, TavData* d, char* err,
         /* the sphere is rebuilt from the state's parameters, not taken from its bytes: its
          * indices into the atmosphere tables must stay inside them (a state is input from
          * outside), and it is a function of those parameters anyway */
-        const long planet = (long)tmp.value[VR_planet];
+        /* compared as doubles before any cast: a crafted value beyond int's range would make
+         * the cast undefined */
+        const double planet = tmp.value[VR_planet], atmosphere = tmp.value[VR_atmosphere];
         char why[TAV_MESSAGE];
-        if (planet < 1 || planet > TAV_N_PLANETS
-            || !tav_sphere_of_planet(&tmp.flight.sphere, (int)(planet - 1),
-                                     (int)tmp.value[VR_atmosphere], tmp.ballistic_coefficient,
-                                     why, sizeof why)) {
+        if (!(planet >= 1.0 && planet <= TAV_N_PLANETS && planet == floor(planet))
+            || !(fabs(atmosphere) <= 1e9 && atmosphere == floor(atmosphere))
+            || !tav_sphere_of_planet(&tmp.flight.sphere, (int)planet - 1, (int)atmosphere,
+                                     tmp.ballistic_coefficient, why, sizeof why)) {
             snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
                      "wrong: a corrupted state)");
             return -1;
