@@ -13,7 +13,7 @@ double (hex float), at build time (generate.write_sources):
   US 1976       tavmodel.atmosphere's constants and node tables (speed_of_sound: the layers'
                 T_M below 86 km, sqrt(gamma p/rho) from the ln p and ln rho Hermites above)
   tabulated     each TabulatedAtmosphere's nodes, Z and T columns (their ends: speed_of_sound),
-                gamma, R_s and h_min
+                gamma and R_s
 
 The ballistic coefficient is a parameter of the FMU, so what depends on it (ln k, and US 1976's
 layer constants P_b M0/R* k) is computed in C by tav_sphere_of_planet, with the operations
@@ -153,9 +153,6 @@ def header() -> str:
                 top_per=top[2],
                 top_ZT=top[3],
                 gamma=a.gamma,
-                h_min=a.h_min,
-                h_bottom=a.h_bottom,
-                h_top=a.h_top,
             )
             out.append(f"#define {name}_N_NODES {len(a._z)}")
             out.append(_array("double", f"{name}_Z", a._z))
@@ -198,7 +195,7 @@ def header() -> str:
         "        /* tabulated (spherical.tabulated_tables): beyond an end, ln mu = ln p there\n"
         "         * + ln(k/R_s) + lnp_z - per zeta - ln m, and mu divided by ZT */",
         "        double R_s, bottom_lnp, bottom_lnp_z, bottom_per, bottom_ZT;",
-        "        double top_lnp, top_lnp_z, top_per, top_ZT, gamma, h_min, h_bottom, h_top;",
+        "        double top_lnp, top_lnp_z, top_per, top_ZT, gamma;",
         "    } c;",
         "} TavSpherePlanet;",
         "static const TavSpherePlanet TAV_SPHERE_PLANETS[TAV_SPHERE_N_PLANETS] = {\n"
