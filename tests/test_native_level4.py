@@ -381,3 +381,47 @@ def test_a_stop_refuses_a_further_native_level4_step(native_dir, fmi):
     assert s.step(2.0)[0] == ERROR and "already stopped (orbit)" in s.errors()[-1]
     assert s.outputs() == held
     s.close()
+
+
+def _fnv1a(data):
+    """The serialized state's checksum (tav_logic.c's fnv1a over TavData)."""
+    h = 1469598103934665603
+    for b in data:
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+@pytest.mark.parametrize(
+    "name, value", [("atmosphere", 0.5), ("atmosphere", 1e300), ("planet", 2.5)]
+)
+def test_a_level4_state_whose_codes_are_not_codes_is_refused(native_dir, fmi, name, value):
+    """A serialized level-4 state carries the planet and atmosphere its sphere is rebuilt from
+    (tav_deserialize): one whose value there is no code (a half, a number beyond int's range)
+    but whose checksum is right, as a crafted state has, is refused as corrupted, and the
+    instance flies on unchanged; the genuine state is taken."""
+    import struct
+
+    from fmu_harness import status_of
+
+    V_0 = 3217.123456789  # a start no other parameter holds: it locates the value table
+    s = Instance(native_dir, **dict(MISSIONS["mars-glide"][0], dynamics=4, atmosphere=1, V_0=V_0))
+    assert s.exit() == OK
+    assert s.step(5.0)[0] == OK
+    blob = bytearray(s.serialize(s.get_state()))
+    header = 64  # StateHeader: magic, version, size, fmi, token[40], checksum (at 56)
+    (checksum,) = struct.unpack_from("<Q", blob, 56)
+    assert checksum == _fnv1a(blob[header:])  # the layout this test assumes
+    at = blob.index(struct.pack("<d", V_0), header)
+    offset = at + 8 * (s.vr[name] - s.vr["V_0"])
+    assert struct.unpack_from("<d", blob, offset)[0] == float(
+        dict(MISSIONS["mars-glide"][0], atmosphere=1)[name]
+    )
+    assert status_of(lambda: s.deserialize(bytes(blob))) == OK  # the genuine state
+    struct.pack_into("<d", blob, offset, value)
+    struct.pack_into("<Q", blob, 56, _fnv1a(blob[header:]))
+    before = s.outputs()
+    assert status_of(lambda: s.deserialize(bytes(blob))) == ERROR
+    assert "does not decode" in s.errors()[-1]
+    assert s.outputs() == before
+    assert s.step(5.0)[0] == OK
+    s.close()
