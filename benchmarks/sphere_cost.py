@@ -27,7 +27,7 @@ BUILD = ROOT / "build" / "bench" / "sphere"
 sys.path.insert(0, str(ROOT))
 
 from fmu_native import sphere_tables  # noqa: E402
-from fmu_native.generate import SRC  # noqa: E402
+from fmu_native.generate import SRC, equations_header  # noqa: E402
 from tavmodel import codes, planets  # noqa: E402
 from tavmodel import spherical as sp  # noqa: E402
 from tavtools import compiler  # noqa: E402
@@ -37,6 +37,7 @@ from tavtools.build_native import CFLAGS  # noqa: E402
 def build():
     BUILD.mkdir(parents=True, exist_ok=True)
     (BUILD / "tav_sphere_tables.h").write_text(sphere_tables.header())
+    (BUILD / "tav_equations.h").write_text(equations_header())
     exe = BUILD / "sphere_cost"
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
     compiler.run(

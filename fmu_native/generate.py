@@ -128,6 +128,7 @@ EXPECTED = {
     "sph_r_ratio": ["zeta", "upsilon_o"],
     "sph_upsilon_circular": ["r_R", "upsilon_o", "omega"],
     "sph_omega_number": ["rotation_rate", "t_H", "direction"],
+    "sph_mu_scale": ["V_H", "g", "ballistic_coefficient"],
     "sc_upsilon": ["V", "V_H"],
     "sc_mu_ratio": ["p", "g", "ballistic_coefficient"],
     "sc_i_sp": ["I_sp", "t_H"],
@@ -154,9 +155,16 @@ EXPECTED = {
 }
 
 
-#: The functions of tavmodel/spherical.py the level-4 C (tav_flight.c, tav_logic.c) calls, as
-#: sph_NAME; the atmosphere (Sphere.mu_at, speed_of_sound) is tav_sphere.c's.
-SPHERICAL_FUNCTIONS = ("r_ratio", "point_mass_rates", "omega_number", "upsilon_circular")
+#: The functions of tavmodel/spherical.py the level-4 C (tav_flight.c, tav_logic.c, and
+#: tav_sphere.c for mu_scale) calls, as sph_NAME; the atmosphere (Sphere.mu_at,
+#: speed_of_sound) is tav_sphere.c's.
+SPHERICAL_FUNCTIONS = (
+    "r_ratio",
+    "point_mass_rates",
+    "omega_number",
+    "upsilon_circular",
+    "mu_scale",
+)
 
 
 def _fmu_src_module(name):

@@ -40,6 +40,7 @@ from . import checks
 from . import parameters as P
 from .equations import EXPONENT_CAP, dlnm_dtau_IV8
 from .integrator import Event
+from .scales import mu_ratio
 
 #: mu_at(zeta, ln m): the mu-ratio [-] at the altitude zeta = h/H for m/m0 = exp(ln m).
 MuAt = Callable[[float, float], float]
@@ -414,7 +415,7 @@ class Sphere:
             )
         omega = omega_number(planet.rotation_rate, planet.t_H, ROTATIONS[rotation])
         if atmosphere == 0:
-            mu_ground = planet.p0 / (planet.g * ballistic_coefficient)  # III.9 at the ground
+            mu_ground = mu_ratio(planet.p0, planet.g, ballistic_coefficient)  # at the ground
             return cls.isothermal(mu_ground, omega, planet.atmosphere(), planet.H)
         k = mu_scale(planet.V_H, planet.g, ballistic_coefficient)
         return cls.standard(planet.standard_atmosphere(), planet.H, k, omega)

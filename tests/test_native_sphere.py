@@ -57,7 +57,7 @@ def build_driver(d, sanitize=False):
     """run(commands) -> the driver's answer lines; the driver built in d with the native
     build's flags (and its sanitizers: a report ends the process, which fails the run)."""
     from fmu_native import sphere_tables
-    from fmu_native.generate import SRC
+    from fmu_native.generate import SRC, equations_header
     from tavtools import compiler
     from tavtools.build_native import CFLAGS, SANITIZE
 
@@ -66,6 +66,7 @@ def build_driver(d, sanitize=False):
     except RuntimeError as exc:
         pytest.skip(str(exc))
     (d / "tav_sphere_tables.h").write_text(sphere_tables.header())
+    (d / "tav_equations.h").write_text(equations_header())  # sc_mu_ratio, sph_mu_scale
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
     flags += SANITIZE if sanitize else []
     exe = d / "sphere_driver"

@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "tav_checks.h"
+#include "tav_equations.h"
 #include "tav_sphere_tables.h"
 
 enum { KIND_ISOTHERMAL = 1, KIND_US1976, KIND_TABULATED };
@@ -178,14 +179,14 @@ int tav_sphere_of_planet(TavSphere* s, int planet_index, int atmosphere,
     const TavSpherePlanet* P = &TAV_SPHERE_PLANETS[planet_index];
     TavSphere t;
     if (atmosphere == 0) { /* III.9 at the ground */
-        if (!isothermal(&t, P->c.p0 / (P->c.g * ballistic_coefficient), err, size)) {
+        if (!isothermal(&t, sc_mu_ratio(P->c.p0, P->c.g, ballistic_coefficient), err, size)) {
             return 0;
         }
         t.planet = planet_index;
         return finish(s, &t, err, size);
     }
     /* spherical.mu_scale, checked as Sphere.standard checks it */
-    const double k = P->c.V_H * P->c.V_H / (2.0 * P->c.g * ballistic_coefficient);
+    const double k = sph_mu_scale(P->c.V_H, P->c.g, ballistic_coefficient);
     if (!tav_check_positive(err, size, "mu_scale", k, "")) {
         return 0;
     }
