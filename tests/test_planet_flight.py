@@ -14,24 +14,19 @@ import pytest
 
 import fmu_oracles as oracles
 from fmu_harness import OK, Instance, extracted
-from tavmodel import PlanetFlight, planets
+from fmu_src import interface
+from tavmodel import PlanetFlight, codes, planets
 from tavmodel.integrator import IntegrationError
 
+#: the FMU's outputs that PlanetFlight has as attributes (event and event_time it gives as
+#: reason and event_time), from the interface table
 COLUMNS = [
-    "upsilon",
-    "theta",
-    "mu",
-    "Delta",
-    "mass_ratio",
-    "load_factor",
-    "tau",
-    "V",
-    "h",
-    "D",
-    "q",
-    "Mach",
+    v.name
+    for v in interface.VARIABLES
+    if v.causality == "output" and v.name not in ("event", "event_time")
 ]
-EVENT_CODES = {None: 0, "orbit": 1, "rest": 2, "ground": 3}
+#: PlanetFlight's reason (None flying) -> the FMU's event code
+EVENT_CODES = {None: 0, **codes.EVENT_CODES}
 
 
 def fly(stop, dt, inputs=None, planet=1, start_time=0.0, **args):

@@ -63,6 +63,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from fmu_harness import DISCARD, ERROR, FATAL, OK, WARNING
+from fmu_src import interface
 from tavmodel import closed_forms, planets
 
 HERE = Path(__file__).resolve().parent / "reliability"
@@ -142,11 +143,13 @@ def _sanitizer_env():
 
 
 @pytest.fixture(scope="module", params=VARIANTS)
-def fmus(request, tav_fmu, tmp_path_factory):
+def fmus(request, tav_fmu, propulsion_fmu, tmp_path_factory):
     """Private copies: TAV.fmu (others may rebuild build/TAV.fmu meanwhile; the native ones are
-    built here), Propulsion.fmu built here, both also extracted; the children's environment."""
+    built here) and Propulsion.fmu, both also extracted; the children's environment.
+    Propulsion.fmu is conftest's, built in a child process: built in this one, pythonfmu's
+    builder could be the FMU-bundled copy an earlier in-process FMU run put first on sys.path,
+    which has no binaries to pack (an FMU without binaries/linux64/Propulsion.so)."""
     from tavtools.build_native import build_native
-    from tavtools.propulsion_build import build_propulsion
 
     variant = request.param
     d = tmp_path_factory.mktemp(f"reliability_{variant}")
@@ -159,7 +162,8 @@ def fmus(request, tav_fmu, tmp_path_factory):
         if sanitized:
             env = _sanitizer_env()
         build_native(tav, sanitize=sanitized)
-    prop = build_propulsion(d / "Propulsion.fmu")
+    prop = d / "Propulsion.fmu"
+    shutil.copyfile(propulsion_fmu, prop)
     dirs = {}
     for name, path in (("tav", tav), ("prop", prop)):
         out = d / f"{name}_dir"
@@ -347,27 +351,12 @@ VALID = {
     "rotation": st.sampled_from([0, 1, 2]),  # dynamics 4 only
     "atmosphere": st.sampled_from([0, 1]),  # dynamics 4 only
 }
-INTEGERS = {"dynamics", "planet", "event", "rotation", "atmosphere"}
+INTEGERS = {v.name for v in interface.VARIABLES if v.type == "Integer"}
 INPUTS = ["eta", "Lambda"]
 PARAMETERS = [n for n in VALID if n not in INPUTS]
+#: what a master may not set: the calculated parameters and the outputs (the interface table)
 NOT_SETTABLE = [
-    "V_H",
-    "t_H",
-    "H",
-    "upsilon",
-    "theta",
-    "mu",
-    "Delta",
-    "mass_ratio",
-    "load_factor",
-    "tau",
-    "V",
-    "h",
-    "D",
-    "q",
-    "Mach",
-    "event",
-    "event_time",
+    v.name for v in interface.VARIABLES if v.causality in ("calculatedParameter", "output")
 ]
 
 
