@@ -25,7 +25,7 @@ What it imports (it runs in `tav build --native`, so only what the package depen
 standard library; the project's tavmodel, fmu_src/interface.py (the FMI 3.0 enumeration items
 too) and tavfmi.metadata (the metadata), read for the facts above; and fmpy, only for the
 official FMI 2.0 and 3.0 headers it ships (fmpy/c-code), copied into sources/. None of it goes
-into the FMU, whose binary needs only libc and libm.
+into the FMU, whose binaries need only the C library (tavtools.platforms).
 """
 
 import hashlib
@@ -744,7 +744,9 @@ def _enumerations():
     return _fmu_src_module("interface").ENUMERATIONS
 
 
-def model_description(fmi_version, token, sources):
+def model_description(fmi_version, token, sources, generation_date=None):
+    """modelDescription.xml; generation_date (ISO 8601) is written only when given, so that
+    the bytes of a build do not depend on when it ran (tavtools.reproducible)."""
     from tavfmi import metadata
 
     itf = _fmu_src_module("interface")
@@ -759,6 +761,8 @@ def model_description(fmi_version, token, sources):
         f"version={a(metadata.VERSION)} license={a(metadata.LICENSE)} "
         f'generationTool="tavmodel fmu_native" variableNamingConvention="structured"'
     )
+    if generation_date is not None:
+        common += f" generationDateAndTime={a(generation_date)}"
     cats = [
         ("logEvents", "Flight events: orbit, rest, ground (the FMU asks to terminate)"),
         ("logStatusWarning", "Messages with status Warning"),
@@ -955,7 +959,9 @@ def documentation(fmi_version):
         "upsilon_0 5 Lambda 3 --stop-time 40 --output-interval 0.1\nfmpy simulate TAV.fmu "
         "--interface-type ModelExchange --start-values dynamics 1 upsilon_0 5 Lambda 3"
         "</pre>\n"
-        "<p>Native C: the binary needs only libc and libm; <code>sources/</code> holds its "
+        "<p>Native C: binaries for Linux x86-64 (and in FMI 3.0 ARM64; glibc 2.17 or newer: "
+        "libc and libm only), Windows x86-64 (KERNEL32 and the Universal C Runtime) and macOS "
+        "(Intel and Apple silicon: libSystem only); <code>sources/</code> holds its "
         "C sources (any importer can compile them). Co-Simulation integrates with the "
         "same DOP853 as the Python runtime (rtol = <code>rtol</code>); Model Exchange hands "
         "the state <code>x_*</code> to the importer's solver.</p>\n"

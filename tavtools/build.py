@@ -130,8 +130,10 @@ def run_fmu_builder(
         )
         if install is not None and sys.platform.startswith("linux"):
             install(Path(fmu))
+        from .reproducible import normalize_fmu
         from .tables import atomic
 
+        normalize_fmu(Path(fmu))
         with atomic(dest) as tmp_dest:
             shutil.copyfile(fmu, tmp_dest)
     return dest

@@ -1,36 +1,27 @@
 """`tav build --native`: the native TAV.fmu (C, Co-Simulation and Model Exchange), FMI 2.0 or 3.0.
 
 The C sources are generated from the model's Python (fmu_native/generate.py) into the FMU's
-sources/ folder and compiled with the C compiler of tavtools.compiler ($CC, else cc, gcc or
-clang); the binary needs only libc and libm. See docs/native.md.
+sources/ folder, and cross-compiled from there by zig cc (tavtools.zig) for every platform of
+tavtools.platforms: Linux on x86-64 and ARM (glibc 2.17), Windows, macOS on Intel and Apple
+silicon. The archive is written reproducibly (tavtools.reproducible). The sanitized variant of the
+tests is built for this machine alone by its own C compiler (tavtools.compiler: $CC, else cc,
+gcc or clang). See docs/native.md.
 """
 
 import platform
-import shutil
 import sys
 import tempfile
-import zipfile
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from fmu_native import generate
 
-from . import compiler, paths
+from . import compiler, macho, paths, platforms, reproducible, zig
 
 DEFAULT_NATIVE = paths.NATIVE_FMU
 DEFAULT_NATIVE3 = paths.NATIVE_FMU3
-# -std=c99: ISO C, no GNU extensions; no contraction into fused multiply-adds (the doubles must
-# be the Python runtime's); -fvisibility=hidden: only the FMI functions are exported, so two
-# FMUs in one process never share a symbol
-CFLAGS = [
-    "-std=c99",
-    "-O2",
-    "-fPIC",
-    "-shared",
-    "-ffp-contract=off",
-    "-fvisibility=hidden",
-    "-Wall",
-    "-Wextra",
-]
+CFLAGS = list(compiler.NATIVE_CFLAGS)
 # tests/test_reliability.py's sanitized variant (as tests/test_native_sanitize.py's C fuzz): a
 # report ends the process
 SANITIZE = [
@@ -70,46 +61,107 @@ def compile_library(source_dir, files, out, defines=(), sanitize=False, extra=()
     return out
 
 
+def host_platform():
+    """The tavtools.platforms name of this machine (None where the native FMU has no binary)."""
+    name = platform_folder(3)
+    return name if name in platforms.NAMES else None
+
+
 def tav_build_native(args):
-    """`tav build --native [--fmi3] [-o FILE]`: the output checked as the other builds check
-    theirs (tavtools.tables.plan), then built."""
+    """`tav build --native [--fmi3] [--platforms P ...] [-o FILE]`: the output checked as the
+    other builds check theirs (tavtools.tables.plan), then built."""
     from .tables import plan
 
+    fmi = 3 if args.fmi3 else 2
+    chosen = platforms.select(args.platforms, fmi)  # a wrong name is refused before anything
     default = DEFAULT_NATIVE3 if args.fmi3 else DEFAULT_NATIVE
     (out,) = plan([("--output", args.output or default, (".fmu",), "an FMU")])
-    print(f"wrote {build_native(out, fmi3=args.fmi3)}")
+    timings = {}
+    path = build_native(out, fmi3=args.fmi3, platforms=[p.name for p in chosen], timings=timings)
+    folders = ", ".join(f"{p.name} ({timings[p.name]:.1f} s)" for p in chosen)
+    print(f"wrote {path}: {folders}")
 
 
-def build_native(dest=None, fmi3=False, defines=(), sanitize=False):
+def _compile_all(sources, files, chosen, defines, timings):
+    """{platform name: the thin binary's bytes}, compiled two at a time (the machines these
+    builds run on have two cores; zig compiles each platform's files on one)."""
+
+    def one(p):
+        start = time.perf_counter()
+        with tempfile.TemporaryDirectory(prefix="tav_bin_") as tmp:
+            lib = zig.compile_shared(
+                p.name,
+                p.zig_target,
+                sources,
+                files,
+                Path(tmp) / (generate.MODEL_IDENTIFIER + p.suffix),
+                defines=defines,
+            )
+            data = lib.read_bytes()
+        timings[p.name] = time.perf_counter() - start
+        return data
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = {p.name: pool.submit(one, p) for p in chosen}
+    # every failure is known before one is raised; the first in PLATFORMS' order is named
+    return {name: future.result() for name, future in results.items()}
+
+
+def _binaries(fmi, chosen, built):
+    """{zip entry name: bytes} of binaries/ for the FMI version: FMI 3.0 one thin binary a
+    platform, FMI 2.0 the folders of platforms.fmi2_folders, darwin64 one universal Mach-O."""
+    name = generate.MODEL_IDENTIFIER
+    if fmi == 3:
+        return {f"binaries/{p.name}/{name}{p.suffix}": built[p.name] for p in chosen}
+    out = {}
+    for folder, group in platforms.fmi2_folders(chosen).items():
+        thin = [built[p.name] for p in group]
+        data = thin[0] if len(thin) == 1 else macho.fat(thin)
+        out[f"binaries/{folder}/{name}{group[0].suffix}"] = data
+    return out
+
+
+def build_native(
+    dest=None, fmi3=False, defines=(), sanitize=False, platforms=None, timings=None, host=False
+):
     """Write the native TAV.fmu (FMI 2.0, or 3.0 with fmi3) to dest and return its path.
 
-    defines and sanitize are for tests and benchmarks (e.g. TAV_FLOOR, the do-nothing FMU)."""
+    platforms: tavtools.platforms names (default: all the FMI version has folders for).
+    defines, sanitize and host are for tests and benchmarks (e.g. TAV_FLOOR, the do-nothing
+    FMU): a sanitized or a host FMU holds one binary, for this machine, built by its own C
+    compiler (tavtools.compiler; benchmarks/native_step_cost.py --against compares it with zig's
+    build). timings, a dict, receives the seconds each platform took. Nothing is written to dest
+    unless every platform built."""
+    from . import platforms as known
+    from .tables import atomic
+
     fmi = 3 if fmi3 else 2
     dest = Path(dest or (DEFAULT_NATIVE3 if fmi3 else DEFAULT_NATIVE))
-    dest.parent.mkdir(parents=True, exist_ok=True)
+    timings = {} if timings is None else timings
+    reproducible.date_time()  # a malformed SOURCE_DATE_EPOCH is refused before any work
     with tempfile.TemporaryDirectory(prefix="tav_native_") as tmp:
-        root = Path(tmp) / "fmu"
-        sources = root / "sources"
+        sources = Path(tmp) / "sources"
         token, files = generate.write_sources(sources, fmi)
-        binaries = root / "binaries" / platform_folder(fmi)
-        binaries.mkdir(parents=True)
-        compile_library(
-            sources,
-            files,
-            binaries / (generate.MODEL_IDENTIFIER + library_suffix()),
-            defines=defines,
-            sanitize=sanitize,
-        )
-        (root / "modelDescription.xml").write_text(generate.model_description(fmi, token, files))
-        (root / "documentation").mkdir()
-        (root / "documentation" / "index.html").write_text(generate.documentation(fmi))
-        tmp_fmu = Path(tmp) / "TAV.fmu"
-        with zipfile.ZipFile(tmp_fmu, "w", zipfile.ZIP_DEFLATED) as z:
-            for path in sorted(root.rglob("*")):
-                if path.is_file():
-                    z.write(path, path.relative_to(root).as_posix())
-        from .tables import atomic
-
+        entries = {
+            f"sources/{p.relative_to(sources).as_posix()}": p.read_bytes()
+            for p in sorted(sources.rglob("*"))
+            if p.is_file()
+        }
+        if sanitize or host:
+            lib = Path(tmp) / (generate.MODEL_IDENTIFIER + library_suffix())
+            start = time.perf_counter()
+            compile_library(sources, files, lib, defines=defines, sanitize=sanitize)
+            timings[platform_folder(fmi)] = time.perf_counter() - start
+            entries[f"binaries/{platform_folder(fmi)}/{lib.name}"] = lib.read_bytes()
+        else:
+            chosen = known.select(platforms, fmi)
+            built = _compile_all(sources, files, chosen, defines, timings)
+            entries.update(_binaries(fmi, chosen, built))
+        date = reproducible.generation_date()
+        entries["modelDescription.xml"] = generate.model_description(
+            fmi, token, files, generation_date=date
+        ).encode()
+        entries["documentation/index.html"] = generate.documentation(fmi).encode()
         with atomic(dest) as tmp_dest:
-            shutil.copyfile(tmp_fmu, tmp_dest)
+            reproducible.write_zip(tmp_dest, entries.items())
     return dest

@@ -126,7 +126,16 @@ def _build_parser(sub) -> None:
         "--native",
         action="store_true",
         help="build the native C FMU (Co-Simulation and Model Exchange; "
-        "build/native/TAV.fmu, with --fmi3 build/native/fmi3/TAV.fmu)",
+        "build/native/TAV.fmu, with --fmi3 build/native/fmi3/TAV.fmu) for Linux, Windows and "
+        "macOS, cross-compiled by zig cc",
+    )
+    b.add_argument(
+        "--platforms",
+        nargs="+",
+        metavar="PLATFORM",
+        default=None,
+        help="with --native: build only these (default all: x86_64-linux, aarch64-linux "
+        "(FMI 3.0 only), x86_64-windows, x86_64-darwin, aarch64-darwin)",
     )
     b.set_defaults(func=_build)
 
@@ -137,6 +146,10 @@ def _build(args) -> None:
         from .build_native import tav_build_native
 
         return tav_build_native(args)
+    if args.platforms is not None:
+        raise ValueError(
+            "--platforms needs --native (the pythonfmu FMUs are built for this machine only)"
+        )
     return commands.tav_build(args)
 
 

@@ -12,10 +12,25 @@ import shutil
 import subprocess
 from typing import List, Sequence
 
-__all__ = ["FALLBACKS", "command", "run"]
+__all__ = ["FALLBACKS", "NATIVE_CFLAGS", "command", "run"]
 
 #: the compilers looked for on PATH when $CC is unset or empty, in this order
 FALLBACKS = ("cc", "gcc", "clang")
+#: the native TAV.fmu's flags, whichever compiler builds it (zig cc for the shipped binaries,
+#: this machine's for the sanitized test build): -std=c99: ISO C, no GNU extensions; no
+#: contraction into fused multiply-adds (the doubles must be the Python runtime's);
+#: -fvisibility=hidden: only the FMI functions are exported, so two FMUs in one process never
+#: share a symbol
+NATIVE_CFLAGS = (
+    "-std=c99",
+    "-O2",
+    "-fPIC",
+    "-shared",
+    "-ffp-contract=off",
+    "-fvisibility=hidden",
+    "-Wall",
+    "-Wextra",
+)
 
 
 def _candidate() -> List[str]:

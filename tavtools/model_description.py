@@ -4,7 +4,9 @@ its variables by name and causality, the units of a simulation table, and `tav i
 
 from __future__ import annotations
 
+import hashlib
 import io
+import zipfile
 from pathlib import Path
 from typing import Any, Optional, Sequence, Union
 
@@ -90,6 +92,28 @@ def table_units(md: Any, planet: int) -> dict:
     return out
 
 
+def binary_folders(source: Any) -> list:
+    """["linux64: TAV.so", "darwin64: TAV.dylib (x86_64, arm64)", ...]: each binaries/ folder of
+    an FMU (a checked zip's file object) with its files, a Mach-O's architectures read from its
+    header (bounded: the archive was checked before)."""
+    from .macho import architectures
+
+    out = {}
+    with zipfile.ZipFile(source) as z:
+        for info in z.infolist():
+            parts = info.filename.split("/")
+            if len(parts) != 3 or parts[0] != "binaries" or not parts[2]:
+                continue
+            text = parts[2]
+            if text.endswith(".dylib"):
+                with z.open(info) as f:
+                    archs = architectures(f.read(4096))
+                if archs:
+                    text += f" ({', '.join(archs)})"
+            out.setdefault(parts[1], []).append(text)
+    return [f"{folder}: {', '.join(files)}" for folder, files in sorted(out.items())]
+
+
 def info_lines(
     fmu: PathLike, causalities: Optional[Sequence[str]] = None, limits: Optional[Limits] = None
 ) -> list:
@@ -101,6 +125,12 @@ def info_lines(
     if hasattr(source, "seek"):
         source.seek(0)
     platforms = supported_platforms(source) if hasattr(source, "seek") else ["(extracted)"]
+    binaries, digest = [], "(an extracted folder)"
+    if hasattr(source, "seek"):
+        source.seek(0)
+        binaries = binary_folders(source)
+        digest = hashlib.sha256(source.getvalue()).hexdigest()
+        source.seek(0)
     de = md.defaultExperiment
     kinds = [k for k in ("coSimulation", "modelExchange") if getattr(md, k) is not None]
     lines = ["", "Model Info", ""]
@@ -116,6 +146,8 @@ def info_lines(
             "Platforms",
             ", ".join(platforms),
         ),
+        ("Binaries", "; ".join(binaries) or "none"),
+        ("SHA-256", digest),
         ("Variables", len(md.modelVariables)),
         ("Generation Tool", md.generationTool),
         ("Generation Date", md.generationDateAndTime),
