@@ -457,6 +457,13 @@ def constants_header():
         + "};"
     )
     out.append("")
+    out.append("/* --- fmu_src/tav_logic.py --- */")
+    define(
+        "TAV_STOPPED_ALREADY",
+        c_string(_fmu_src_module("tav_logic").STOPPED_ALREADY.format(reason="%s")),
+        "a step after a stop: the event's name",
+    )
+    out.append("")
     out.append("/* --- tavmodel.planet_flight --- */")
     define(
         "TAV_LEVEL4_ABOVE_CIRCULAR",
@@ -748,6 +755,7 @@ def model_description(fmi_version, token, sources, generation_date=None):
     """modelDescription.xml; generation_date (ISO 8601) is written only when given, so that
     the bytes of a build do not depend on when it ran (tavtools.reproducible)."""
     from tavfmi import metadata
+    from tavfmi.model_description import knowns, knowns3
 
     itf = _fmu_src_module("interface")
     vs = variables(fmi_version)
@@ -878,21 +886,48 @@ def model_description(fmi_version, token, sources, generation_date=None):
             or v.derivative_of is not None
         )
     ]
+    # dependencies (tavfmi.model_description.knowns, knowns3 for FMI 3.0): an output names the
+    # inputs it moves at once (interface.FEEDTHROUGH) and the continuous states; an output or
+    # calculated parameter at initialisation its inputs and the parameters; the other initial
+    # unknowns (states, derivatives) and the derivatives name none (they may depend on every
+    # known)
+    by_name = {v.name: v for v in vs}
+    states = [v.derivative_of.name for v in ders]
+
+    def deps(v, initial, key):
+        if v.causality not in ("output", "calculatedParameter"):
+            return ""
+        if fmi_version == 3:  # value references: see knowns3 for what is left out and why
+            names = None if initial else knowns3(v.name, itf.FEEDTHROUGH, states)
+        else:
+            names = knowns(v.name, itf.VARIABLES, itf.FEEDTHROUGH, initial, states)
+        if names is None:
+            return ""
+        return f' dependencies="{" ".join(str(k) for k in sorted(key(by_name[n]) for n in names))}"'
+
+    fmi2_key, fmi3_key = (lambda v: index[v.vr]), (lambda v: v.vr)
     if fmi_version == 2:
         lines.append("    <Outputs>")
-        lines += [f'      <Unknown index="{index[v.vr]}"/>' for v in outputs]
+        lines += [
+            f'      <Unknown index="{index[v.vr]}"{deps(v, False, fmi2_key)}/>' for v in outputs
+        ]
         lines.append("    </Outputs>\n    <Derivatives>")
         lines += [f'      <Unknown index="{index[v.vr]}"/>' for v in ders]
         lines.append("    </Derivatives>\n    <InitialUnknowns>")
         lines += [
-            f'      <Unknown index="{index[v.vr]}"/>'
+            f'      <Unknown index="{index[v.vr]}"{deps(v, True, fmi2_key)}/>'
             for v in sorted(initial, key=lambda v: index[v.vr])
         ]
         lines.append("    </InitialUnknowns>")
     else:
-        lines += [f'    <Output valueReference="{v.vr}"/>' for v in outputs]
+        lines += [
+            f'    <Output valueReference="{v.vr}"{deps(v, False, fmi3_key)}/>' for v in outputs
+        ]
         lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"/>' for v in ders]
-        lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in initial]
+        lines += [
+            f'    <InitialUnknown valueReference="{v.vr}"{deps(v, True, fmi3_key)}/>'
+            for v in initial
+        ]
         lines += [
             f'    <EventIndicator valueReference="{v.vr}"/>'
             for v in vs

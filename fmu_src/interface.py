@@ -399,3 +399,21 @@ WARNING_CATEGORY = (
     "0.2 rad in the equilibrium dynamics); they do not change the status any "
     "function returns"
 )
+
+#: the outputs an input moves at once, without a step (direct feedthrough: ModelStructure's
+#: dependencies, so that importers see no algebraic loop where there is none). At dynamics 1 and
+#: 2 the flight is an equilibrium: theta holds eta and Lambda (V.11), mu holds Lambda (V.7), and
+#: through mu the altitude h and the dynamic pressure q; the load factor is the lift over the
+#: weight (Lambda times the drag) at every level; and a lower Lambda can put an equilibrium glide
+#: below the ground, which stops it at the input change (event, event_time). Every other output
+#: is a function of the state alone. tests/test_dependencies.py perturbs each input on flights
+#: of every level and holds this map to what moves.
+FEEDTHROUGH = {
+    "theta": ("eta", "Lambda"),
+    "mu": ("Lambda",),
+    "load_factor": ("Lambda",),
+    "h": ("Lambda",),
+    "q": ("Lambda",),
+    "event": ("Lambda",),
+    "event_time": ("Lambda",),
+}

@@ -34,6 +34,7 @@ from interface import (
     DEFAULT_EXPERIMENT,
     DESCRIPTION,
     ENUMERATIONS,
+    FEEDTHROUGH,
     UNITS,
     VARIABLES,
     WARNING_CATEGORY,
@@ -199,6 +200,7 @@ class Tav3Slave(Fmi3Slave):
         # upstream issue found)
         cs.set("canHandleVariableCommunicationStepSize", "true")
         model_description.add_ranges3(root, VARIABLES)
+        model_description.add_dependencies3(root, FEEDTHROUGH)
         return root
 
     # -- the FMI calls (the FMI states: tavfmi.states) -----------------------------------------
@@ -229,9 +231,14 @@ class Tav3Slave(Fmi3Slave):
             # shim sets it in initialisation mode, so this only matters without the shim)
             self._started = True
             self._rebase(current_time)
+        flight = logic.flight
+        # a step after a stop that was reported: Discard (not OK), so that an importer that
+        # ignores terminateSimulation stops all the same (OMSimulator 2026 does)
+        already = flight is not None and flight.reason is not None and not logic.stop_unreported
         go_on = logic.step(current_time, step_size)
         stopped = logic.flight is not None and logic.flight.reason is not None
-        return Fmi3StepResult(status=self._worst, terminateSimulation=stopped or not go_on)
+        status = max(self._worst, Fmi3Status.discard) if already else self._worst
+        return Fmi3StepResult(status=status, terminateSimulation=stopped or not go_on)
 
     def _time(self):
         logic = self.logic

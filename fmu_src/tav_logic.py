@@ -26,6 +26,12 @@ from tavmodel.planet_flight import LEVEL4_NEEDS_PLANET, PlanetFlight, check_leve
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
+#: logged (once an instance, until a reset) at the first step after a stop, which answers
+#: Discard with the state held: a clean stop stays clean in an importer that steps on
+STOPPED_ALREADY = (
+    "the flight has already stopped ({reason}); this step and every later one is discarded, "
+    "the state held at the stop (reset the FMU to fly again)"
+)
 #: the arguments of tavmodel.Flight that the non-dimensional mode passes, each from the FMU
 #: variable of its name (planet mode passes PlanetFlight.PARAMETERS)
 FLIGHT_ARGUMENTS = (
@@ -66,6 +72,7 @@ class TavLogic:
         # a stop reached outside a step (at the initialisation, at an input change): the next
         # step reports it as a step that reached it would (False, nothing moved)
         self.stop_unreported = False
+        self.repeat_logged = False  # STOPPED_ALREADY was logged (not part of the FMU state)
         self.flight = None  # a Flight or a PlanetFlight: advance(t) in the FMU's time unit
         self.failure = None  # why initialisation failed, if it did
         self.t_start = 0.0
@@ -180,7 +187,9 @@ class TavLogic:
                 if self.stop_unreported:  # the stop was logged where it happened
                     self.stop_unreported = False
                     return False
-                self.log_error(f"the flight has already stopped ({flight.reason}); reset the FMU")
+                if not self.repeat_logged:
+                    self.repeat_logged = True
+                    self.log_event(STOPPED_ALREADY.format(reason=flight.reason))
                 return False
             if not (step_size > 0.0 and step_size < math.inf):  # also refuses NaN
                 self.log_error(

@@ -3,7 +3,14 @@ tav_logic.TavLogic, through the project's FMI 2.0 base (tavfmi.fmi2: the FMI sta
 get/set, the XML pythonfmu does not write, logging, FMU state). Standard library only (and the
 bundled pythonfmu): this file is bundled into the FMU."""
 
-from interface import DEFAULT_EXPERIMENT, DESCRIPTION, UNITS, VARIABLES, WARNING_CATEGORY
+from interface import (
+    DEFAULT_EXPERIMENT,
+    DESCRIPTION,
+    FEEDTHROUGH,
+    UNITS,
+    VARIABLES,
+    WARNING_CATEGORY,
+)
 from pythonfmu import Fmi2Slave
 from tav_logic import TavLogic
 
@@ -26,6 +33,7 @@ class TAV(fmi2.Slave):
     VARIABLES = VARIABLES
     UNITS = UNITS
     DEFAULT_EXPERIMENT = DEFAULT_EXPERIMENT
+    FEEDTHROUGH = FEEDTHROUGH
     log_categories = dict(
         Fmi2Slave.log_categories,
         logStatusWarning=WARNING_CATEGORY,

@@ -53,6 +53,9 @@ class Slave(Fmi2Slave):
     VARIABLES = ()
     UNITS = {}
     DEFAULT_EXPERIMENT = None
+    #: {output: the inputs it moves at once}, written as ModelStructure's dependencies; None
+    #: writes none (every output may depend on every input)
+    FEEDTHROUGH = None
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -222,6 +225,8 @@ class Slave(Fmi2Slave):
         model_description.add_unit_definitions(root, self.UNITS)
         model_description.add_units_and_ranges(root, self.VARIABLES)
         model_description.add_initial_unknowns(root)
+        if self.FEEDTHROUGH is not None:
+            model_description.add_dependencies(root, self.VARIABLES, self.FEEDTHROUGH)
         return root
 
     # -- FMU state: the whole model, not only the registered variables ----------------------

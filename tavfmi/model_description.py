@@ -63,3 +63,51 @@ def add_ranges3(root, variables):
             bound = getattr(v, attr)
             if bound is not None:
                 sv.set(attr, number_text(bound, v.type))
+
+
+def knowns(name, variables, feedthrough, initial, states=()):
+    """The names of the knowns the unknown ``name`` depends on, for ModelStructure's
+    ``dependencies``: the inputs of ``feedthrough`` ({output: inputs it moves at once}; an
+    output that is not in it depends on no input), then, among the Outputs (``initial`` False),
+    the continuous ``states`` (Model Exchange: every output is a function of them), or, among the
+    InitialUnknowns (``initial`` True), every parameter (the knowns of initialisation mode)."""
+    inputs = [n for n in feedthrough.get(name, ()) if n]
+    if initial:
+        return inputs + [v.name for v in variables if v.causality == "parameter"]
+    return inputs + list(states)
+
+
+def add_dependencies(root, variables, feedthrough):
+    """FMI 2.0 (pythonfmu's XML): the dependencies of every Outputs and InitialUnknowns entry
+    that is an output or a calculated parameter (knowns), as indices in ModelVariables' order."""
+    index = index_of(root)
+    by_index = {i: name for name, i in index.items()}
+    causality = {v.name: v.causality for v in variables}
+    structure = root.find("ModelStructure")
+    for section, initial in (("Outputs", False), ("InitialUnknowns", True)):
+        element = structure.find(section)
+        for unknown in [] if element is None else element.findall("Unknown"):
+            name = by_index[int(unknown.get("index"))]
+            if causality.get(name) in ("output", "calculatedParameter"):
+                deps = sorted(index[n] for n in knowns(name, variables, feedthrough, initial))
+                unknown.set("dependencies", " ".join(map(str, deps)))
+
+
+def knowns3(name, feedthrough, states=()):
+    """FMI 3.0: the names of an Output's dependencies, or None to write none (every known).
+
+    FMI 3.0 lists value references; OMSimulator (2026, through fmi4c) reads them as FMI 2.0's
+    1-based indices and refuses the FMU at a 0 (TAV's eta) or takes another variable. So no
+    input is listed: an output an input moves gets no attribute (its inputs are all the inputs,
+    or a superset of them), the others list only the continuous states (none in Co-Simulation);
+    InitialUnknowns get no attribute either (they may depend on every known)."""
+    return None if feedthrough.get(name) else list(states)
+
+
+def add_dependencies3(root, feedthrough):
+    """FMI 3.0 (pythonfmu3's XML): the Outputs an input does not move depend on nothing
+    (knowns3)."""
+    by_vr = {int(sv.get("valueReference")): sv.get("name") for sv in root.find("ModelVariables")}
+    for unknown in root.find("ModelStructure").findall("Output"):
+        if knowns3(by_vr[int(unknown.get("valueReference"))], feedthrough) is not None:
+            unknown.set("dependencies", "")

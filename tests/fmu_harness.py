@@ -254,6 +254,36 @@ class Instance:
             self.t += h
         return status, None
 
+    def step_flags(self, h):
+        """One doStep from self.t that also reads what the FMU answers beside the status when
+        that is Discard or worse (fmpy raises then): FMI 3.0 (status, the four flags), by the
+        binary's fmi3DoStep; FMI 2.0 (status, (fmi2Terminated, fmi2LastSuccessfulTime)).
+        self.t moves as in step()."""
+        if not self.fmi3:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime
+
+            status, _ = self.step(h)
+            flags = (
+                bool(self.fmu.getBooleanStatus(TERMINATED)),
+                self.fmu.getRealStatus(fmi2LastSuccessfulTime),
+            )
+            return status, flags
+        event, terminate, early = ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool()
+        last = ctypes.c_double()
+        status = self.fmu.dll.fmi3DoStep(
+            self.fmu.component,
+            ctypes.c_double(self.t),
+            ctypes.c_double(h),
+            ctypes.c_bool(False),
+            ctypes.byref(event),
+            ctypes.byref(terminate),
+            ctypes.byref(early),
+            ctypes.byref(last),
+        )
+        if status == OK and not terminate.value:
+            self.t += h
+        return status, (event.value, terminate.value, early.value, last.value)
+
     def reset(self, start_time=0.0):
         """fmi2Reset/fmi3Reset, then back into initialisation mode at start_time; returns the
         status of the reset."""

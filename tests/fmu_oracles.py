@@ -348,10 +348,10 @@ def terminal_event(s, name):
     FMI 2.0 fmi2Discard with fmi2Terminated, FMI 3.0 OK with terminateSimulation (earlyReturn
     where the instance allows it); the last successful time is the event time, bit for bit;
     the outputs hold the event point (expected_event), finite; the stop is logged in
-    logEvents; a further step is refused with an error and moves nothing."""
+    logEvents; every further step answers Discard and moves nothing (steps_after_the_stop)."""
     from fmpy.fmi2 import fmi2LastSuccessfulTime
 
-    from fmu_harness import DISCARD, ERROR, OK, TERMINATED
+    from fmu_harness import DISCARD, OK, TERMINATED
 
     early_return = s.early_return
     assert s.exit() == OK
@@ -385,10 +385,37 @@ def terminal_event(s, name):
         f"{name}: the flight stopped" in m and st == OK and cat == "logEvents"
         for st, cat, m in s.log
     ), s.log
-    assert s.step(1.0)[0] == ERROR  # a further step is refused, not run past the limit
-    assert "already stopped" in s.errors()[-1]
-    assert s.outputs() == outputs
+    steps_after_the_stop(s, name)
     s.close()
+
+
+def steps_after_the_stop(s, name, h=1.0):
+    """Three steps after the stop: each answers Discard, not Error (an importer that steps on,
+    as OMSimulator does in FMI 3.0, must see a clean end), with FMI 2.0's fmi2Terminated or FMI
+    3.0's terminateSimulation, the event time as the last successful time, no early return; the
+    outputs do not move; one line says why (status OK, category logEvents), no error."""
+    from fmu_harness import DISCARD, OK
+
+    held, t_event, n_log = s.outputs(), s.get("event_time"), len(s.log)
+    for _ in range(3):
+        status, flags = s.step_flags(h)
+        assert status == DISCARD, (status, s.log[n_log:])
+        if s.fmi3:
+            event_flag, terminate, early, last = flags
+            assert terminate and not early and not event_flag
+        else:
+            terminate, last = flags
+            assert terminate
+        assert last == t_event
+        assert s.outputs() == held
+    assert s.log[n_log:] == [
+        (
+            OK,
+            "logEvents",
+            f"the flight has already stopped ({name}); this step and every later one is "
+            "discarded, the state held at the stop (reset the FMU to fly again)",
+        )
+    ]
 
 
 # --- bad parameters and inputs ---------------------------------------------------------------

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pytest
 
+import fmu_oracles as oracles
 from fmu_harness import DISCARD, ERROR, OK, TERMINATED, Instance, extracted, status_of
 from fmu_src import interface
 from tavmodel import planets
@@ -163,10 +164,7 @@ def test_the_rest_stop_at_dynamics_4(fmu_dir):
     assert _fly_both(s, f) == "rest"
     assert s.get("event") == 2 and s.get("V") == pytest.approx(1000.0, rel=1e-9)
     assert s.get("h") > 10000.0
-    before = s.outputs()
-    assert s.step(STEP)[0] == ERROR
-    assert "already stopped (rest)" in s.errors()[-1]
-    assert s.outputs() == before
+    oracles.steps_after_the_stop(s, "rest", STEP)
     s.close()
 
 

@@ -377,16 +377,7 @@ def test_a_stop_ends_the_step_at_the_exact_event_time(native_dir, fmi, name):
     for out, value in expected.items():
         assert s.get(out) == pytest.approx(value, rel=CLOSED, abs=0), out
     assert any(name in m and "the flight stopped" in m for m in s.messages())
-    held = s.values(OUTPUTS)
-    before = len(s.log)
-    # a further step is refused, with the reason, and moves nothing
-    status, flags = s.step(1.0)
-    assert status == ERROR
-    assert s.values(OUTPUTS) == held
-    assert any(
-        f"the flight has already stopped ({name}); reset the FMU" in m
-        for m in s.messages(ERROR)[-1:]
-    ), s.log[before:]
+    oracles.steps_after_the_stop(s, name)  # Discard, nothing moved, logged once
     s.close()
 
 
@@ -412,8 +403,8 @@ def test_theta_note_is_logged_as_a_warning_but_the_step_is_ok(either_dir):
 def test_an_input_that_puts_the_glide_below_the_ground_stops_it_at_once(either_dir):
     """Less lift raises the equilibrium speed at the ground (V.8): an Earth glide flying below
     it stops at the input change, with the event time of that moment, logged as any stop, and
-    the next step reports it as a stop (the pythonfmu FMU left event_time at -1, logged nothing
-    and answered that step with Error, 'already stopped')."""
+    the next step reports it as a stop, and the steps after it answer Discard (the pythonfmu FMU
+    once left event_time at -1, logged nothing and answered that step with Error)."""
     s = Instance(either_dir, planet=1, dynamics=1, V_0=2000.0, Lambda=4.0)
     assert s.exit() == OK
     while s.get("h") > 3000.0:
@@ -441,8 +432,7 @@ def test_an_input_that_puts_the_glide_below_the_ground_stops_it_at_once(either_d
         assert status == DISCARD and s.fmu.getBooleanStatus(fmi2Terminated)
         assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == t
     assert s.values(OUTPUTS) == held and not s.messages(ERROR)[n_log:]
-    assert s.step(1.0)[0] == ERROR
-    assert s.messages(ERROR)[-1] == "the flight has already stopped (ground); reset the FMU"
+    oracles.steps_after_the_stop(s, "ground")
     s.close()
 
 

@@ -377,9 +377,7 @@ def test_a_stop_refuses_a_further_native_level4_step(native_dir, fmi):
     omega = spherical.omega_number(body.rotation_rate, body.t_H, 1)
     v_c = spherical.upsilon_circular(spherical.r_ratio(zeta, body.upsilon_o), body.upsilon_o, omega)
     assert s.get("upsilon") == pytest.approx(v_c, rel=1e-12)  # on the circular speed there
-    held = s.outputs()
-    assert s.step(2.0)[0] == ERROR and "already stopped (orbit)" in s.errors()[-1]
-    assert s.outputs() == held
+    oracles.steps_after_the_stop(s, "orbit", 2.0)
     s.close()
 
 

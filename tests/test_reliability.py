@@ -580,7 +580,6 @@ REASONS = [
     r"\b\w+ = \S+ is not one of \[",
     r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 \(dynamics = ",
     r"dynamics = 4 needs a planet: ",
-    r"the flight has already stopped \((orbit|rest|ground)\); reset the FMU",
     r"integration failed, state kept at t = ",
     r"\w+ cannot be set( after initialisation|: it is an? )",
     r"no variable with value reference -?\d+",  # (pythonfmu reads >= 2^31 as < 0)
@@ -665,8 +664,10 @@ class RunChecker:
                 # logged by this step, or, for a stop reached outside a step (an input change,
                 # the initialisation), by the call that reached it; this step then moves nothing
                 assert f"{EVENTS[out['event']]}: the flight stopped" in stop_logged, where
-                if was_stopped:
+                if was_stopped:  # a step after the stop: Discard again, nothing moved
                     assert (reals, ints) == prev, _diff(self.names, prev, (reals, ints))
+                    assert not _errors(msgs), f"{where}: a step after a stop logged an error"
+                    self.stats["steps after a stop"] += 1
                 assert out["event_time"] >= 0.0 or t_start < 0.0, where
                 self.stats["discard " + EVENTS[out["event"]]] += 1
                 stopped = True
@@ -695,9 +696,7 @@ class RunChecker:
                     )
                     t += h
                     self.stats["steps ok"] += 1
-                elif status == ERROR and was_stopped:
-                    assert any("already stopped" in m[2] for m in msgs), where
-                    self.stats["steps after a stop"] += 1
+                assert not (status == ERROR and was_stopped), f"{where}: Error after a stop"
                 if not flying:  # the initialisation failed: every step is refused
                     assert status == ERROR and any("initialisation failed" in m[2] for m in msgs), (
                         where
@@ -711,7 +710,6 @@ class RunChecker:
 
 def _reason_kind(text):
     for key in (
-        "already stopped",
         "integration failed",
         "cannot be set",
         "value reference",
@@ -836,6 +834,7 @@ def test_fuzzed_runs_never_crash_and_never_give_nan(fmus):
         "discard orbit",
         "discard rest",
         "discard ground",
+        "steps after a stop",
         "steps ok",
     ):
         assert stats[key] > 0, (key, stats)

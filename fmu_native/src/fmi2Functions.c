@@ -7,7 +7,8 @@
  * machine, all on purpose (they are the promises of the pythonfmu TAV.fmu, see docs/native.md):
  * a call answering fmi2Error keeps the instance in its state, usable, with its last valid values
  * (the standard allows the FMU to be unusable then); after a stop the Co-Simulation instance is
- * in StepFailed, where fmi2DoStep is refused with the reason "the flight has already stopped".
+ * in StepFailed, where fmi2DoStep answers fmi2Discard again (fmi2Terminated, the state held at
+ * the stop, "the flight has already stopped" logged once).
  */
 #include "tav_fp.h"
 

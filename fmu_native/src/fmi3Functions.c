@@ -6,7 +6,8 @@
  * routed to tav_logic.c. The Co-Simulation contract is build/fmi3/TAV.fmu's (fmu_src/
  * tav3_slave.py and fmu_src/shim/fmi3_shim.c): at a stop fmi3DoStep answers fmi3OK with
  * terminateSimulation = true, lastSuccessfulTime = the exact event time and earlyReturn = true
- * when the importer allowed it; a further step answers fmi3Error with terminateSimulation = true.
+ * when the importer allowed it; a further step answers fmi3Discard with terminateSimulation =
+ * true and lastSuccessfulTime = the event time, the state held (logged once an instance).
  * The FMU has no event mode in Co-Simulation, no clocks and no configuration mode: those calls
  * answer fmi3Error with the reason. An fmi3Error keeps the instance usable, in its state.
  */
@@ -665,11 +666,17 @@ fmi3Status fmi3DoStep(fmi3Instance instance_, fmi3Float64 currentCommunicationPo
     BEGIN(DoStep)
     (void)noSetFMUStatePriorToCurrentPoint; /* states taken before may still be restored */
     const double t = currentCommunicationPoint, h = communicationStepSize;
+    /* a step after a stop that was reported: fmi3Discard, so that an importer that ignores
+     * terminateSimulation stops all the same (OMSimulator 2026 does); nothing moves */
+    const int already = tav_stopped(&I->logic) && !I->logic.d.stop_unreported;
     TavStatus s = tav_step(&I->logic, t, h);
     const int stopped = tav_stopped(&I->logic);
     int terminate = 0, early = 0;
     double last = t; /* an Error moves nothing */
-    if (s == TAV_DISCARD) { /* the stop: the step ends at the event */
+    if (s == TAV_DISCARD && already) {
+        terminate = 1;
+        last = tav_event_time(&I->logic); /* where the state and the outputs stand */
+    } else if (s == TAV_DISCARD) { /* the stop: the step ends at the event */
         s = TAV_OK;
         terminate = 1;
         last = tav_event_time(&I->logic);

@@ -77,6 +77,7 @@ void tav_logic_reset(TavLogic* L)
     d->t_scale = 1.0; /* t_H in planet mode: FMU time = t_scale * tau */
     L->preview_dirty = 1;
     L->rhs_valid = 0;
+    L->repeat_logged = 0;
 }
 
 void tav_rhs_changed(TavLogic* L)
@@ -630,8 +631,14 @@ TavStatus tav_step(TavLogic* L, double t, double h)
             d->terminated = 1;
             return TAV_DISCARD;
         }
-        LOG_ERROR("the flight has already stopped (%s); reset the FMU", TAV_EVENT_NAMES[f->reason]);
-        return TAV_ERROR;
+        /* a clean stop stays clean: Discard (the master asked to terminate already), the
+         * state and outputs held, logged once (tav_logic.py's step) */
+        if (!L->repeat_logged) {
+            L->repeat_logged = 1;
+            tav_log(L, TAV_OK, "logEvents", TAV_STOPPED_ALREADY, TAV_EVENT_NAMES[f->reason]);
+        }
+        d->terminated = 1;
+        return TAV_DISCARD;
     }
     if (!(h > 0.0 && h < INFINITY)) { /* also refuses NaN */
         LOG_ERROR("communication step size = %s is outside the valid range (0, inf)", R(a, h));

@@ -58,6 +58,9 @@ typedef struct {
      * once or one by one, evaluate the right-hand side once */
     int rhs_valid;
     double rhs[TAV_N_STATES];
+    /* a step after a stop was logged (once an instance until a reset: an importer that steps
+     * on, as OMSimulator does with FMI 3.0, gets Discard at every step but one log line) */
+    int repeat_logged;
 } TavLogic;
 
 void tav_logic_init(TavLogic* L, int fmi, int model_exchange, TavLog log, void* layer);
@@ -78,7 +81,7 @@ void tav_preview(TavLogic* L);
 TavStatus tav_start_time(TavLogic* L, double start_time); /* fmi2SetupExperiment */
 TavStatus tav_initialize(TavLogic* L);                    /* ExitInitializationMode */
 /* one communication step; TAV_DISCARD at a stop (d.flight.reason, the event time in
- * d.value[VR_event_time]) */
+ * d.value[VR_event_time]) and at every step after it (the state held at the stop) */
 TavStatus tav_step(TavLogic* L, double current_time, double step_size);
 int tav_stopped(const TavLogic* L);
 double tav_event_time(const TavLogic* L);

@@ -592,8 +592,9 @@ SHIM_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
     s->terminated = (inner == fmi2Discard);
     status = finish(s, inner);
     if (status == fmi2Discard) {
-        /* the step was done up to the stop; pythonfmu would say its start */
-        if (!stop_time(s, currentCommunicationPoint, end, &s->lastTime)) {
+        /* the step was done up to the stop (or, a step after the stop, nothing was done and
+         * the outputs stand at the stop); pythonfmu would say its start */
+        if (!stop_time(s, -INFINITY, end, &s->lastTime)) {
             s->lastTime = currentCommunicationPoint;
         }
         s->lastTimeKnown = 1;

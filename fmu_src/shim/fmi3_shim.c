@@ -733,20 +733,22 @@ SHIM_EXPORT fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 currentCommunicati
         if (status_rank(status) >= status_rank(fmi3Error)) {
             last = currentCommunicationPoint; /* nothing was done */
         } else {
-            last = end;
+            /* Discard: a step after the stop, nothing done; the FMU's time is the stop's */
+            const int discarded = status == fmi3Discard;
+            last = discarded ? currentCommunicationPoint : end;
 #ifdef SHIM_STOP_TIME_VR
             if (terminate) {
                 const fmi3ValueReference vr = (fmi3ValueReference)(SHIM_STOP_TIME_VR);
                 fmi3Float64 stop = NAN;
                 fmi3Status worst = s->worst;
                 if (g_inner.GetFloat64(s->inner, &vr, 1, &stop, 1) == fmi3OK && isfinite(stop)
-                    && stop >= currentCommunicationPoint && stop <= end) {
+                    && (discarded || stop >= currentCommunicationPoint) && stop <= end) {
                     last = stop;
                 }
                 s->worst = worst;
             }
 #endif
-            early = terminate && s->earlyReturnAllowed && last < end;
+            early = terminate && !discarded && s->earlyReturnAllowed && last < end;
         }
         if (terminateSimulation != NULL) *terminateSimulation = terminate;
         if (earlyReturn != NULL) *earlyReturn = early;
