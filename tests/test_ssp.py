@@ -128,7 +128,9 @@ def first_grid_point_at_or_after(t):
 
 @pytest.fixture(scope="module")
 def work(tav_fmu, tmp_path_factory):
-    """A private TAV.fmu copy, and Propulsion.fmu built by `tav ssp build` (it is missing)."""
+    """A private TAV.fmu copy, Propulsion.fmu built by `tav ssp build` (it is missing), and the
+    package at h = 1/16 (not the default 1/1000): the coupling's one-step lag is largest there,
+    and the closed forms' pieces and every importer's time are exact in binary."""
     d = tmp_path_factory.mktemp("ssp")
     shutil.copyfile(tav_fmu, d / "TAV.fmu")
     ok(
@@ -141,6 +143,7 @@ def work(tav_fmu, tmp_path_factory):
             d / "Propulsion.fmu",
             "-o",
             d / "BoostGlide.ssp",
+            f"--step-size={H}",
             cwd=d,
         )
     )

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tavtools.ssp.writer import EXPERIMENT
 from tools_harness import (
     EVIL,
     ROOT,
@@ -304,7 +305,7 @@ def test_a_component_source_is_found_by_its_normal_form(fmus, tmp_path):
         )
         assert p.returncode == 0, p.stderr
         t = read_csv(work / "out" / f"dot_{importer}.csv")
-        assert t["time"][-1] == 1.0 and len(t["time"]) == 16
+        assert t["time"][-1] == 1.0 and len(t["time"]) == round(1.0 / EXPERIMENT["stepSize"])
     assert os.listdir(tmp) == []
 
 

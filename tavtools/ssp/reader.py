@@ -32,8 +32,14 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    # OpenModelica's vendor annotations (OMSimulator writes and reads them with this prefix)
+    "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
 }
 OSP_ANNOTATION = "com.opensimulationplatform"
+#: OMSimulator learns a system's type and step only from this vendor annotation on the system
+#: (ssd:System/ssd:Annotations/ssc:Annotation[@type]/oms:Annotations/oms:SimulationInformation/
+#: oms:FixedStepMaster[@stepSize]); without it its SSP import fails ("[NewSystem] internal error")
+OMS_ANNOTATION = "org.openmodelica"
 
 
 def q(prefix: str, tag: str) -> str:
@@ -264,7 +270,24 @@ def _experiment_of(root: ET.Element, label: PathLike) -> tuple:
             f = a.find("osp:Algorithm/osp:FixedStepAlgorithm", NS)
             if f is not None and f.get("baseStepSize"):
                 step = _number(f.get("baseStepSize"), "baseStepSize", label)
-    return start, stop, step
+    oms = _oms_step(root, label)
+    if step is not None and oms is not None and oms != step:
+        raise SspError(
+            f"{label}: the OSP annotation's baseStepSize = {step!r} and OMSimulator's "
+            f"oms:FixedStepMaster stepSize = {oms!r} differ: a package must give one step"
+        )
+    return start, stop, step if step is not None else oms
+
+
+def _oms_step(root: ET.Element, label: PathLike):
+    """The stepSize of OMSimulator's annotation on the system (OMS_ANNOTATION), or None."""
+    path = "ssd:System/ssd:Annotations/ssc:Annotation"
+    for a in root.findall(path, NS):
+        if a.get("type") == OMS_ANNOTATION:
+            f = a.find("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", NS)
+            if f is not None and f.get("stepSize"):
+                return _number(f.get("stepSize"), "stepSize", label)
+    return None
 
 
 def _fmpy_ssd(ssp: Path, label: PathLike):

@@ -14,7 +14,7 @@ from .. import archives, paths
 from ..limits import Limits
 from ..tables import atomic
 from .errors import SspError
-from .reader import NS, OSP_ANNOTATION, SSD_NAME, fmu_variables, q
+from .reader import NS, OMS_ANNOTATION, OSP_ANNOTATION, SSD_NAME, fmu_variables, q
 
 PathLike = Union[str, Path]
 
@@ -29,9 +29,11 @@ DEFAULT_NATIVE_SSP = paths.NATIVE_SSP
 PARAMETER_SET = SYSTEM_NAME
 SYSTEM_SSV = f"resources/{SYSTEM_NAME}.ssv"
 
-#: the default experiment: time is tau (TAV planet = 0). The step 1/16 is exact in binary and in
-#: nanoseconds, so fmpy's accumulated time and libcosim's integer time both land on k h exactly.
-EXPERIMENT = {"startTime": 0.0, "stopTime": 16.0, "stepSize": 0.0625}
+#: the default experiment: time is tau (TAV planet = 0). The mission's answer is first order in
+#: the step (Propulsion finds its burnout at a communication point): 1/1000, a whole number of
+#: nanoseconds for libcosim, puts it within 0.07 % of the converged one in libcosim, fmpy and
+#: OMSimulator (4 % at 1/16; docs/ssp.md has the table)
+EXPERIMENT = {"startTime": 0.0, "stopTime": 16.0, "stepSize": 0.001}
 
 #: components: name -> (FMU file name, [(connector, kind)]). Inputs must all be connected
 #: (fmpy's master feeds every input connector from a connection); outputs that are not
@@ -190,6 +192,21 @@ def _ssd(experiment: dict, variables: dict) -> ET.Element:
             q("ssd", "Connection"),
             {"startElement": a, "startConnector": ac, "endElement": b, "endConnector": bc},
         )
+    # OMSimulator's own annotation of the system (the last child, where the schema puts
+    # Annotations): its fixed-step master at the package's step (reader.OMS_ANNOTATION)
+    oms = ET.SubElement(
+        ET.SubElement(system, q("ssd", "Annotations")),
+        q("ssc", "Annotation"),
+        {"type": OMS_ANNOTATION},
+    )
+    info = ET.SubElement(
+        ET.SubElement(oms, q("oms", "Annotations")), q("oms", "SimulationInformation")
+    )
+    ET.SubElement(
+        info,
+        q("oms", "FixedStepMaster"),
+        {"description": "oms-ma", "stepSize": repr(float(experiment["stepSize"]))},
+    )
     de = ET.SubElement(
         root,
         q("ssd", "DefaultExperiment"),
