@@ -380,6 +380,12 @@ TavStatus tav_initialize(TavLogic* L)
 static TavStatus set_input(TavLogic* L, unsigned vr, double value)
 {
     TavData* d = &L->d;
+    /* the input held, to the bit: nothing to check, restart or roll back. A master that sets
+     * every input before every step (fmpy's loop, the compiled one of tav) would otherwise pay
+     * for a copy of the flight per input per step, about half the cost of a glide's step */
+    if (d->has_flight && !L->model_exchange && memcmp(&value, &d->value[vr], sizeof value) == 0) {
+        return TAV_OK;
+    }
     const char* name = TAV_VARIABLES[vr].name;
     const double eta = vr == VR_eta ? value : V(eta);
     const double Lam = vr == VR_eta ? V(Lambda) : value;
