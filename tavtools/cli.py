@@ -81,6 +81,16 @@ def _progress_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--no-progress", dest="progress", action="store_const", const=False)
 
 
+def _master_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--master",
+        choices=("c", "fmpy"),
+        default="c",
+        help="what steps the FMU: c, the compiled master loop (default; fmpy's loop in C, the "
+        "same rows bit for bit) or fmpy, fmpy's own simulate_fmu loop",
+    )
+
+
 def _mission_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mission", nargs="?", help="mission file (TOML); flags override it")
     p.add_argument(
@@ -162,6 +172,7 @@ def _run_parser(sub) -> None:
     r.add_argument("--fmu", default=str(commands.DEFAULT_FMU))
     r.add_argument("--rebuild", action="store_true", help="rebuild the FMU first")
     r.add_argument("--output-dir", default="results")
+    _master_flag(r)
     _limit_flag(r, ["unpacked_mb", "entries", "ratio"])
     r.set_defaults(func=commands.tav_run)
 
@@ -250,6 +261,7 @@ def _simulate_parser(sub) -> None:
     s.add_argument("-o", "--output-file", help="CSV to write (default results/<mission>.csv)")
     s.add_argument("--plot", metavar="PNG", help="also write the trajectory plot")
     s.add_argument("--x", choices=("tau", "t"), default="tau", help="plot against tau or t")
+    _master_flag(s)
     _progress_flags(s)
     _limit_flag(s, ["rows", "title", "input_mb", "unpacked_mb", "entries", "ratio"])
     s.set_defaults(func=commands.tav_simulate)
@@ -320,8 +332,39 @@ def _sweep_parser(sub) -> None:
     )
     w.add_argument("--serial", action="store_true", help="no Dask: run the points one by one")
     w.add_argument("-o", "--output-file", help="summary CSV (default results/<mission>_sweep.csv)")
+    w.add_argument(
+        "--resume",
+        metavar="CSV",
+        help="a partial summary of this sweep (Ctrl-C): fly only the points it lacks; the "
+        "finished rows are kept unchanged (it may be the -o table itself, then completed)",
+    )
     w.add_argument("--trajectories", metavar="CSV", help="also write every point's trajectory")
-    w.add_argument("--plot", metavar="PNG", help="corridor plot with every point's trajectory")
+    w.add_argument(
+        "--every",
+        type=int,
+        default=1,
+        metavar="K",
+        help="--trajectories: every K-th row of each point, and its last (default 1: all)",
+    )
+    w.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="the trade space: --color over the swept axes (contours for two, a line for one, "
+        "panels for a third), refused points marked",
+    )
+    w.add_argument(
+        "--color",
+        metavar="COLUMN",
+        help="--plot: the summary column shown (default D_end, Delta_end at planet 0)",
+    )
+    w.add_argument(
+        "--plot-trajectories",
+        type=int,
+        default=0,
+        metavar="N",
+        help="--plot: also draw N trajectories spread over the grid in the upsilon-mu "
+        "corridor, in <PNG stem>_corridor<suffix>",
+    )
     w.add_argument(
         "--Lambda-lines",
         nargs="+",
@@ -330,6 +373,7 @@ def _sweep_parser(sub) -> None:
         help="corridor: L/D of the equilibrium lines V.8",
     )
     w.add_argument("--title")
+    _master_flag(w)
     _progress_flags(w)
     _limit_flag(
         w, ["points", "workers", "rows", "title", "input_mb", "unpacked_mb", "entries", "ratio"]

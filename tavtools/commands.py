@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import sys
 import tempfile
-import time
 from argparse import Namespace
 from pathlib import Path
 from typing import Any, Callable, Optional
@@ -22,8 +21,6 @@ from . import limits as _limits
 from .tables import FIGURE, TABLE, TABLE_OR_PARQUET, plan, plan_folder
 
 DEFAULT_FMU = paths.TAV_FMU
-#: trajectories drawn on a sweep's corridor plot (one colour each); later points are left out
-PLOT_TRAJECTORIES = 8
 
 
 def _built(fmu: Path, builder: Callable[[Path], Any], stream=sys.stdout) -> None:
@@ -124,13 +121,20 @@ def _notes(command: str, mission: Any, fmu: Path) -> list:
     return notes
 
 
-def _fly(fmu: Path, mission: Any, md: Any, lim: _limits.Limits, progress: Optional[bool]) -> tuple:
+def _fly(
+    fmu: Path,
+    mission: Any,
+    md: Any,
+    lim: _limits.Limits,
+    progress: Optional[bool],
+    master: str = "c",
+) -> tuple:
     """(result, log, the PartialRun or None): a run that an interruption cut short gives its
     rows so far."""
     from .simulate import PartialRun, run
 
     try:
-        result, log = run(fmu, mission, md=md, progress=progress, limits=lim)
+        result, log = run(fmu, mission, md=md, progress=progress, limits=lim, master=master)
         return result, log, None
     except PartialRun as e:
         return e.result, e.log, e
@@ -167,7 +171,7 @@ def tav_run(args: Namespace) -> None:
     mission = default_mission(md, lim)
     csv_path, png_path = out / "default_mission.csv", out / "default_mission.png"
     plan([("", csv_path, TABLE, "a CSV table"), ("", png_path, (".png",), "a figure")], [fmu])
-    result, lines, stopped = _fly(fmu, mission, md, lim, progress=False)
+    result, lines, stopped = _fly(fmu, mission, md, lim, progress=False, master=args.master)
     if stopped is not None:
         t_end = float(result["time"][-1])
         write_csv(
@@ -220,7 +224,7 @@ def tav_simulate(args: Namespace) -> None:
             f"never act",
             file=sys.stderr,
         )
-    result, log, stopped = _fly(fmu, mission, md, lim, progress=args.progress)
+    result, log, stopped = _fly(fmu, mission, md, lim, args.progress, master=args.master)
     for line in log:
         if any(word in line for word in ("refused", "doubtful", "failed")):
             print(f"FMU: {line}", file=sys.stderr)
@@ -287,139 +291,11 @@ def tav_plot(args: Namespace) -> None:
 
 
 def tav_sweep(args: Namespace) -> None:
-    """tav sweep: many missions on Dask (or --serial); a summary table, the trajectories, the
-    corridor plot."""
-    from . import sweep as sw
-    from .mission import PLANET_NAME
-    from .model_description import read_model_description, variables
-    from .plots import corridor_figure, save, short_title
-    from .simulate import fmpy_arguments
-    from .tables import CsvStream, write_csv
+    """tav sweep: many missions on Dask (or --serial); the summary table, the trajectories,
+    the trade-space figure (tavtools.sweep.command)."""
+    from .sweep.command import tav_sweep as run
 
-    lim = _limits.of(args)
-    fmu = _fmu(args)
-    md = read_model_description(fmu, lim)
-    base, table = _mission(args, md, allow_sweep=True, lim=lim)
-    spec, mode = sw.spec_from_table(table, args.mission) if table else ({}, "product")
-    spec.update(sw.parse_grid(args.grid))  # a name the file sweeps keeps its place
-    if args.mode:
-        mode = args.mode
-    n = lim.check("points", sw.count_points(spec, mode), "points of the sweep")
-    if not args.serial and not args.scheduler:
-        if not 1 <= args.workers <= lim["workers"]:
-            raise _limits.LimitError(
-                f"--workers {args.workers} is outside [1, {int(lim['workers'])}] (the limit "
-                f"workers = {int(lim['workers'])}, this machine's cores; raise it with --limit "
-                f"workers=N)"
-            )
-    points = sw.grid_points(spec, mode)
-    missions = sw.missions_for(base, points, md, lim)
-    if args.trajectories:
-        lim.check("rows", sum(m.rows() for m in missions), "rows of --trajectories (all points)")
-    out = Path(args.output_file) if args.output_file else _default_output(args, "_sweep.csv")
-    out, traj_path, png = plan(
-        [
-            ("-o", out, TABLE, "a CSV table"),
-            ("--trajectories", args.trajectories, TABLE, "a CSV table"),
-            ("--plot", args.plot, FIGURE, "a figure"),
-        ],
-        [args.mission, fmu],
-    )
-    kwargs = [fmpy_arguments(m, md, lim) for m in missions]
-    stream = CsvStream(traj_path) if traj_path else None
-    plotted = []
-
-    def on_result(i, o):
-        o["row"] = sw.summary_row(missions[i], o)
-        r = o["result"]
-        if r is not None:
-            if stream is not None:
-                stream.append(sw.trajectories_table([points[i]], [o], first=i))
-            if png and len(plotted) < PLOT_TRAJECTORIES:
-                plotted.append((missions[i].title, r))
-
-    start = time.perf_counter()
-    stopped = None
-    try:
-        if args.serial:
-            outcomes = sw.run_serial(
-                fmu, kwargs, progress=args.progress, on_result=on_result, limits=lim
-            )
-            how = "serially"
-        else:
-            workers = min(args.workers, n)
-            outcomes = sw.run_dask(
-                fmu,
-                kwargs,
-                scheduler=args.scheduler,
-                n_workers=workers,
-                progress=args.progress,
-                timeout=args.scheduler_timeout,
-                on_result=on_result,
-                limits=lim,
-            )
-            how = f"on {args.scheduler}" if args.scheduler else f"on {workers} local workers"
-    except sw.SweepInterrupted as e:
-        outcomes, stopped, how = e.outcomes, e, "before the interruption"
-    except BaseException:
-        if stream is not None:
-            stream.discard()
-        raise
-    wall = time.perf_counter() - start
-    done = sum(o["error"] != sw.INTERRUPTED for o in outcomes)
-    status = (
-        "complete"
-        if stopped is None
-        else (f"partial: interrupted ({stopped}) after {done} of {n} points")
-    )
-    notes = [f"tav sweep: {base.source} through {fmu}, {n} points ({mode})"]
-    summary = sw.summary_table(points, missions, outcomes)
-    with interrupt.shielded():  # the tables of the points done are written whole
-        write_csv(
-            summary,
-            out,
-            units=sw.summary_units(summary, md, base.planet, spec),
-            notes=notes,
-            status=status,
-        )
-        print(f"{done} of {n} points {how} in {wall:.1f} s; wrote {out}")
-        if stream is not None:
-            if stream.names is None:
-                stream.discard()
-                print("no point ran: no trajectory table written", file=sys.stderr)
-            else:
-                units = sw.trajectories_units(md, base.planet, missions)
-                print(f"wrote {stream.finish(units=units, notes=notes, status=status)}")
-    if stopped is not None:
-        raise stopped
-    if png:
-        bodies = []
-        for m in missions:
-            body = (
-                PLANET_NAME[m.planet]
-                if m.planet
-                else float(m.parameters.get("upsilon_o", variables(md)["upsilon_o"].start))
-            )
-            if body not in bodies:
-                bodies.append(body)
-        title = args.title or (
-            f"{base.title} in the upsilon-mu corridor"
-            if base.title
-            else f"tav sweep: {base.source}"
-        )
-        if len(plotted) < done:
-            title = f"{short_title(title, 60)} (first {len(plotted)} of {done} points)"
-        fig = corridor_figure(
-            planets=bodies, Lambda=args.Lambda_lines, trajectories=plotted, title=title
-        )
-        print(f"wrote {save(fig, png)}")
-    failed = [(i, o["error"]) for i, o in enumerate(outcomes) if o["error"] is not None]
-    if failed:
-        i, err = failed[0]
-        raise RuntimeError(
-            f"{len(failed)} of {len(points)} points failed (first: point {i}, "
-            f"{sw.point_label(points[i])}: {err}); see {out}"
-        )
+    run(args)
 
 
 # --- info --------------------------------------------------------------------------------------

@@ -40,7 +40,7 @@ LIMITS = {
             "the sum over a sweep's points for --trajectories)",
         ),
         Limit("steps", 100_000, "communication steps of an SSP run ((stop - start) / step size)"),
-        Limit("points", 10_000, "points of a sweep"),
+        Limit("points", 10_000_000, "points of a sweep"),
         Limit("cells", 2_000_000, "grid cells of a map (planets x Lambda x eta x upsilon_0)"),
         Limit("workers", _cpu_bound(), "local Dask worker processes (--workers)"),
         Limit("title", 1_000, "characters of a title (mission title or --title)"),

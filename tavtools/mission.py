@@ -32,7 +32,7 @@ tavtools/missions/earth_boost_glide.toml).
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import difflib
 import math
 import sys
@@ -158,7 +158,14 @@ class Mission:
         return "tau" if self.planet == 0 else "s"
 
     def copy(self) -> "Mission":
-        return copy.deepcopy(self)
+        # the values are numbers and strings: copying the containers is a deep copy, at a
+        # twentieth of copy.deepcopy's cost (a sweep copies the base once per point)
+        return dataclasses.replace(
+            self,
+            parameters=dict(self.parameters),
+            schedule=[dict(s) for s in self.schedule],
+            constants=dict(self.constants),
+        )
 
     def rows(self) -> Union[int, float]:
         """Rows of the run's table: the start and one per communication step; inf when the

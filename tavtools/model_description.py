@@ -68,17 +68,35 @@ def read_model_description(
         ) from None
 
 
+def _indexed(md: Any) -> dict:
+    """The lookups below, made once per model description (a sweep asks them per point); kept
+    on the description itself, keyed by the variables' list so that a changed list is seen."""
+    cached = getattr(md, "_tav_index", None)
+    if cached is None or cached[0] is not md.modelVariables or cached[1] != len(md.modelVariables):
+        index = {
+            "variables": {v.name: v for v in md.modelVariables},
+            "inputs": [v.name for v in md.modelVariables if v.causality == "input"],
+            "outputs": [v.name for v in md.modelVariables if v.causality == "output"],
+        }
+        cached = (md.modelVariables, len(md.modelVariables), index)
+        try:
+            md._tav_index = cached
+        except AttributeError:  # a description that takes no attribute: no cache
+            pass
+    return cached[2]
+
+
 def variables(md: Any) -> dict:
-    """{name: fmpy ScalarVariable} of the model description."""
-    return {v.name: v for v in md.modelVariables}
+    """{name: fmpy ScalarVariable} of the model description (do not change it)."""
+    return _indexed(md)["variables"]
 
 
 def input_names(md: Any) -> list:
-    return [v.name for v in md.modelVariables if v.causality == "input"]
+    return list(_indexed(md)["inputs"])
 
 
 def output_names(md: Any) -> list:
-    return [v.name for v in md.modelVariables if v.causality == "output"]
+    return list(_indexed(md)["outputs"])
 
 
 def table_units(md: Any, planet: int) -> dict:

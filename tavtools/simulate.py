@@ -1,15 +1,21 @@
-"""Running a mission (tavtools.mission) through TAV.fmu with fmpy.
+"""Running a mission (tavtools.mission) through TAV.fmu: the compiled master loop or fmpy's.
 
-Runs go through fmpy.simulate_fmu with our own logger always (fmpy's log proxy has one global
-target, see tests/fmu_harness.py), on a .fmu file (checked as an untrusted archive and extracted by
-us, tavtools.archives) or an already-extracted directory. A SIGINT/SIGTERM stops a run between
-two communication steps (tavtools.interrupt) and keeps the rows flown (PartialRun).
+A flight is flown by one of two masters with the same rows bit for bit: "c", the compiled loop
+of tavtools.master (the default: fmpy's loop in C, one instance per process reset between
+flights), or "fmpy", fmpy.simulate_fmu with our own logger always (fmpy's log proxy has one
+global target, see tests/fmu_harness.py). Where the compiled loop cannot be built or the FMU is
+not FMI 2.0 Co-Simulation, "c" falls back to fmpy's loop with one warning line. The FMU is a
+.fmu file (checked as an untrusted archive and extracted by us, tavtools.archives) or an
+already-extracted directory. A SIGINT/SIGTERM stops a run between two communication steps (fmpy)
+or two slices of the compiled loop (tavtools.interrupt) and keeps the rows flown (PartialRun).
 """
 
 from __future__ import annotations
 
+import math
+import sys
 from pathlib import Path
-from typing import Any, Callable, Optional, Union
+from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
@@ -22,6 +28,8 @@ from .mission import Mission, finish
 from .model_description import input_names, output_names, read_model_description, variables
 
 PathLike = Union[str, Path]
+#: the masters a flight can be flown by (--master)
+MASTERS = ("c", "fmpy")
 
 
 class SimulationError(RuntimeError):
@@ -137,30 +145,173 @@ def run_fmpy(
     return result, log.messages()
 
 
+_COMPILED = {}  # (extracted directory, FMU instantiation token) -> Master, per process
+_WARNED = []
+
+
+def _warn_once(text: str) -> None:
+    if not _WARNED:
+        _WARNED.append(text)
+        print(f"warning: {text}; flying with fmpy's loop instead", file=sys.stderr)
+
+
+def compiled_master(directory: PathLike, md: Any) -> Any:
+    """This process's compiled-loop instance of the extracted FMU (made once, reset between
+    flights), or None after one warning line when the loop cannot fly it here."""
+    from .master import FlightError, Master, MasterUnavailable
+
+    key = (str(directory), md.guid)
+    if key not in _COMPILED:
+        try:
+            _COMPILED[key] = Master(directory, md)
+        except MasterUnavailable as e:
+            _warn_once(str(e))
+            _COMPILED[key] = None
+        except FlightError as e:
+            raise SimulationError(_message(e.log, str(e))) from None
+    return _COMPILED[key]
+
+
+def _message(log: list, call: str) -> str:
+    errors = [m for s, _, m in log if s >= 3]
+    return f"{errors[-1]} ({call})" if errors else call
+
+
+def _sample_bound(kwargs: dict) -> int:
+    """More samples than fmpy's loop can take on this flight: one per regular point, one per
+    input event, the first and the stop."""
+    span = (kwargs["stop_time"] - kwargs["start_time"]) / kwargs["output_interval"]
+    events = 0 if kwargs.get("input") is None else len(kwargs["input"])
+    return int(min(math.ceil(span), 2**62)) + events + 3
+
+
+def fly(
+    fmu: PathLike,
+    md: Any,
+    kwargs: dict,
+    master: str = "c",
+    trajectory: bool = True,
+    every: int = 1,
+    step_finished: Optional[Callable[[int], Any]] = None,
+    watch: Optional[Sequence[str]] = None,
+) -> Any:
+    """One flight of fmpy_arguments `kwargs` on the extracted FMU by `master` ("c" or "fmpy");
+    returns a tavtools.master.Flown (the rows when `trajectory`, every `every`-th and the last;
+    always the last row, the extremes, the row count and the log). step_finished(samples) is
+    called as the flight goes (each step with fmpy, each slice with the compiled loop).
+    watch: without a trajectory, the outputs whose extremes are needed (the compiled loop reads
+    only those at every step; None: all). Raises SimulationError when the FMU refuses or fails,
+    PartialRun on a SIGINT/SIGTERM."""
+    from .master import FlightError, Interrupted
+
+    if master not in MASTERS:
+        raise ValueError(f"master = {master!r} is not one of {', '.join(MASTERS)}")
+    loop = compiled_master(fmu, md) if master == "c" else None
+    if loop is None:
+        result, log = run_fmpy(
+            fmu,
+            md,
+            kwargs,
+            step_finished=None
+            if step_finished is None
+            else (lambda time, rec: step_finished(len(rec.rows))),
+        )
+        return flown_from_rows(result, log, trajectory, every)
+
+    def keep_going(samples):
+        if step_finished is not None:
+            step_finished(samples)
+        return interrupt.requested() is None
+
+    try:
+        with interrupt.deferred():
+            flown = loop.fly(
+                **kwargs,
+                trajectory=trajectory,
+                every=every,
+                max_rows=_sample_bound(kwargs),
+                keep_going=keep_going,
+                watch=watch,
+            )
+    except Interrupted as e:
+        raise PartialRun(interrupt.requested(), e.flown.result, _texts(e.flown.log)) from None
+    except FlightError as e:
+        raise SimulationError(_message(e.log, e.call)) from None
+    except ValueError as e:
+        raise SimulationError(" ".join(str(e).split())) from None
+    flown.log = _texts(flown.log)
+    if interrupt.requested() is not None:
+        raise PartialRun(interrupt.requested(), flown.result, flown.log)
+    return flown
+
+
+def _texts(log: list) -> list:
+    return [m for _, _, m in log]
+
+
+def flown_from_rows(result: np.ndarray, log: list, trajectory: bool = True, every: int = 1) -> Any:
+    """A Flown from fmpy's rows: what the compiled loop returns for the same flight."""
+    from .master import Flown
+
+    reals = [n for n in result.dtype.names if n != "time" and result.dtype[n].kind == "f"]
+    kept = None
+    if trajectory:
+        pick = np.zeros(len(result), dtype=bool)
+        pick[:: max(1, int(every))] = True
+        pick[-1:] = True
+        kept = result[pick]
+    return Flown(
+        result=kept,
+        last=result[-1:].copy(),
+        maximum={n: float(np.max(result[n])) for n in reals},
+        max_abs={n: float(np.max(np.abs(result[n]))) for n in reals},
+        rows=len(result),
+        log=list(log),
+    )
+
+
 def run(
     fmu: PathLike,
     mission: Mission,
     md: Any = None,
     progress: Optional[bool] = False,
     limits: Optional[Limits] = None,
+    master: str = "c",
 ) -> tuple:
     """Run a mission through the FMU; returns (result, log messages). progress: show a tqdm bar
-    (True), never (False) or on long runs on a terminal (None). A .fmu file is checked as an
-    untrusted archive and extracted to a temporary folder that fmpy runs from."""
+    (True), never (False) or on long runs on a terminal (None). master: "c" (the compiled loop)
+    or "fmpy" (fly). A .fmu file is checked as an untrusted archive and extracted to a temporary
+    folder that the flight runs from."""
     from . import archives
 
     md = md if md is not None else read_model_description(fmu, limits)
     kwargs = fmpy_arguments(mission, md, limits)
     bar = _progress.bar(mission.rows() - 1, "step", progress, desc=f"flight ({mission.time_unit})")
-    step = None if bar is None else (lambda time, recorder: bar.update(1))
+    step = None if bar is None else (lambda samples: bar.update(samples - 1 - bar.n))
+
+    def one(directory):
+        flown = fly(directory, md, kwargs, master=master, step_finished=step)
+        return flown.result, flown.log
+
     try:
         if Path(fmu).is_dir():
-            return run_fmpy(fmu, md, kwargs, step_finished=step)
+            return one(fmu)
         with archives.checked_folder(fmu, f"FMU {fmu}", limits) as unzipped:
-            return run_fmpy(unzipped, md, kwargs, step_finished=step)
+            try:
+                return one(unzipped)
+            finally:
+                _forget(unzipped)
     finally:
         if bar is not None:
             bar.close()
+
+
+def _forget(directory: PathLike) -> None:
+    """Free the compiled-loop instance of a folder about to be removed."""
+    for key in [k for k in _COMPILED if k[0] == str(directory)]:
+        loop = _COMPILED.pop(key)
+        if loop is not None:
+            loop.close()
 
 
 def exact_times(cols: dict) -> np.ndarray:

@@ -276,6 +276,15 @@ class CsvStream:
         self._w.writerows([f_(c[i]) for f_, c in zip(fmt, cols)] for i in range(n))
         self.rows += n
 
+    def append_fields(self, names: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
+        """Rows already formatted as CSV fields (a sweep's summary rows, tavtools.sweep)."""
+        if self.names is None:
+            self.names = list(names)
+        elif list(names) != self.names:
+            raise ValueError(f"columns {list(names)} differ from the table's {self.names}")
+        self._w.writerows(rows)
+        self.rows += len(rows)
+
     def finish(
         self, units: Optional[dict] = None, notes: Sequence[str] = (), status: str = "complete"
     ) -> Path:

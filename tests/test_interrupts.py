@@ -170,7 +170,10 @@ def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
     """serial: --serial, or with --workers 1 the Dask path; "flood": the signal every 5 ms until
     the command exits, to the command alone."""
     work, tmp = place
-    (work / "m.toml").write_text(GLIDE.replace("stop_time = 300.0", "stop_time = 12.0"))
+    # 40 000 steps a point (the compiled master loop flies 12 000 in well under the time it
+    # takes to see the progress bar and send the signal); the trajectories stay under the
+    # default bound of 500 000 rows
+    (work / "m.toml").write_text(GLIDE.replace("stop_time = 300.0", "stop_time = 40.0"))
     grid = ",".join(str(2.0 + 0.1 * i) for i in range(12))
     args = [
         "sweep",
@@ -205,7 +208,7 @@ def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
     assert sorted(set(t["point"].tolist())) == ok
     for i in ok:  # each point done is its whole flight: L eta = 1 (VI.1's neutral case)
         rows = t["point"] == i
-        assert len(t["time"][rows]) == 12001
+        assert len(t["time"][rows]) == 40001
         v0 = 2.0 + 0.1 * i
         assert np.allclose(
             t["upsilon"][rows], cf.upsilon(t["tau"][rows], v0, 2.0, 0.5, V_O), rtol=CLOSED_FORM_REL

@@ -98,7 +98,7 @@ def test_sweep_points_equal_their_serial_runs(tav_fmu, mission_file, client):
     assert not sw.identical(parallel[0]["result"], parallel[1]["result"])
     assert np.all(parallel[1]["result"]["Lambda"] == 4.0)
     assert len({o["pid"] for o in parallel}) >= 1
-    table = sw.summary_table(points, missions, parallel)
+    table = sw.summary_table(sw.Grid(spec, mode), [o["row"] for o in parallel])
     assert table["status"].tolist() == ["ok"] * 4
     assert table["Lambda"].tolist() == [2.0, 4.0, 2.0, 4.0]
 

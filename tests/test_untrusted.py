@@ -530,7 +530,7 @@ def test_runaway_simulations_are_refused_upfront(tav_fmu, tmp_path):
 def test_sweep_points_and_workers_are_bounded(tav_fmu, tmp_path):
     work, tmp = user_tree(tmp_path)
     (work / "m.toml").write_text(MISSION)
-    values = ",".join(str(1 + i / 1000) for i in range(1000))
+    values = ",".join(str(1 + i / 10_000) for i in range(10_000))
     before = snapshot(tmp_path)
     start = time.perf_counter()
     p = tav(
@@ -546,7 +546,9 @@ def test_sweep_points_and_workers_are_bounded(tav_fmu, tmp_path):
         tmpdir=tmp,
     )
     one_line_error(
-        p, "points of the sweep = 1000000 exceeds the limit points = 10000", "--limit points=N"
+        p,
+        "points of the sweep = 100000000 exceeds the limit points = 10000000",
+        "--limit points=N",
     )
     assert time.perf_counter() - start < 20  # refused before a point is made
     bound = max(2, os.cpu_count())

@@ -9,6 +9,7 @@ or gids, so tests can check what is drawn; `save` writes it.
     vh          vh_figure: assumption III.12 along a flight (tav vh)
     fidelity    fidelity_figure: one mission at every level (tav fidelity)
     ssp         ssp_figure: an SSP run (tav ssp run)
+    trade_space trade_space_figure: a summary column over a sweep's axes (tav sweep)
 """
 
 from .common import TITLE_CHARACTERS, pyplot, save, shade_thrust, short_title, time_axis
@@ -16,6 +17,7 @@ from .corridor import corridor_figure
 from .fidelity import fidelity_figure
 from .maps import contour_figure
 from .ssp import ssp_figure
+from .trade_space import trade_space_figure
 from .trajectory import mission_figure, split_points, start_state, trajectory_figure
 from .vh import vh_figure
 
@@ -33,6 +35,7 @@ __all__ = [
     "ssp_figure",
     "start_state",
     "time_axis",
+    "trade_space_figure",
     "trajectory_figure",
     "vh_figure",
 ]
