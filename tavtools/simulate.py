@@ -159,11 +159,14 @@ def compiled_master(directory: PathLike, md: Any) -> Any:
     """This process's compiled-loop instance of the extracted FMU (made once, reset between
     flights), or None after one warning line when the loop cannot fly it here."""
     from .master import FlightError, Master, MasterUnavailable
+    from .master.loop import BinaryUnloadable
 
     key = (str(directory), md.guid)
     if key not in _COMPILED:
         try:
             _COMPILED[key] = Master(directory, md)
+        except BinaryUnloadable:
+            _COMPILED[key] = None  # fmpy's loop fails to load it too, and says why
         except MasterUnavailable as e:
             _warn_once(str(e))
             _COMPILED[key] = None

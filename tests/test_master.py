@@ -282,3 +282,23 @@ def test_a_sweeps_summary_is_the_same_through_either_master(native_fmu, tmp_path
     assert tables[0] == tables[1]
     # V_0 = 9999 m/s is above orbit on both planets: 2 x 2 x 2 refused points
     assert sum(r[tables[0][0].index("status")] != "ok" for r in tables[0][1:]) == 8
+
+
+def test_an_fmu_whose_binary_does_not_load_is_one_line_as_before(native_fmu, tmp_path, capsys):
+    """The compiled loop cannot load a broken binary; fmpy's loop cannot either and says why:
+    one line, no warning of the loop before it."""
+    import zipfile
+
+    from tools_harness import one_line_error, tav_main
+
+    bad = tmp_path / "bad.fmu"
+    with zipfile.ZipFile(native_fmu) as src, zipfile.ZipFile(bad, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "binaries/linux64/TAV.so":
+                data = b"\x7fELF not a library" + bytes(64)
+            dst.writestr(item, data)
+    code = tav_main("simulate", "--fmu", bad, "--planet", "0", "-o", tmp_path / "o.csv")
+    assert code == 1
+    one_line_error(capsys.readouterr().err, prefix="tav simulate: error:")
+    assert not (tmp_path / "o.csv").exists()

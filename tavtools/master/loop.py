@@ -150,6 +150,11 @@ def _ptr(a: np.ndarray, ctype: Any) -> Any:
     return C.cast(a.ctypes.data, _P(ctype))
 
 
+class BinaryUnloadable(MasterUnavailable):
+    """The FMU's own library does not load: fmpy's loop, which cannot load it either, says
+    why (so no warning of ours goes before its error)."""
+
+
 class FlightError(RuntimeError):
     """An FMI call of the flight failed: `call` (what the loop says) and the FMU's log."""
 
@@ -291,8 +296,13 @@ class Master:
             raise MasterUnavailable(f"the FMU has no binary for {platform} ({path.name})")
         if os.name == "nt":  # what fmpy does: the FMU's own DLLs beside it are found
             os.environ["PATH"] = str(path.parent) + os.pathsep + os.environ.get("PATH", "")
-        self.fmu_lib = C.CDLL(str(path))
-        api = _Api(*(C.cast(getattr(self.fmu_lib, "fmi2" + n), C.c_void_p) for n in FUNCTIONS))
+        try:  # what fmpy cannot load either: its loop then says why, as it always did
+            self.fmu_lib = C.CDLL(str(path))
+            api = _Api(*(C.cast(getattr(self.fmu_lib, "fmi2" + n), C.c_void_p) for n in FUNCTIONS))
+        except (OSError, AttributeError) as e:
+            raise BinaryUnloadable(
+                f"the FMU's binary {path.name} does not load here ({e})"
+            ) from None
         self.handle = self.lib.tm_new(C.byref(api))
         if not self.handle:
             raise MemoryError("tm_new")

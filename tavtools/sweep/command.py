@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 import time
 from argparse import Namespace
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -107,14 +108,14 @@ def tav_sweep(args: Namespace) -> None:
             value[i] = float(r[column])
         except ValueError:
             pass
-    pending = sorted(kept)
+    pending = deque(sorted(kept))
     summary = CsvStream(out)
     stream = CsvStream(traj_path) if traj_path else None
     plotted = []
 
     def flush_kept(upto):
         while pending and pending[0] < upto:
-            i = pending.pop(0)
+            i = pending.popleft()
             summary.append_fields(names, [kept[i]])
 
     def on_result(i, o):

@@ -452,7 +452,8 @@ def run_serial(
     current point (its partial run is dropped) and raises SweepInterrupted."""
     jobs = as_jobs(jobs)
     digest, blob = fmu_bytes(fmu, limits)
-    todo = [i for i in range(len(jobs)) if i not in set(skip)]
+    skipped = set(skip)
+    todo = [i for i in range(len(jobs)) if i not in skipped]
     bar = _progress_bar(len(todo), progress)
     sink = _Sink(len(jobs), on_result, skip)
     try:
@@ -594,7 +595,8 @@ def _run_on(
     from dask.distributed import wait
 
     n = len(jobs)
-    todo = [i for i in range(n) if i not in set(skip)]
+    skipped = set(skip)
+    todo = [i for i in range(n) if i not in skipped]
     threads = sum(client.nthreads().values()) or 1
     window = window or 2 * threads
     sink = _Sink(n, on_result, skip)
