@@ -12,7 +12,9 @@ or two slices of the compiled loop (tavtools.interrupt) and keeps the rows flown
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence, Union
@@ -100,6 +102,22 @@ class _Log:
         return [m for _, _, m in self.lines]
 
 
+@contextlib.contextmanager
+def _cwd_kept(here: str):
+    """The working folder back where it was: fmpy (0.3.32, fmi1._FMU.__init__) changes into the
+    FMU's binaries/ folder to load the library and, when the load fails, stays there, a folder
+    the caller then removes, leaving the process in none."""
+    try:
+        yield
+    finally:
+        try:
+            now = os.getcwd()
+        except FileNotFoundError:
+            now = None
+        if now != here:
+            os.chdir(here)
+
+
 def run_fmpy(
     fmu: PathLike,
     md: Any,
@@ -115,6 +133,7 @@ def run_fmpy(
 
     log = _Log()
     recorder = []
+    here = os.getcwd()
 
     def finished(time, rec):
         if not recorder:
@@ -124,7 +143,7 @@ def run_fmpy(
         return interrupt.requested() is None
 
     try:
-        with interrupt.deferred():
+        with interrupt.deferred(), _cwd_kept(here):
             result = simulate_fmu(
                 str(fmu),
                 model_description=md,

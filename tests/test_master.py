@@ -7,6 +7,7 @@ to fmpy's loop, with one warning line, where the loop cannot fly.
 
 import copy
 import csv
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -298,7 +299,10 @@ def test_an_fmu_whose_binary_does_not_load_is_one_line_as_before(native_fmu, tmp
             if item.filename == "binaries/linux64/TAV.so":
                 data = b"\x7fELF not a library" + bytes(64)
             dst.writestr(item, data)
+    here = os.getcwd()
     code = tav_main("simulate", "--fmu", bad, "--planet", "0", "-o", tmp_path / "o.csv")
     assert code == 1
     one_line_error(capsys.readouterr().err, prefix="tav simulate: error:")
     assert not (tmp_path / "o.csv").exists()
+    # fmpy leaves the process in the FMU's binaries/ folder when the load fails; we do not
+    assert os.getcwd() == here
