@@ -395,6 +395,11 @@ def constants_header():
     for p in P.PARAMETERS.values():
         if p.choices is None:
             out.append(_range_macro(p))
+    define(
+        "TAV_DEFAULT_density_scale",
+        hexfloat(P.density_scale.default),
+        "the only density_scale of the non-dimensional mode",
+    )
     define("TAV_ETA_MIN", hexfloat(P.eta.low), f"eta in {P.eta.range_text()}")
     define("TAV_ETA_MAX", hexfloat(P.eta.high), "")
     define("TAV_LAMBDA_MIN", hexfloat(P.Lambda.low), f"Lambda in {P.Lambda.range_text()}")
@@ -473,6 +478,11 @@ def constants_header():
             )
         ),
         "V_0, the circular speed, h_0, the way, the planet",
+    )
+    define(
+        "TAV_DENSITY_SCALE_NEEDS_PLANET",
+        c_string(planet_flight.DENSITY_SCALE_NEEDS_PLANET.format(value="%s", default="%s")),
+        "density_scale and its default, as repr",
     )
     out.append(
         "static const char* const TAV_ROTATION_WAYS[] = {"

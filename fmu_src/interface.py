@@ -325,6 +325,17 @@ VARIABLES = [
         "isothermal atmosphere, as in dynamics 1-3; 1 = its standard atmosphere (US 1976 "
         "for Earth, reference atmospheres for Mars, Venus and Titan)",
     ),
+    # -- appended after the level-4 parameters: no value reference moves ---------------------
+    _parameter(
+        "density_scale",
+        "Real",
+        "parameter",
+        "fixed",
+        ND,
+        "planet mode, every dynamics (planet = 0 takes only 1): the atmosphere's density and "
+        "pressure over the nominal ones at every altitude, for dispersions; drag and lift are "
+        "density_scale times the nominal ones at the same geometric altitude h",
+    ),
 ]
 
 UNITS = {  # unit name -> SI base unit exponents, for UnitDefinitions

@@ -22,7 +22,12 @@ from tavmodel import parameters as P
 from tavmodel import planets
 from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
-from tavmodel.planet_flight import LEVEL4_NEEDS_PLANET, PlanetFlight, check_level_settings
+from tavmodel.planet_flight import (
+    DENSITY_SCALE_NEEDS_PLANET,
+    LEVEL4_NEEDS_PLANET,
+    PlanetFlight,
+    check_level_settings,
+)
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
@@ -156,6 +161,12 @@ class TavLogic:
         # before the mode's own checks, in both modes (the native FMU checks in this order)
         check_level_settings(self.dynamics, self.rotation, self.atmosphere)
         if self.planet == NONDIMENSIONAL:
+            if P.density_scale.check(self.density_scale) != P.density_scale.default:
+                raise ValueError(
+                    DENSITY_SCALE_NEEDS_PLANET.format(
+                        value=repr(self.density_scale), default=repr(P.density_scale.default)
+                    )
+                )
             self.planet_mode = False
             self.t_scale = 1.0
             self.V_H = self.t_H = self.H = 0.0

@@ -201,6 +201,12 @@ rotation = _code("rotation", 0, (0, 1, 2))
 #: atmosphere (planets.Planet.standard_atmosphere).
 atmosphere = _code("atmosphere", 0, (0, 1))
 
+# -- planet mode, every dynamics ----------------------------------------------------------------
+#: The atmosphere's density (and pressure) over the nominal one at every altitude, the largest
+#: uncertainty of a real entry (a Monte Carlo set disperses it): (0, 10], beyond any measured
+#: departure (Mars' dust storms move it by some 50 %). Planet mode only.
+density_scale = Parameter("density_scale", 1.0, 0.0, 10.0, low_open=True)
+
 _ETA, _LAMBDA = eta, Lambda
 
 #: Every parameter and input by name.
@@ -227,6 +233,7 @@ PARAMETERS = {
         V_rest,
         rotation,
         atmosphere,
+        density_scale,
     )
 }
 

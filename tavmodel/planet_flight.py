@@ -48,6 +48,16 @@ LEVEL4_NEEDS_PLANET = (
 )
 
 
+#: The refusal of a density_scale other than 1 in the non-dimensional mode (the FMUs' logic
+#: raises it; the native FMU's generator writes it as a C format: value as repr, default as
+#: repr): there the mu-ratio is the atmosphere itself.
+DENSITY_SCALE_NEEDS_PLANET = (
+    "density_scale = {value} is valid only in planet mode (planet = 1-4): at planet = 0 the "
+    "mu-ratio is the atmosphere itself (scale mu_0 instead); the valid value at planet = 0 "
+    "is {default}"
+)
+
+
 #: The refusal of a level-4 start at or above the circular speed (PlanetFlight; the native FMU's
 #: generator writes it as a C format): V_0 and h_0 as repr, V_max the circular speed at h_0 in
 #: m/s to 6 digits, way one of ROTATION_WAYS, planet the planet's name.
@@ -114,6 +124,12 @@ class PlanetFlight:
     atmosphere : int
         Dynamics 4: 0 the planet's isothermal atmosphere, 1 its standard atmosphere (refused on
         a planet without one). Levels 1-3 fly the isothermal one: they take only 0.
+    density_scale : float
+        The atmosphere's density and pressure over the nominal ones at every altitude, in
+        (0, 10] (a dispersed atmosphere): drag and lift are density_scale times the nominal
+        ones at the same geometric altitude, h stays the geometric altitude, the speed of
+        sound is unchanged. Over the isothermal atmosphere (dynamics 1-3) the flight with
+        (k, h_0 + H ln k) is the nominal one from h_0 shifted up by H ln k.
 
     Attributes
     ----------
@@ -169,6 +185,7 @@ class PlanetFlight:
         "rtol",
         "rotation",
         "atmosphere",
+        "density_scale",
     )
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
@@ -188,12 +205,16 @@ class PlanetFlight:
         rtol: float = P.rtol.default,
         rotation: int = P.rotation.default,
         atmosphere: int = P.atmosphere.default,
+        density_scale: float = P.density_scale.default,
     ) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
         check_level_settings(dynamics, rotation, atmosphere)
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
-        s = Scales(body, ballistic_coefficient)
+        P.density_scale.check(density_scale)
+        # the pressure altitude of dynamics 1-3 (mu_0 from h_0, the ground, h from mu) in the
+        # scaled isothermal atmosphere
+        s = Scales(body, ballistic_coefficient, atmosphere=body.atmosphere(density_scale))
         v0 = upsilon(V_0, s.V_H)
         kw = dict(
             upsilon_0=v0,
@@ -209,7 +230,9 @@ class PlanetFlight:
         self.sphere = None
         if dynamics == SPHERICAL:
             P.h_0.check(h_0)
-            sphere = spherical.Sphere.of_planet(body, ballistic_coefficient, rotation, atmosphere)
+            sphere = spherical.Sphere.of_planet(
+                body, ballistic_coefficient, rotation, atmosphere, density_scale
+            )
             zeta_0 = h_0 / s.H
             self._check_level4_start(body, s, sphere, V_0, h_0, zeta_0, rotation)
             self.flight = Flight(dynamics, zeta_0=zeta_0, sphere=sphere, **kw)
@@ -228,6 +251,7 @@ class PlanetFlight:
             kw["mu_ground"] = s.to_nondimensional(V_0, 0.0)["mu"]
             self.flight = Flight(dynamics, **kw)
         self.dynamics, self.rotation, self.atmosphere = dynamics, rotation, atmosphere
+        self.density_scale = density_scale
         self.planet = body
         self.scales = s
         self.V_H, self.t_H, self.H = s.V_H, s.t_H, s.H
@@ -357,6 +381,7 @@ class PlanetFlight:
 
 
 __all__ = [
+    "DENSITY_SCALE_NEEDS_PLANET",
     "LEVEL4_ABOVE_CIRCULAR",
     "LEVEL4_NEEDS_PLANET",
     "LEVEL4_ONLY",

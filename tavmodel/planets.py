@@ -120,15 +120,21 @@ class Planet:
         """g/g0 [-], g0 = G0 the standard gravity (the weight unit of I_sp, IV.8)."""
         return self.g / G0
 
-    def atmosphere(self) -> IsothermalAtmosphere:
+    def atmosphere(self, density_scale: float = 1.0) -> IsothermalAtmosphere:
         """The isothermal exponential atmosphere the scales are built on [II.2].
+
+        Parameters
+        ----------
+        density_scale : float
+            Its density and pressure over the nominal ones at every altitude (a dispersed
+            atmosphere): the surface pressure is density_scale p0, H and T unchanged.
 
         Returns
         -------
         IsothermalAtmosphere
-            p = p0 exp(-h/H) with this planet's p0, T, R_s, g and gamma.
+            p = density_scale p0 exp(-h/H) with this planet's p0, T, R_s, g and gamma.
         """
-        return IsothermalAtmosphere(self.p0, self.T, self.R_s, self.g, self.gamma)
+        return IsothermalAtmosphere(self.p0 * density_scale, self.T, self.R_s, self.g, self.gamma)
 
     def standard_atmosphere(self) -> Union[US1976, TabulatedAtmosphere]:
         """The planet's published reference atmosphere (same interface as :meth:`atmosphere`).

@@ -392,21 +392,29 @@ class Sphere:
 
     @classmethod
     def of_planet(
-        cls, planet: Any, ballistic_coefficient: float, rotation: int = 0, atmosphere: int = 0
+        cls,
+        planet: Any,
+        ballistic_coefficient: float,
+        rotation: int = 0,
+        atmosphere: int = 0,
+        density_scale: float = 1.0,
     ) -> "Sphere":
         """Planet mode: rotation 0 (non-rotating), 1 (the flight due east along the equator),
         2 (due west), at the planet's sidereal rate; atmosphere 0 (the planet's isothermal
         one, as the other levels) or 1 (its standard atmosphere). ballistic_coefficient is
-        m0/(C_D S) in kg/m^2; planet a :class:`~tavmodel.planets.Planet`.
+        m0/(C_D S) in kg/m^2; planet a :class:`~tavmodel.planets.Planet`; density_scale the
+        atmosphere's density over the nominal one at every altitude (speed of sound unchanged).
 
         Raises
         ------
         ValueError
             rotation or atmosphere not a valid code, atmosphere = 1 on a planet without a
-            standard atmosphere, or ballistic_coefficient not positive.
+            standard atmosphere, density_scale outside (0, 10], or ballistic_coefficient not
+            positive.
         """
         P.rotation.check(rotation)
         P.atmosphere.check(atmosphere)
+        P.density_scale.check(density_scale)
         checks.positive("ballistic_coefficient", ballistic_coefficient, " kg/m2")
         if atmosphere == 1 and not planet.standard:
             raise ValueError(
@@ -414,10 +422,10 @@ class Sphere:
                 f"no standard atmosphere; the valid values there are [0]"
             )
         omega = omega_number(planet.rotation_rate, planet.t_H, ROTATIONS[rotation])
-        if atmosphere == 0:
-            mu_ground = mu_ratio(planet.p0, planet.g, ballistic_coefficient)  # at the ground
-            return cls.isothermal(mu_ground, omega, planet.atmosphere(), planet.H)
-        k = mu_scale(planet.V_H, planet.g, ballistic_coefficient)
+        if atmosphere == 0:  # III.9 at the ground
+            mu_ground = mu_ratio(planet.p0 * density_scale, planet.g, ballistic_coefficient)
+            return cls.isothermal(mu_ground, omega, planet.atmosphere(density_scale), planet.H)
+        k = mu_scale(planet.V_H, planet.g, ballistic_coefficient) * density_scale
         return cls.standard(planet.standard_atmosphere(), planet.H, k, omega)
 
     def speed_of_sound(self, zeta: float) -> float:

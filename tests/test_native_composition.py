@@ -289,6 +289,7 @@ PLAUSIBLE = {  # name: a draw of a plausible value (valid or not: the checks dec
     "V_rest": lambda r: 10 ** r.uniform(-3, 2.5),
     "rotation": lambda r: r.choice([0] * 6 + [1, 2, 3, -1]),
     "atmosphere": lambda r: r.choice([0] * 6 + [1, 2, -1]),
+    "density_scale": lambda r: r.choice([1.0] * 4 + [r.uniform(0.05, 3.0), r.uniform(8, 12)]),
 }
 ODD = [math.nan, math.inf, -math.inf, 0.0, -1.0, 1e300, 5e-324]
 
@@ -351,7 +352,7 @@ def assert_same(c, py, what):
     d = ulps(c[: len(py)], py)
     WORST["ulps"] = max(WORST["ulps"], float(d.max(initial=0)))
     bad = np.nonzero(d > ULPS)[0]
-    assert len(bad) == 0, {what: {TABLE[i]: (c[i], py[i]) for i in bad[:5]}}
+    assert len(bad) == 0, (what, {TABLE[i]: (c[i], py[i]) for i in bad[:5]})
 
 
 def new_pair(lib, params, start_time=0.0):

@@ -109,7 +109,7 @@ static int new_level4_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, 
     }
     TavSphere sphere;
     if (!tav_sphere_of_planet(&sphere, (int)(body - TAV_PLANETS), (int)V(atmosphere),
-                              d->ballistic_coefficient, err, size)) {
+                              d->ballistic_coefficient, V(density_scale), err, size)) {
         return -1;
     }
     const double omega = sph_omega_number(body->rotation_rate, body->t_H, TAV_ROTATIONS[rotation]);
@@ -152,6 +152,16 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     TavFlightArgs a = {dynamics, 0, 0, 0, 0, V(eta), V(Lambda), V(theta_0), 0, V(rtol), 0, 0, 0,
                        0, NULL, 0};
     if (planet == 0) {
+        char ds[40], dd[40];
+        if (!tav_check_interval(err, size, "density_scale", V(density_scale),
+                                TAV_RANGE_density_scale)) {
+            return -1;
+        }
+        if (V(density_scale) != TAV_DEFAULT_density_scale) { /* mu is the atmosphere itself */
+            snprintf(err, size, TAV_DENSITY_SCALE_NEEDS_PLANET, R(ds, V(density_scale)),
+                     R(dd, TAV_DEFAULT_density_scale));
+            return -1;
+        }
         d->planet_mode = 0;
         d->t_scale = 1.0;
         V(V_H) = V(t_H) = V(H) = 0.0;
@@ -187,11 +197,16 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     d->g = body->g;
     d->ballistic_coefficient = beta;
     d->atm_H = body->atm_H;
-    d->atm_p0 = body->atm_p0;
+    d->atm_p0 = body->atm_p0 * V(density_scale); /* the scaled isothermal atmosphere */
     d->t_scale = body->t_H;
     V(V_H) = body->V_H;
     V(t_H) = body->t_H;
     V(H) = body->H;
+    /* PlanetFlight checks it after the scales are known (the calculated parameters are set) */
+    if (!tav_check_interval(err, size, "density_scale", V(density_scale),
+                            TAV_RANGE_density_scale)) {
+        return -1;
+    }
     d->mach_per_upsilon = sc_mach_from_upsilon(1.0, body->gamma);
     const double v0 = sc_upsilon(V(V_0), body->V_H);
     if (dynamics == TAV_DYNAMICS_SPHERICAL) {
@@ -208,13 +223,13 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     double mu_0 = 1.0;
     if (dynamics == TAV_DYNAMICS_POINT_MASS) {
         if (!tav_check_interval(err, size, "h_0", V(h_0), TAV_RANGE_h_0)
-            || !atm_pressure_checks(err, size, body->atm_p0, body->atm_H, V(h_0))) {
+            || !atm_pressure_checks(err, size, d->atm_p0, body->atm_H, V(h_0))) {
             return -1;
         }
-        mu_0 = sc_mu_ratio(atm_pressure(body->atm_p0, body->atm_H, V(h_0)), body->g,
+        mu_0 = sc_mu_ratio(atm_pressure(d->atm_p0, body->atm_H, V(h_0)), body->g,
                            beta * mass_ratio);
     }
-    const double mu_ground = sc_mu_ratio(atm_pressure(body->atm_p0, body->atm_H, 0.0), body->g,
+    const double mu_ground = sc_mu_ratio(atm_pressure(d->atm_p0, body->atm_H, 0.0), body->g,
                                          beta * mass_ratio);
     a.upsilon_0 = v0;
     a.upsilon_o = body->upsilon_o;
@@ -966,7 +981,8 @@ int tav_deserialize(const unsigned char* in, size_t size, TavData* d, char* err,
         if (!(planet >= 1.0 && planet <= TAV_N_PLANETS && planet == floor(planet))
             || !(fabs(atmosphere) <= 1e9 && atmosphere == floor(atmosphere))
             || !tav_sphere_of_planet(&tmp.flight.sphere, (int)planet - 1, (int)atmosphere,
-                                     tmp.ballistic_coefficient, why, sizeof why)) {
+                                     tmp.ballistic_coefficient, tmp.value[VR_density_scale], why,
+                                     sizeof why)) {
             snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
                      "wrong: a corrupted state)");
             return -1;

@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "tav_checks.h"
+#include "tav_constants.h"
 #include "tav_equations.h"
 #include "tav_sphere_tables.h"
 
@@ -162,7 +163,8 @@ int tav_sphere_isothermal(TavSphere* s, double mu_ground, char* err, size_t size
 }
 
 int tav_sphere_of_planet(TavSphere* s, int planet_index, int atmosphere,
-                         double ballistic_coefficient, char* err, size_t size)
+                         double ballistic_coefficient, double density_scale, char* err,
+                         size_t size)
 {
     long planets[TAV_SPHERE_N_PLANETS];
     for (int i = 0; i < TAV_SPHERE_N_PLANETS; i++) {
@@ -172,6 +174,8 @@ int tav_sphere_of_planet(TavSphere* s, int planet_index, int atmosphere,
                           TAV_SPHERE_N_PLANETS)
         || !tav_check_one_of(err, size, "atmosphere", atmosphere, ATMOSPHERE_CHOICES,
                              sizeof ATMOSPHERE_CHOICES / sizeof ATMOSPHERE_CHOICES[0])
+        || !tav_check_interval(err, size, "density_scale", density_scale,
+                               TAV_RANGE_density_scale)
         || !tav_check_positive(err, size, "ballistic_coefficient", ballistic_coefficient,
                                " kg/m2")) {
         return 0;
@@ -179,14 +183,15 @@ int tav_sphere_of_planet(TavSphere* s, int planet_index, int atmosphere,
     const TavSpherePlanet* P = &TAV_SPHERE_PLANETS[planet_index];
     TavSphere t;
     if (atmosphere == 0) { /* III.9 at the ground */
-        if (!isothermal(&t, sc_mu_ratio(P->c.p0, P->c.g, ballistic_coefficient), err, size)) {
+        if (!isothermal(&t, sc_mu_ratio(P->c.p0 * density_scale, P->c.g, ballistic_coefficient),
+                        err, size)) {
             return 0;
         }
         t.planet = planet_index;
         return finish(s, &t, err, size);
     }
     /* spherical.mu_scale, checked as Sphere.standard checks it */
-    const double k = sph_mu_scale(P->c.V_H, P->c.g, ballistic_coefficient);
+    const double k = sph_mu_scale(P->c.V_H, P->c.g, ballistic_coefficient) * density_scale;
     if (!tav_check_positive(err, size, "mu_scale", k, "")) {
         return 0;
     }

@@ -27,13 +27,15 @@ typedef struct {
  * mu_ground=...) use it). 1, or 0 with the message of the ValueError Python raises. */
 int tav_sphere_isothermal(TavSphere* s, double mu_ground, char* err, size_t size);
 
-/* The atmosphere part of Sphere.of_planet(planet, ballistic_coefficient, rotation, atmosphere):
- * planet_index 0..3 in the order of tavmodel.codes / the generated TAV_PLANETS table,
- * atmosphere 0 (the planet's isothermal atmosphere: mu_ground = p0/(g beta), speed of sound
- * of IsothermalAtmosphere) or 1 (its standard atmosphere: US 1976, or the tabulated
- * Mars/Venus/Titan one). 1, or 0 with the message of the ValueError Python raises. */
+/* The atmosphere part of Sphere.of_planet(planet, ballistic_coefficient, rotation, atmosphere,
+ * density_scale): planet_index 0..3 in the order of tavmodel.codes / the generated TAV_PLANETS
+ * table, atmosphere 0 (the planet's isothermal atmosphere: mu_ground = density_scale p0/(g
+ * beta), speed of sound of IsothermalAtmosphere) or 1 (its standard atmosphere: US 1976, or the
+ * tabulated Mars/Venus/Titan one, its density times density_scale). 1, or 0 with the message
+ * of the ValueError Python raises. */
 int tav_sphere_of_planet(TavSphere* s, int planet_index, int atmosphere,
-                         double ballistic_coefficient, char* err, size_t size);
+                         double ballistic_coefficient, double density_scale, char* err,
+                         size_t size);
 
 /* Sphere.mu_at(zeta, lnm), bit for bit; INFINITY where Python returns inf (the stage is
  * rejected by the right-hand side). Hot path: called ~13 times per solver step. */
