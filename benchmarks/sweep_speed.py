@@ -130,6 +130,40 @@ def plain(fmu_dir, md, v0s, work, read=True):
     return best["seconds"], best["steps"]
 
 
+def ceiling(fmu_dir, md, v0s, work, rounds=3):
+    """What two cores give on perfectly parallel work of this kind: the plain C master flying
+    the glides alone, then two copies of it at once (twice the work), best of `rounds`
+    alternating; returns (seconds alone, wall seconds of the pair, the pair's speed-up)."""
+    exe = Path(work) / "plain_flights"  # built by plain()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    lines = "".join(
+        f"i:{vr['planet']}=1 i:{vr['dynamics']}=3 r:{vr['ballistic_coefficient']}=400 "
+        f"r:{vr['V_0']}={v!r} r:{vr['eta']}=0 r:{vr['Lambda']}=3\n"
+        for v in v0s
+    )
+    cmd = [str(exe), str(fmu_dir), md.guid, "1.0", "20000", "-"]
+
+    def run(copies):
+        t0 = time.perf_counter()
+        ps = [
+            subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+            for _ in range(copies)
+        ]
+        for p in ps:
+            p.stdin.write(lines)
+            p.stdin.close()
+        for p in ps:
+            if p.wait() != 0:
+                raise SystemExit("plain_flights failed")
+        return time.perf_counter() - t0
+
+    alone, pair = [], []
+    for _ in range(rounds):
+        alone.append(run(1))
+        pair.append(run(2))
+    return min(alone), min(pair), 2 * min(alone) / min(pair)
+
+
 def split(fmu, mission_file, n):
     """Per-point microseconds of each part of the serial engine on the first n glides."""
     from tavtools import sweep as sw
@@ -220,6 +254,12 @@ def main():
         f"ratio {t_sweep / t_bare:.2f}x stepping only (+{1e6 * (t_sweep - t_bare) / n:.0f} "
         f"us/point), {t_sweep / t_plain:.2f}x reading (+{1e6 * (t_sweep - t_plain) / n:.0f} "
         f"us/point); the command's wall with Python's start {wall:.2f} s"
+    )
+    one, two, gain = ceiling(fmu_dir, md, v0s, work)
+    print(
+        f"this machine's ceiling for 2 workers: one plain C master {one:.3f} s, two at once "
+        f"(twice the flights) {two:.3f} s: {gain:.2f}x the work per second (2x were the cores "
+        f"independent)"
     )
     s = split(NATIVE, mission, n)
     fmu_us = 1e6 * t_bare / n
@@ -313,13 +353,21 @@ def main():
 
     g20 = grid_args(50 // k, 40, 10)
     n20 = (50 // k) * 40 * 10
-    ser, _, _ = run_sweep(
-        [str(BOOST_GLIDE), "--fmu", str(NATIVE), "--serial", *g20, "-o", "s20.csv"], work
-    )
-    par, _, _ = run_sweep([str(BOOST_GLIDE), "--fmu", str(NATIVE), *g20, "-o", "p20.csv"], work)
+    sers, pars = [], []
+    for _ in range(2):  # alternating, the best of each (the machine's speed drifts)
+        sers.append(
+            run_sweep(
+                [str(BOOST_GLIDE), "--fmu", str(NATIVE), "--serial", *g20, "-o", "s20.csv"], work
+            )[0]
+        )
+        pars.append(
+            run_sweep([str(BOOST_GLIDE), "--fmu", str(NATIVE), *g20, "-o", "p20.csv"], work)[0]
+        )
+    ser, par = min(sers), min(pars)
     print(
         f"{n20} points: serial {ser:6.1f} s ({1e3 * ser / n20:.3f} ms/point), "
-        f"2 workers {par:6.1f} s ({1e3 * par / n20:.3f} ms/point): speed-up {ser / par:.2f}x"
+        f"2 workers {par:6.1f} s ({1e3 * par / n20:.3f} ms/point): speed-up {ser / par:.2f}x "
+        f"(the machine's ceiling measured above: {gain:.2f}x)"
     )
     n10 = (50 // k) * 20 * 10
     t10, w10, rss10 = run_sweep(

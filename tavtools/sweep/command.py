@@ -145,20 +145,7 @@ def tav_sweep(args: Namespace) -> None:
     )
     jobs = engine.GridJobs(base, g)
     try:
-        if args.serial:
-            tally = engine.run_serial(fmu, jobs, **common)
-            how = "serially"
-        else:
-            workers = min(args.workers, max(todo, 1))
-            tally = engine.run_dask(
-                fmu,
-                jobs,
-                scheduler=args.scheduler,
-                n_workers=workers,
-                timeout=args.scheduler_timeout,
-                **common,
-            )
-            how = f"on {args.scheduler}" if args.scheduler else f"on {workers} local workers"
+        tally, how = fly_jobs(args, fmu, jobs, todo, common)
     except engine.SweepInterrupted as e:
         tally, stopped, how = e.outcomes, e, "before the interruption"
     except BaseException:
@@ -217,6 +204,23 @@ def tav_sweep(args: Namespace) -> None:
             f"{failed} of {n} points failed (first: point {i}, "
             f"{_grid.point_label(g.point(i))}: {err}); see {out}"
         )
+
+
+def fly_jobs(args: Namespace, fmu, jobs, todo: int, common: dict) -> tuple:
+    """Every job serially (--serial) or on Dask (--scheduler, else --workers local processes,
+    no more than there are points to fly): (the Tally, how it ran, as the command says it)."""
+    if args.serial:
+        return engine.run_serial(fmu, jobs, **common), "serially"
+    workers = min(args.workers, max(todo, 1))
+    tally = engine.run_dask(
+        fmu,
+        jobs,
+        scheduler=args.scheduler,
+        n_workers=workers,
+        timeout=args.scheduler_timeout,
+        **common,
+    )
+    return tally, f"on {args.scheduler}" if args.scheduler else f"on {workers} local workers"
 
 
 class _Points:

@@ -44,7 +44,7 @@ BATCH_SECONDS = 0.5  # what a batch should take, once the points' cost is known
 FIRST_BATCH = 1  # points per batch before any has finished (a Ctrl-C is seen after one)
 MAX_BATCH = 2000
 #: the outputs whose extremes a summary row holds (summary.summary_row)
-WATCH = ("load_factor", "theta")
+WATCH = ("load_factor", "theta", "q")
 
 
 # --- what each point flies ---------------------------------------------------------------------
@@ -589,6 +589,14 @@ def _batch_size(fixed, seconds, threads, left):
     return max(1, min(size, MAX_BATCH, -(-left // (2 * threads))))
 
 
+def _compact(indices):
+    """A batch's indices as a range where they follow each other (as they do but after a
+    resume's skips): Dask walks a list argument element by element when it submits a task."""
+    if indices and indices[-1] - indices[0] == len(indices) - 1:
+        return range(indices[0], indices[-1] + 1)
+    return indices
+
+
 def _run_on(
     client, digest, blob, jobs, progress, on_result, window, limits, master, recording, skip, batch
 ):
@@ -615,7 +623,7 @@ def _run_on(
                     digest,
                     blob_future,
                     jobs_future,
-                    indices,
+                    _compact(indices),
                     master,
                     recording,
                     limits,

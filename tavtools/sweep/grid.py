@@ -178,14 +178,21 @@ def check_grid(base: Mission, grid: Grid, md: Any, limits: Optional[Limits] = No
     return rows
 
 
-def digest(base: Mission, grid: Grid) -> str:
-    """SHA-256 of the mission and the grid, as a resumed table's header must carry it."""
-    doc = {
+def mission_doc(base: Mission) -> dict:
+    """What a mission flies, as a digest reads it."""
+    return {
         "parameters": base.parameters,
         "schedule": base.schedule,
         "constants": base.constants,
         "stop_time": base.stop_time,
         "output_interval": base.output_interval,
+    }
+
+
+def digest(base: Mission, grid: Grid) -> str:
+    """SHA-256 of the mission and the grid, as a resumed table's header must carry it."""
+    doc = {
+        **mission_doc(base),
         "mode": grid.mode,
         "grid": [[n, [repr(v) for v in vals]] for n, vals in zip(grid.names, grid.values)],
     }

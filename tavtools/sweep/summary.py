@@ -22,7 +22,7 @@ END_STATE = ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")
 SUMMARY_KEYS = (
     ["status", "event", "stop", "t_end", "time_unit"]
     + [f"{k}_end" for k in END_STATE]
-    + ["max_load_factor", "max_abs_theta", "rows", "seconds"]
+    + ["max_load_factor", "max_abs_theta", "max_q", "rows", "seconds"]
 )
 _TEXT = ("status", "stop", "time_unit")
 _INTEGER = ("event", "rows")
@@ -46,6 +46,7 @@ UNITS = {
     "D_end": "m",
     "max_load_factor": "1",
     "max_abs_theta": "rad",
+    "max_q": "Pa",
     "rows": "1",
     "seconds": "s",
     "planet": "text",
@@ -72,6 +73,7 @@ def summary_row(unit: str, flown: Any, error: Optional[str], seconds: float) -> 
             **{f"{k}_end": float(last[k]) for k in END_STATE},
             max_load_factor=float(flown.maximum["load_factor"]),
             max_abs_theta=float(flown.max_abs["theta"]),
+            max_q=float(flown.maximum["q"]),
             rows=int(flown.rows),
         )
     row["seconds"] = float(seconds)
@@ -133,15 +135,22 @@ class RowFormat:
         out += [_number(v) if num else str(v) for v, num in zip(point.values(), self.numeric)]
         if "planet" in point:
             out.append(PLANET_NAME[planet_index(point["planet"])])
-        for k in SUMMARY_KEYS:
-            v = row.get(k)
-            if k in _TEXT:
-                out.append("" if v is None else str(v))
-            elif k in _INTEGER:
-                out.append(str(-1 if v is None else int(v)))
-            else:
-                out.append(_number(math.nan if v is None else v))
-        return out
+        return out + summary_fields(row)
+
+
+def summary_fields(row: dict) -> list:
+    """A summary row's SUMMARY_KEYS as CSV fields (floats by repr; -1 and nan where the point
+    did not fly)."""
+    out = []
+    for k in SUMMARY_KEYS:
+        v = row.get(k)
+        if k in _TEXT:
+            out.append("" if v is None else str(v))
+        elif k in _INTEGER:
+            out.append(str(-1 if v is None else int(v)))
+        else:
+            out.append(_number(math.nan if v is None else v))
+    return out
 
 
 def summary_table(grid: Grid, rows: Sequence[dict]) -> dict:
