@@ -381,6 +381,59 @@ def _sweep_parser(sub) -> None:
     w.set_defaults(func=commands.tav_sweep)
 
 
+def _montecarlo_parser(sub) -> None:
+    m = _one_line_errors(
+        sub.add_parser(
+            "montecarlo",
+            help="N dispersed copies of a mission ([dispersions]); statistics and footprint",
+        )
+    )
+    _mission_arguments(m)
+    m.add_argument(
+        "-n", "--samples", type=int, default=1000, help="dispersed samples N (default 1000)"
+    )
+    m.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="the seed: sample i depends on it and i only (default 0)",
+    )
+    m.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a Dask scheduler, e.g. tcp://host:8786 (default: local cluster)",
+    )
+    m.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="SECONDS")
+    m.add_argument("--workers", type=int, default=2, help="local cluster processes (default 2)")
+    m.add_argument("--serial", action="store_true", help="no Dask: fly the samples one by one")
+    m.add_argument(
+        "-o", "--output-file", help="per-sample CSV (default results/<mission>_montecarlo.csv)"
+    )
+    m.add_argument("--stats", metavar="CSV", help="the statistics table (also printed)")
+    m.add_argument(
+        "--resume",
+        metavar="CSV",
+        help="a partial per-sample table of this set (Ctrl-C): fly only the samples it lacks",
+    )
+    m.add_argument(
+        "--plot", metavar="PNG", help="histograms with the percentiles and the footprint"
+    )
+    m.add_argument(
+        "--footprint",
+        nargs=2,
+        metavar=("X", "Y"),
+        default=["t_end", "D_end"],
+        help="--plot: the footprint's columns (default t_end D_end)",
+    )
+    m.add_argument("--title")
+    _master_flag(m)
+    _progress_flags(m)
+    _limit_flag(
+        m, ["points", "workers", "rows", "title", "input_mb", "unpacked_mb", "entries", "ratio"]
+    )
+    m.set_defaults(func=commands.tav_montecarlo)
+
+
 def _info_parser(sub) -> None:
     i = _one_line_errors(sub.add_parser("info", help="the FMU's model info, variables and limits"))
     i.add_argument("fmu", nargs="?", default=str(commands.DEFAULT_FMU))
@@ -505,6 +558,7 @@ def parser() -> argparse.ArgumentParser:
         _simulate_parser,
         _plot_parser,
         _sweep_parser,
+        _montecarlo_parser,
         _info_parser,
         _map_parser,
         _vh_parser,

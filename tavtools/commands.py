@@ -60,7 +60,11 @@ def _title(text: Optional[str], lim: _limits.Limits, what: str) -> None:
 
 
 def _mission(
-    args: Namespace, md: Any, allow_sweep: bool = False, lim: Optional[_limits.Limits] = None
+    args: Namespace,
+    md: Any,
+    allow_sweep: bool = False,
+    lim: Optional[_limits.Limits] = None,
+    allow: Optional[str] = None,
 ) -> tuple:
     """(Mission, sweep table) from the file and the flags, validated against the FMU."""
     from .mission import Mission, MissionError, finish, load_mission
@@ -68,7 +72,9 @@ def _mission(
 
     lim = lim or _limits.of(args)
     if args.mission:
-        mission, sweep = load_mission(args.mission, md, allow_sweep=allow_sweep, limits=lim)
+        mission, sweep = load_mission(
+            args.mission, md, allow_sweep=allow_sweep, limits=lim, allow=allow
+        )
     else:
         mission, sweep = Mission(source="the command line"), None
     if len(args.start_values) % 2:
@@ -295,6 +301,15 @@ def tav_sweep(args: Namespace) -> None:
     the trade-space figure (tavtools.sweep.command)."""
     from .sweep.command import tav_sweep as run
 
+    run(args)
+
+
+def tav_montecarlo(args: Namespace) -> None:
+    """tav montecarlo: N dispersed copies of a mission through the FMU; the per-sample table,
+    the statistics and the figure (tavtools.montecarlo.command)."""
+    from .montecarlo.command import tav_montecarlo as run
+
+    args.footprint_x, args.footprint_y = args.footprint
     run(args)
 
 

@@ -55,7 +55,9 @@ from .model_description import INTEGER_TYPES, REAL_TYPES, input_names, variables
 PathLike = Union[str, Path]
 
 MISSION_KEYS = ("planet", "dynamics", "stop_time", "output_interval", "title")
-TOP_LEVEL = ("mission", "parameters", "schedule", "sweep")
+TOP_LEVEL = ("mission", "parameters", "schedule", "sweep", "dispersions")
+#: the tables only one command reads, and that command
+OPTIONAL_TABLES = {"sweep": "tav sweep", "dispersions": "tav montecarlo"}
 #: the FMU's `planet` parameter by name (0 is the non-dimensional mode)
 PLANET_INDEX = {"non-dimensional": 0, **{p.name.lower(): i for i, p in _planets.BY_INDEX.items()}}
 PLANET_NAME = {0: "non-dimensional", **{i: p.name for i, p in _planets.BY_INDEX.items()}}
@@ -271,17 +273,25 @@ def read_toml(path: PathLike, limits: Optional[Limits] = None) -> dict:
 
 
 def mission_from_dict(
-    data: dict, md: Any, source: str = "mission", allow_sweep: bool = False
+    data: dict,
+    md: Any,
+    source: str = "mission",
+    allow_sweep: bool = False,
+    allow: Optional[str] = None,
 ) -> tuple:
-    """A validated Mission from the parsed TOML tables; returns (mission, sweep table or None)."""
+    """A validated Mission from the parsed TOML tables; returns (mission, the table `allow`
+    names, [sweep] with allow_sweep, or None)."""
+    allow = allow or ("sweep" if allow_sweep else None)
     for key in data:
-        if key not in TOP_LEVEL or (key == "sweep" and not allow_sweep):
-            if key == "sweep":
-                raise MissionError(f"{source} has a [sweep] table: run it with `tav sweep`")
+        if key not in TOP_LEVEL or (key in OPTIONAL_TABLES and key != allow):
+            if key in OPTIONAL_TABLES:
+                raise MissionError(
+                    f"{source} has a [{key}] table: run it with `{OPTIONAL_TABLES[key]}`"
+                )
             raise MissionError(
                 f"unknown table or key {key!r} in {source}; expected "
                 f"[mission], [parameters], [[schedule]]"
-                f"{', [sweep]' if allow_sweep else ''}{_suggest(key, TOP_LEVEL)}"
+                f"{f', [{allow}]' if allow else ''}{_suggest(key, TOP_LEVEL)}"
             )
     m = Mission(source=str(source))
     head = data.get("mission", {})
@@ -327,7 +337,7 @@ def mission_from_dict(
         else:
             m.parameters[key] = coerce_value(key, value, variables(md)[key], where)
     m.schedule = _schedule(data.get("schedule", []), md, source)
-    return m, data.get("sweep")
+    return m, data.get(allow) if allow else None
 
 
 def _schedule(steps: Any, md: Any, source: str) -> list:
@@ -364,10 +374,17 @@ def _schedule(steps: Any, md: Any, source: str) -> list:
 
 
 def load_mission(
-    path: PathLike, md: Any, allow_sweep: bool = False, limits: Optional[Limits] = None
+    path: PathLike,
+    md: Any,
+    allow_sweep: bool = False,
+    limits: Optional[Limits] = None,
+    allow: Optional[str] = None,
 ) -> tuple:
-    """(Mission, sweep table or None) from a TOML file, validated against the FMU."""
-    return mission_from_dict(read_toml(path, limits), md, source=str(path), allow_sweep=allow_sweep)
+    """(Mission, sweep table (or the table `allow` names) or None) from a TOML file, validated
+    against the FMU."""
+    return mission_from_dict(
+        read_toml(path, limits), md, source=str(path), allow_sweep=allow_sweep, allow=allow
+    )
 
 
 def finish(mission: Mission, md: Any, limits: Optional[Limits] = None) -> Mission:

@@ -11,7 +11,19 @@ import pytest
 import tavmodel
 from tools_harness import ROOT, one_line_error, tav, tav_main
 
-COMMANDS = ["build", "run", "ssp", "simulate", "plot", "sweep", "info", "map", "vh", "fidelity"]
+COMMANDS = [
+    "build",
+    "run",
+    "ssp",
+    "simulate",
+    "plot",
+    "sweep",
+    "montecarlo",
+    "info",
+    "map",
+    "vh",
+    "fidelity",
+]
 
 
 def test_version_is_tavmodels(tmp_path):

@@ -658,8 +658,11 @@ def _missions(example, md):
     both = ("fmi2", "fmi3")
     files = {p.stem: p for p in EXAMPLE_FILES}
     if example in files:
-        m, table = load_mission(files[example], md, allow_sweep=True)
-        if table is None:
+        monte_carlo = "\n[dispersions]" in files[example].read_text()
+        m, table = load_mission(
+            files[example], md, allow="dispersions" if monte_carlo else "sweep"
+        )
+        if table is None or monte_carlo:  # a Monte Carlo set: its nominal flight
             missions = [finish(m, md)]
         else:
             spec, mode = sweep.spec_from_table(table, str(files[example]))

@@ -133,7 +133,8 @@ def test_the_compiled_loop_gives_fmpys_rows_bit_for_bit(fmu, name):
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_the_shipped_missions_fly_the_same_in_both_masters(fmu, path):
     directory, md = fmu
-    m, _ = load_mission(path, md, allow_sweep=True)
+    monte_carlo = "\n[dispersions]" in path.read_text()  # its nominal flight
+    m, _ = load_mission(path, md, allow="dispersions" if monte_carlo else "sweep")
     ref, got = _both(directory, md, fmpy_arguments(finish(m, md), md))
     _assert_same(ref, got)
 

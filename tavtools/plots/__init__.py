@@ -10,10 +10,12 @@ or gids, so tests can check what is drawn; `save` writes it.
     fidelity    fidelity_figure: one mission at every level (tav fidelity)
     ssp         ssp_figure: an SSP run (tav ssp run)
     trade_space trade_space_figure: a summary column over a sweep's axes (tav sweep)
+    dispersions dispersion_figure: histograms and the footprint of a Monte Carlo set
 """
 
 from .common import TITLE_CHARACTERS, pyplot, save, shade_thrust, short_title, time_axis
 from .corridor import corridor_figure
+from .dispersions import dispersion_figure
 from .fidelity import fidelity_figure
 from .maps import contour_figure
 from .ssp import ssp_figure
@@ -25,6 +27,7 @@ __all__ = [
     "TITLE_CHARACTERS",
     "contour_figure",
     "corridor_figure",
+    "dispersion_figure",
     "fidelity_figure",
     "mission_figure",
     "pyplot",
