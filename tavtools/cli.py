@@ -233,9 +233,10 @@ def _ssp_parser(sub) -> None:
     r.add_argument(
         "--importer",
         choices=IMPORTERS,
-        default="libcosim",
+        default=None,
         help="co-simulation master: OSP libcosim (libcosimpy, run in a child "
-        "process) or fmpy's SSP module (default: libcosim)",
+        "process) or fmpy's SSP module (default: libcosim where libcosimpy is installed, "
+        "else fmpy)",
     )
     r.add_argument(
         "--output-dir",

@@ -509,6 +509,32 @@ def _rows_table(columns: list, rows: list) -> dict:
     }
 
 
+def _has_libcosimpy() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("libcosimpy") is not None
+
+
+def choose_importer(requested: Optional[str], libcosim_installed: bool) -> str:
+    """The importer `tav ssp run` uses: the one asked for, else libcosim where libcosimpy is
+    installed (an optional dependency: its wheels are not on every platform) and fmpy (always
+    installed) otherwise, said in one line. libcosim asked for without libcosimpy is refused
+    in one line that names both ways out."""
+    if requested == "libcosim" and not libcosim_installed:
+        raise RuntimeError(
+            "--importer libcosim needs libcosimpy, which is not installed: pip install "
+            "'tavmodel[libcosim]' (or libcosimpy), or run with --importer fmpy"
+        )
+    if requested is None and not libcosim_installed:
+        print(
+            "tav ssp run: libcosimpy is not installed, running with fmpy (pip install "
+            "'tavmodel[libcosim]' for OSP libcosim)",
+            file=sys.stderr,
+        )
+        return "fmpy"
+    return requested or "libcosim"
+
+
 def tav_ssp_run(args: Namespace) -> None:
     """tav ssp run: a package through libcosim or fmpy, from a checked copy; a CSV, a figure."""
     from .ssp.errors import PartialSystemRun, SspError
@@ -517,6 +543,7 @@ def tav_ssp_run(args: Namespace) -> None:
 
     lim = _limits.of(args)
     ssp = Path(args.ssp)
+    args.importer = choose_importer(args.importer, _has_libcosimpy())
     stem = f"{ssp.stem}_{args.importer}"
     with tempfile.TemporaryDirectory(prefix="tav_ssp_") as tmp:
         copy = checked_copy(ssp, tmp, lim)

@@ -386,7 +386,7 @@ def tav_fidelity(args: Any) -> None:
     out = (
         Path(args.output_file)
         if args.output_file
-        else Path("results") / f"{Path(args.mission).stem}_fidelity.csv"
+        else Path("results") / f"{Path(args.mission).stem.removesuffix('_fidelity')}_fidelity.csv"
     )
     out, png = plan(
         [("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],

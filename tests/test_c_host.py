@@ -174,7 +174,10 @@ def stdlib_home(tmp_path_factory) -> Path:
 
 
 def _path_without_venv() -> str:
-    """os.environ's PATH without this venv's bin directory (whatever the shell had)."""
+    """os.environ's PATH without any virtual environment's bin directory: this suite's, and
+    any other a user has activated (a folder beside a pyvenv.cfg). A plain C host's PATH holds
+    none: with one first, the FMU's discovery would rightly find that environment's Python,
+    which is the user's choice, not what these tests set up."""
     venv_bins = {
         os.path.realpath(Path(sys.prefix) / "bin"),
         os.path.realpath(Path(sys.executable).parent),
@@ -182,7 +185,9 @@ def _path_without_venv() -> str:
     dirs = [
         d
         for d in os.environ.get("PATH", "").split(os.pathsep)
-        if d and os.path.realpath(d) not in venv_bins
+        if d
+        and os.path.realpath(d) not in venv_bins
+        and not (Path(d).parent / "pyvenv.cfg").is_file()
     ]
     return os.pathsep.join(dirs or ["/usr/bin", "/bin"])
 

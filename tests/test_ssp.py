@@ -709,3 +709,19 @@ def test_the_native_package_flies_as_the_pythonfmu_one(work, tmp_path, importer)
     assert set(rows["native"]) == set(rows["python"])
     for column, values in rows["python"].items():
         assert np.array_equal(rows["native"][column], values), column
+
+
+def test_ssp_run_without_libcosimpy_runs_fmpy_or_names_both_ways_out(capsys):
+    """libcosimpy is an optional dependency (tavmodel[libcosim]): without it the default
+    importer is fmpy, said in one line, and asking for libcosim is one line naming the install
+    and --importer fmpy."""
+    from tavtools.commands import choose_importer
+
+    assert choose_importer(None, True) == "libcosim"
+    assert choose_importer("fmpy", True) == "fmpy" and choose_importer("fmpy", False) == "fmpy"
+    assert capsys.readouterr().err == ""
+    assert choose_importer(None, False) == "fmpy"
+    (line,) = capsys.readouterr().err.splitlines()
+    assert "libcosimpy is not installed" in line and "tavmodel[libcosim]" in line
+    with pytest.raises(RuntimeError, match=r"pip install 'tavmodel\[libcosim\]'.*--importer fmpy"):
+        choose_importer("libcosim", False)
