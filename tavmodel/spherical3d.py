@@ -39,8 +39,8 @@ Standard library only: these are to run on the FMU's hot path.
 from math import cos, sin, tan
 from typing import List, Tuple
 
-#: The planets' J2 (unnormalised second zonal harmonic; each gravity model's reference radius
-#: is taken as the preset's R, within 0.2 % of it for every planet): Earth, EGM2008 (Pavlis et al. 2012, JGR 117, B04406);
+#: The planets' J2 (unnormalised second zonal harmonic), at each gravity model's reference
+#: radius, taken here at the preset's R: Earth, EGM2008 (Pavlis et al. 2012, JGR 117, B04406);
 #: Mars, MRO120D (Konopliv et al. 2016, Icarus 274, 253); Venus, Konopliv, Banerdt & Sjogren
 #: 1999 (Icarus 139, 3); Titan, Iess et al. 2010 (Science 327, 1367).
 J2 = {"Earth": 1.08262668e-3, "Mars": 1.9566e-3, "Venus": 4.458e-6, "Titan": 3.1808e-5}

@@ -659,9 +659,7 @@ def _missions(example, md):
     files = {p.stem: p for p in EXAMPLE_FILES}
     if example in files:
         monte_carlo = "\n[dispersions]" in files[example].read_text()
-        m, table = load_mission(
-            files[example], md, allow="dispersions" if monte_carlo else "sweep"
-        )
+        m, table = load_mission(files[example], md, allow="dispersions" if monte_carlo else "sweep")
         if table is None or monte_carlo:  # a Monte Carlo set: its nominal flight
             missions = [finish(m, md)]
         else:

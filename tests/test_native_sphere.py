@@ -57,7 +57,7 @@ def build_driver(d, sanitize=False):
     """run(commands) -> the driver's answer lines; the driver built in d with the native
     build's flags (and its sanitizers: a report ends the process, which fails the run)."""
     from fmu_native import sphere_tables
-    from fmu_native.generate import SRC, equations_header
+    from fmu_native.generate import SRC, constants_header, equations_header
     from tavtools import compiler
     from tavtools.build_native import CFLAGS, SANITIZE
 
@@ -67,6 +67,7 @@ def build_driver(d, sanitize=False):
         pytest.skip(str(exc))
     (d / "tav_sphere_tables.h").write_text(sphere_tables.header())
     (d / "tav_equations.h").write_text(equations_header())  # sc_mu_ratio, sph_mu_scale
+    (d / "tav_constants.h").write_text(constants_header())  # the range of density_scale
     flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC", "-fvisibility=hidden")]
     flags += SANITIZE if sanitize else []
     exe = d / "sphere_driver"
@@ -103,8 +104,8 @@ def sanitized_driver(tmp_path_factory):
     return build_driver(tmp_path_factory.mktemp("sphere_sanitized"), sanitize=True)
 
 
-def make_command(planet_index, atmosphere, beta):
-    return f"planet {planet_index} {atmosphere} {hx(beta)}"
+def make_command(planet_index, atmosphere, beta, density_scale=1.0):
+    return f"planet {planet_index} {atmosphere} {hx(beta)} {hx(density_scale)}"
 
 
 def around(x, n=1):
@@ -207,6 +208,11 @@ def test_mu_of_every_planet_and_atmosphere_is_the_pythons_bit_for_bit(driver, pl
         }
     # the points reach every kind of answer: the cap (inf), underflow (0) and ordinary mu
     assert {"inf", "0", "finite"} <= kinds
+    for k in (0.37, 2.9):  # a dispersed atmosphere: its density k times, to the bit as well
+        sphere = sp.Sphere.of_planet(planet, 300.0, atmosphere=atmosphere, density_scale=k)
+        compare_mu(
+            driver, make_command(index, atmosphere, 300.0, k), sphere, points(sphere, zetas, rng)
+        )
 
 
 @pytest.mark.parametrize("mu_ground", MU_GROUNDS)
@@ -290,6 +296,14 @@ def test_speed_of_sound_is_the_pythons_bit_for_bit(driver, planet, atmosphere):
     + [
         (make_command(0, a, 300.0), lambda a=a: sp.Sphere.of_planet(planets.EARTH, 300.0, 0, a))
         for a in (2, -1)
+    ]
+    + [
+        (
+            make_command(1, a, 300.0, k),
+            lambda a=a, k=k: sp.Sphere.of_planet(planets.MARS, 300.0, 0, a, k),
+        )
+        for a in (0, 1)
+        for k in (0.0, -1.0, 10.5, NAN, INF)
     ],
 )
 def test_a_refusal_carries_pythons_message_and_keeps_the_sphere(driver, make, python):

@@ -2,7 +2,7 @@
  * stdin, for tests/test_native_sphere.py to compare with tavmodel.spherical.Sphere bit for bit.
  *
  *   iso MU_GROUND               tav_sphere_isothermal        -> "ok" or "err MESSAGE"
- *   planet INDEX ATMOSPHERE B   tav_sphere_of_planet         -> "ok" or "err MESSAGE"
+ *   planet INDEX ATMOSPHERE B K tav_sphere_of_planet (K the density_scale) -> "ok" or "err MESSAGE"
  *   mu ZETA LNM                 tav_sphere_mu                -> the double's 64 bits in hex
  *   ground                      tav_sphere_mu_ground         -> bits
  *   sound ZETA                  tav_sphere_speed_of_sound    -> bits
@@ -30,16 +30,16 @@ int main(void)
     int cur = 0;
     char line[512], word[16], err[512];
     while (fgets(line, sizeof line, stdin)) {
-        char a[128] = "", b[128] = "", c[128] = "";
-        if (sscanf(line, "%15s %127s %127s %127s", word, a, b, c) < 1) {
+        char a[128] = "", b[128] = "", c[128] = "", k[128] = "1";
+        if (sscanf(line, "%15s %127s %127s %127s %127s", word, a, b, c, k) < 1) {
             continue;
         }
         TavSphere* s = &store[cur];
         if (strcmp(word, "iso") == 0 || strcmp(word, "planet") == 0) {
             const int ok = word[0] == 'i'
                                ? tav_sphere_isothermal(s, strtod(a, NULL), err, sizeof err)
-                               : tav_sphere_of_planet(s, atoi(a), atoi(b), strtod(c, NULL), err,
-                                                      sizeof err);
+                               : tav_sphere_of_planet(s, atoi(a), atoi(b), strtod(c, NULL),
+                                                      strtod(k, NULL), err, sizeof err);
             if (ok) {
                 puts("ok");
             } else {
