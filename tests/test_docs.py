@@ -30,6 +30,19 @@ def _hooks():
     return module
 
 
+def test_the_committed_tables_are_their_generators():
+    """Every generated table in docs/ (read on GitHub as committed) is what its generator gives
+    now: a change of the interface table or the planets without `python tools/mkdocs_hooks.py`
+    fails here, before any site is built."""
+    hooks = _hooks()
+    pages = hooks.pages()
+    assert {p.name for p in pages} >= {"fmu-reference.md", "planets.md"}
+    for page in pages:
+        text = page.read_text()
+        assert hooks.refresh(text, page.name) == text, f"{page}: run python tools/mkdocs_hooks.py"
+        assert text.count("<!-- tav:") == text.count("<!-- /tav:")
+
+
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     """The site, built by `mkdocs build --strict` as a maintainer builds it."""

@@ -1,9 +1,12 @@
 """MkDocs hooks of the documentation site (mkdocs.yml `hooks:`).
 
-Tables whose facts live in the code are generated at build time, never copied into a page: a
-line `<!-- tav:NAME -->` alone in a page is replaced by the table NAME of GENERATORS below, so
-the FMU's variable table comes from fmu_src/interface.py and the planets' from tavmodel.planets.
-An unknown NAME stops the build.
+Tables whose facts live in the code are generated, never typed: between a line
+`<!-- tav:NAME -->` and a line `<!-- /tav:NAME -->` a page holds the table NAME of GENERATORS
+below, so the FMU's variable table comes from fmu_src/interface.py and the planets' from
+tavmodel.planets. The tables are written into the markdown (`python tools/mkdocs_hooks.py`),
+so a page reads whole on GitHub too; tests/test_docs.py holds every committed table to its
+generator, and the build regenerates them (a lone start marker is filled in). An unknown NAME
+stops the build.
 
 Files that live elsewhere in the repository are shown as they are, never copied into docs/:
 INCLUDED maps a site path to its repository file (the changelog, the benchmark results) and
@@ -37,7 +40,7 @@ INCLUDED = {"changelog.md": "CHANGELOG.md", "benchmarks/results.md": "benchmarks
 #: the worked examples' committed figures, served at examples/NAME.png
 FIGURES = "examples/*.png"
 
-MARKER = re.compile(r"^<!-- tav:([a-z0-9-]+) -->[ \t]*$", re.MULTILINE)
+START = re.compile(r"^<!-- tav:([a-z0-9-]+) -->[ \t]*$")
 
 CAUSALITIES = (
     ("input", "Inputs"),
@@ -97,8 +100,8 @@ def fmu_variables():
                 if v.variability == USUAL_VARIABILITY[causality]
                 else f"{v.type}, {v.variability}"
             )
-            out.append(
-                f"| `{v.name}`{{ #{v.name} }} | {type_} | {start} | {unit} | "
+            out.append(  # an HTML anchor: GitHub shows it as code, the site links to it
+                f'| <code id="{v.name}">{v.name}</code> | {type_} | {start} | {unit} | '
                 f"{_range(v)} | {_md(v.description)} |"
             )
         out.append("")
@@ -215,17 +218,35 @@ def on_files(files, config):
     return files
 
 
-def on_page_markdown(markdown, page, config, files):
-    def generate(match):
-        name = match.group(1)
+def refresh(markdown, where="page"):
+    """The page with every generated table between its markers made afresh (a start marker
+    without its end marker gets the table and the end marker after it)."""
+    lines, out, i = markdown.split("\n"), [], 0
+    while i < len(lines):
+        m = START.match(lines[i])
+        if not m:
+            out.append(lines[i])
+            i += 1
+            continue
+        name = m.group(1)
         if name not in GENERATORS:
             raise PluginError(
-                f"{page.file.src_path}: unknown generated table '{name}'; "
-                f"known: {', '.join(sorted(GENERATORS))}"
+                f"{where}: unknown generated table '{name}'; known: {', '.join(sorted(GENERATORS))}"
             )
-        return GENERATORS[name]()
+        end = f"<!-- /tav:{name} -->"
+        j = next((k for k in range(i + 1, len(lines)) if lines[k].strip() == end), None)
+        out += [lines[i], "", *GENERATORS[name]().rstrip("\n").split("\n"), "", end]
+        i = i + 1 if j is None else j + 1
+    return "\n".join(out)
 
-    return MARKER.sub(generate, markdown)
+
+def pages():
+    """The docs' markdown files that hold a generated table."""
+    return [p for p in sorted((ROOT / "docs").rglob("*.md")) if "<!-- tav:" in p.read_text()]
+
+
+def on_page_markdown(markdown, page, config, files):
+    return refresh(markdown, page.file.src_path)
 
 
 def on_serve(server, config, builder):
@@ -233,3 +254,12 @@ def on_serve(server, config, builder):
     for source in sources + list(included_files().values()):
         server.watch(str(source))
     return server
+
+
+if __name__ == "__main__":  # python tools/mkdocs_hooks.py: write the tables into the pages
+    for path in pages():
+        text = path.read_text()
+        new = refresh(text, str(path.relative_to(ROOT)))
+        if new != text:
+            path.write_text(new)
+            print(f"wrote {path.relative_to(ROOT)}")
