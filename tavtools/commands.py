@@ -14,7 +14,7 @@ import sys
 import tempfile
 from argparse import Namespace
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Sequence
 
 from . import interrupt, paths
 from . import limits as _limits
@@ -193,15 +193,19 @@ def tav_run(args: Namespace) -> None:
         result, csv_path, units=table_units(md, mission.planet), notes=_notes("run", mission, fmu)
     )
     save(mission_figure(result, mission), png_path)
-    for line in lines:
-        if any(word in line for word in ("orbit", "rest", "ground", "refused", "failed")):
-            print(f"FMU: {line}")
-    last = result[-1]
-    print(
-        f"t = {last['time']:.1f} s  V = {last['V']:.1f} m/s  h = {last['h'] / 1000:.2f} km  "
-        f"D = {last['D'] / 1000:.1f} km  m/m0 = {last['mass_ratio']:.3f}"
-    )
+    _report(lines, result, mission)
     print(f"wrote {csv_path} and {png_path}")
+
+
+def _report(log: Sequence[str], result: Any, mission: Any) -> None:
+    """What `tav run` and `tav simulate` say of a flight, alike: the FMU's notes (a refusal, a
+    failure, the model-validity note) on stderr, then how the flight ended in one line."""
+    from .simulate import stop_summary
+
+    for line in log:
+        if any(word in line for word in ("refused", "doubtful", "failed")):
+            print(f"FMU: {line}", file=sys.stderr)
+    print(stop_summary(result, mission))
 
 
 # --- simulate ----------------------------------------------------------------------------------
@@ -211,7 +215,6 @@ def tav_simulate(args: Namespace) -> None:
     """tav simulate: one mission (file and/or flags) through the FMU; a CSV, a figure."""
     from .model_description import read_model_description, table_units
     from .plots import save, trajectory_figure
-    from .simulate import stop_summary
     from .tables import write_csv
 
     lim = _limits.of(args)
@@ -231,9 +234,6 @@ def tav_simulate(args: Namespace) -> None:
             file=sys.stderr,
         )
     result, log, stopped = _fly(fmu, mission, md, lim, args.progress, master=args.master)
-    for line in log:
-        if any(word in line for word in ("refused", "doubtful", "failed")):
-            print(f"FMU: {line}", file=sys.stderr)
     status = "complete"
     if stopped is not None:
         t_end = float(result["time"][-1])
@@ -242,7 +242,7 @@ def tav_simulate(args: Namespace) -> None:
             f"{mission.rows()} rows, at t = {t_end!r} {mission.time_unit}"
         )
     else:
-        print(stop_summary(result, mission))
+        _report(log, result, mission)
     with interrupt.shielded():
         write_csv(
             result,

@@ -356,7 +356,12 @@ def test_tav_run_is_tav_simulate_of_the_default_mission(tav_fmu, tmp_path):
     p = tav("run", "--fmu", tav_fmu, "--output-dir", "out", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines()[-1] == "wrote out/default_mission.csv and out/default_mission.png"
-    assert any(line.startswith("FMU: ground: the flight stopped") for line in p.stdout.splitlines())
+    summary = p.stdout.splitlines()[-2]
+    assert summary.startswith("ground at t = ") and "D = " in summary
+    # tav simulate says the same of the same flight, in the same words
+    s = tav("simulate", mission_.DEFAULT_MISSION, "--fmu", tav_fmu, "-o", "s.csv", cwd=tmp_path)
+    assert s.returncode == 0, s.stderr
+    assert s.stdout.splitlines()[-2] == summary and s.stderr == p.stderr
     run = read_csv(tmp_path / "out" / "default_mission.csv")
     assert (tmp_path / "out" / "default_mission.png").read_bytes()[:8] == PNG
     header = (tmp_path / "out" / "default_mission.csv").read_text().splitlines()[:2]
