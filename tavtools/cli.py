@@ -459,7 +459,14 @@ def _map_parser(sub) -> None:
     m.add_argument("--Lambda", default="1:10:46", help="L/D values: start:stop:count or a,b,c")
     m.add_argument("--eta", default="0", help="thrust-to-weight values")
     m.add_argument("--upsilon-0", default="1:19:91", help="initial upsilon values")
-    m.add_argument("--theta-limit", type=float, default=0.1, help="|theta| limit [rad]")
+    m.add_argument(
+        "--theta-limit",
+        type=float,
+        default=0.1,
+        help="|theta| [rad] beyond which the closed forms' theta neglected beside 1/Lambda "
+        "(VI.1) is hatched as doubtful (default 0.1; the FMU's small-angle note, sin theta = "
+        "theta, is another assumption, at 0.2)",
+    )
     m.add_argument(
         "--upsilon-limit",
         type=float,
