@@ -45,6 +45,17 @@ FIRST_BATCH = 1  # points per batch before any has finished (a Ctrl-C is seen af
 MAX_BATCH = 2000
 #: the outputs whose extremes a summary row holds (summary.summary_row)
 WATCH = ("load_factor", "theta", "q")
+#: Dask settings of the cluster a sweep starts itself: its tasks are batches of our own sizing,
+#: so the scheduler's work stealing only moves them about; the workers' statistical profiler
+#: (every 10 ms) and the 0.1-0.5 s monitors cost the flights CPU on a machine whose cores the
+#: workers fill. Measured on 20 000 boost-glides with 2 workers: 5-8 % off the wall time.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.scheduler.work-stealing": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.tick.interval": "500ms",
+}
 
 
 # --- what each point flies ---------------------------------------------------------------------
@@ -540,7 +551,9 @@ def run_dask(
                     ) from None
             else:
                 scratch = tempfile.mkdtemp(prefix="tav_dask_")
-                config = dask.config.set({"temporary-directory": scratch})
+                config = dask.config.set(
+                    {"temporary-directory": scratch, **LOCAL_CLUSTER_CONFIG}
+                )
                 own_cluster = local_cluster(n_workers, local_directory=scratch)
                 client = own_client = Client(own_cluster)
         return _run_on(
