@@ -311,3 +311,10 @@ def test_an_input_factor_scales_the_schedule(mission, native_fmu, tmp_path):
     assert p.returncode == 0, p.stderr
     r = read_table(tmp_path / "a.csv")
     assert r["D"][-1] == t["D_end"][i] and r["event_time"][-1] == t["t_end"][i]
+
+
+def test_an_unknown_footprint_column_is_refused_before_any_flight(mission, native_fmu, tmp_path):
+    p = _tav("montecarlo", mission, "--fmu", native_fmu, "-n", 3, "--serial", "-o", "x.csv",
+             "--footprint", "t_end", "range", cwd=tmp_path)  # fmt: skip
+    assert p.returncode != 0 and "--footprint Y = 'range' is not one of" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.csv").exists()

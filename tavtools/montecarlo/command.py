@@ -9,12 +9,16 @@ its header). The statistics and the figure are made from the finished table, rea
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from argparse import Namespace
 from collections import deque
 from pathlib import Path
 
+import numpy as np
+
+from .. import interrupt
 from .. import limits as _limits
 from ..sweep import engine
 from ..sweep import resume as _resume
@@ -29,7 +33,7 @@ def tav_montecarlo(args: Namespace) -> None:
     from ..commands import _default_output, _fmu, _mission
     from ..mission import MissionError
     from ..model_description import read_model_description
-    from ..tables import CsvStream, read_table
+    from ..tables import CsvStream
 
     lim = _limits.of(args)
     fmu = _fmu(args)
@@ -40,6 +44,11 @@ def tav_montecarlo(args: Namespace) -> None:
     if table is None:
         raise MissionError(f"{args.mission} has no [dispersions] table: nothing to disperse")
     dispersions = _disp.parse(table, base, md, args.mission)
+    for flag, column in (("X", args.footprint_x), ("Y", args.footprint_y)):
+        if column not in _stats.COLUMNS:
+            raise ValueError(
+                f"--footprint {flag} = {column!r} is not one of {', '.join(_stats.COLUMNS)}"
+            )
     if args.samples < 1:
         raise ValueError(f"-n {args.samples} is outside [1, inf): the number of samples")
     lim.check("points", args.samples + 1, "flights of the Monte Carlo set (N + the nominal)")
@@ -71,14 +80,28 @@ def tav_montecarlo(args: Namespace) -> None:
     )
     pending = deque(sorted(kept))
     summary = CsvStream(out)
+    # what the statistics need, kept as the samples finish (88 bytes a sample, not the table)
+    cols = {"sample": np.arange(n), "ok": np.zeros(n, bool), "event": np.full(n, -1.0)}
+    cols.update({c: np.full(n, math.nan) for c in _stats.COLUMNS})
+    where = {c: names.index(c) for c in ("status", "event", *_stats.COLUMNS)}
 
     def flush_kept(upto):
         while pending and pending[0] < upto:
-            summary.append_fields(names, [kept[pending.popleft()]])
+            i = pending.popleft()
+            fields = kept[i]
+            summary.append_fields(names, [fields])
+            cols["ok"][i] = fields[where["status"]] == "ok"
+            for c in ("event", *_stats.COLUMNS):
+                cols[c][i] = float(fields[where[c]])
 
     def on_result(i, o):
         flush_kept(i)
-        summary.append_fields(names, [o["fields"] if "fields" in o else jobs.fields(i, o["row"])])
+        row = o["row"]
+        summary.append_fields(names, [o["fields"] if "fields" in o else jobs.fields(i, row)])
+        cols["ok"][i] = o["error"] is None
+        cols["event"][i] = row.get("event", -1)
+        for c in _stats.COLUMNS:
+            cols[c][i] = row.get(c, math.nan)
 
     start = time.perf_counter()
     stopped = None
@@ -113,15 +136,12 @@ def tav_montecarlo(args: Namespace) -> None:
     ]
     if kept:
         notes.append(f"resumed from {args.resume}: {len(kept)} finished samples kept")
-    from .. import interrupt
-
     with interrupt.shielded():
         summary.finish(units=units, notes=notes, status=state)
         again = f" ({len(kept)} kept from {args.resume})" if kept else ""
         print(f"{tally.done} of {todo} flights {how} in {wall:.2f} s{again}; wrote {out}")
     if stopped is not None:
         raise stopped
-    cols = read_table(out, limits=lim)
     stats = _stats.statistics(cols, units)
     tally_ends = _stats.counts(cols)
     print(_stats.printed(stats, tally_ends))

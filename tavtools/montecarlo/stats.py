@@ -41,9 +41,15 @@ COLUMNS = (
 ENDS = tuple(EVENTS[k] for k in sorted(EVENTS) if k) + ("stop_time",)
 
 
+def ok_mask(table: Dict[str, np.ndarray]) -> np.ndarray:
+    """Which samples flew: the column "ok" (as the command collects them), else status "ok"
+    (a per-sample table read back)."""
+    return np.asarray(table["ok"] if "ok" in table else table["status"] == "ok", dtype=bool)
+
+
 def statistics(table: Dict[str, np.ndarray], units: Dict[str, str]) -> List[dict]:
     """One dict per column of COLUMNS (keys STAT_COLUMNS), over the samples 1..N that flew."""
-    ok = (table["status"] == "ok") & (table["sample"] >= 1)
+    ok = ok_mask(table) & (np.asarray(table["sample"]) >= 1)
     out = []
     for name in COLUMNS:
         x = np.asarray(table[name], dtype=float)[ok]
@@ -66,14 +72,15 @@ def statistics(table: Dict[str, np.ndarray], units: Dict[str, str]) -> List[dict
 
 
 def counts(table: Dict[str, np.ndarray]) -> Dict[str, int]:
-    """{"samples", "refused", each end of ENDS}: over the dispersed samples 1..N."""
-    disp = table["sample"] >= 1
-    status, stop = table["status"][disp], table["stop"][disp]
-    ok = status == "ok"
+    """{"samples", "refused", each end of ENDS}: over the dispersed samples 1..N (an end from
+    the event code; 0, still flying, is the stop time)."""
+    disp = np.asarray(table["sample"]) >= 1
+    ok = ok_mask(table)[disp]
+    event = np.asarray(table["event"], dtype=float)[disp]
     out = {"samples": int(disp.sum()), "refused": int((~ok).sum())}
+    codes = {name: code for code, name in EVENTS.items()}
     for end in ENDS:
-        want = EVENTS[0] if end == "stop_time" else end
-        out[end] = int(np.sum(ok & (stop == want)))
+        out[end] = int(np.sum(ok & (event == (0 if end == "stop_time" else codes[end]))))
     return out
 
 

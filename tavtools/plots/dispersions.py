@@ -44,9 +44,12 @@ def dispersion_figure(
     as vertical lines (gid "p0.135", ...), and the footprint: footprint[1] against
     footprint[0] for every sample 1..N that flew, the nominal (sample 0) as a star, the 3-sigma
     ellipse (gid "ellipse_3sigma")."""
+    from ..montecarlo.stats import ok_mask
+
     plt = pyplot()
     by = {s["column"]: s for s in stats}
-    ok = (table["status"] == "ok") & (table["sample"] >= 1)
+    flew = ok_mask(table)
+    ok = flew & (table["sample"] >= 1)
     shown = [
         c
         for c in HISTOGRAMS
@@ -79,7 +82,7 @@ def dispersion_figure(
     pts = ax.scatter(x, y, s=4, alpha=0.5, color="tab:blue", label=f"{len(x)} samples")
     pts.set_gid("samples")
     nominal = table["sample"] == 0
-    if nominal.any() and table["status"][nominal][0] == "ok":
+    if nominal.any() and flew[nominal][0]:
         star = ax.scatter(
             np.asarray(table[fx], float)[nominal],
             np.asarray(table[fy], float)[nominal],
@@ -99,7 +102,7 @@ def dispersion_figure(
     ax.legend(fontsize=7)
     for ax in flat[len(shown) + 1 :]:
         ax.set_visible(False)
-    refused = int(np.sum((table["status"] != "ok") & (table["sample"] >= 1)))
+    refused = int(np.sum(~flew & (table["sample"] >= 1)))
     head = short_title(title)
     fig.suptitle(
         f"{head}\n{int(np.sum(table['sample'] >= 1))} samples, {refused} refused", fontsize=11

@@ -551,9 +551,7 @@ def run_dask(
                     ) from None
             else:
                 scratch = tempfile.mkdtemp(prefix="tav_dask_")
-                config = dask.config.set(
-                    {"temporary-directory": scratch, **LOCAL_CLUSTER_CONFIG}
-                )
+                config = dask.config.set({"temporary-directory": scratch, **LOCAL_CLUSTER_CONFIG})
                 own_cluster = local_cluster(n_workers, local_directory=scratch)
                 client = own_client = Client(own_cluster)
         return _run_on(
