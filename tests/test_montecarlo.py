@@ -318,3 +318,20 @@ def test_an_unknown_footprint_column_is_refused_before_any_flight(mission, nativ
              "--footprint", "t_end", "range", cwd=tmp_path)  # fmt: skip
     assert p.returncode != 0 and "--footprint Y = 'range' is not one of" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.csv").exists()
+
+
+def test_the_batched_plan_is_what_each_sample_s_mission_sets(mission, native_fmu):
+    """MonteCarloJobs.plan coerces the values without a mission per value: it must be what
+    GridJobs.plan gets by setting each value on a copy of the mission."""
+    from tavtools.mission import load_mission
+    from tavtools.model_description import read_model_description
+    from tavtools.montecarlo import MonteCarloJobs, parse
+    from tavtools.sweep import GridJobs
+
+    md = read_model_description(native_fmu)
+    base, table = load_mission(mission, md, allow="dispersions")
+    samples = Samples(parse(table, base, md, str(mission)), 4, 40)
+    fast = MonteCarloJobs(base, samples).plan(md)
+    slow = GridJobs(base, samples).plan(md)
+    assert fast["starts"] == slow["starts"] and not slow["inputs"] and fast["inputs"] == {}
+    assert all(isinstance(v, float) for vals in fast["starts"].values() for v in vals)

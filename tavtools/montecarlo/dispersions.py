@@ -26,7 +26,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..mission import Mission, MissionError, _suggest, finish
+from ..mission import Mission, MissionError, _suggest, coerce_value, finish
 from ..model_description import variables
 from ..simulate import fmpy_arguments
 from ..sweep.engine import GridJobs
@@ -309,9 +309,25 @@ class MonteCarloJobs(GridJobs):
         return {**super().__getstate__(), "factors": self.factors}
 
     def plan(self, md, limits=None):
+        """GridJobs.plan's answer, made without a mission per value (a set's values are N + 1
+        a name, not a grid axis's few): every dispersed name is a Real parameter, which a
+        sample's mission takes as coerce_value gives it. None where a factor varies (no held
+        value: point by point) or a value is refused (its row says why, as a mission says it)."""
         if self.factors:
-            return None  # a factor on a schedule is no held value: point by point
-        return super().plan(md, limits)
+            return None
+        if self._plan is not None or self._no_plan:
+            return self._plan
+        vs = variables(md)
+        try:
+            starts = {
+                n: [coerce_value(n, v, vs[n]) for v in values]
+                for n, values in zip(self.grid.names, self.grid.values)
+            }
+        except MissionError:
+            self._no_plan = True
+            return None
+        self._plan = {"starts": starts, "inputs": {}}
+        return self._plan
 
     def mission(self, i: int, md: Any, limits=None) -> Mission:
         m = self.base.copy()
