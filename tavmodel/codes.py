@@ -16,10 +16,15 @@ POINT_MASS = 3
 #: Point mass over a spherical, optionally rotating planet (tavmodel.spherical), planet mode
 #: only in the FMUs.
 SPHERICAL = 4
+#: Point mass over a rotating spherical planet in three dimensions, with bank-angle control and
+#: J2 (tavmodel.spherical3d); in Flight and PlanetFlight, not yet in the FMUs.
+SPHERICAL_3D = 5
 #: The dynamics codes of the paper's model, in order (the FMUs fly these at planet = 0).
 DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
-#: The dynamics codes Flight, PlanetFlight and the FMUs (Python and native) fly.
+#: The dynamics codes the FMUs (Python and native) fly.
 LEVELS = DYNAMICS + (SPHERICAL,)
+#: The dynamics codes Flight and PlanetFlight fly.
+FLIGHT_LEVELS = LEVELS + (SPHERICAL_3D,)
 #: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
 DYNAMICS_NAMES = {
     EQUILIBRIUM_SIMPLE: "equilibrium",
@@ -35,7 +40,8 @@ PLANETS = {1: "Earth", 2: "Mars", 3: "Venus", 4: "Titan"}
 #: Every valid `planet` code: the non-dimensional mode, then the presets.
 PLANET_MODES = (NONDIMENSIONAL, *PLANETS)
 
-#: Why a flight stopped (the FMU's `event` output; "none" while flying).
+#: Why a flight stopped (the FMU's `event` output; "none" while flying). Dynamics 5 stops too at
+#: its coordinates' singular points: 'vertical' and 'off_track' (tavmodel.spherical3d).
 EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
 #: Short names of the `rotation` codes (dynamics 4; tavmodel.spherical.ROTATIONS: the sign of
 #: the planet's rate along the flight): the FMI 3.0 enumeration's item names.
@@ -54,6 +60,7 @@ __all__ = [
     "EQUILIBRIUM_SIMPLE",
     "EVENTS",
     "EVENT_CODES",
+    "FLIGHT_LEVELS",
     "LEVELS",
     "NONDIMENSIONAL",
     "PLANETS",
@@ -61,4 +68,5 @@ __all__ = [
     "POINT_MASS",
     "ROTATION_NAMES",
     "SPHERICAL",
+    "SPHERICAL_3D",
 ]

@@ -13,6 +13,8 @@ Dynamics (the FMU's `dynamics` parameter, codes in :mod:`tavmodel.codes`):
   state (v, theta, ln mu, Delta, ln m).
 - 4, point mass over a spherical, optionally rotating planet, in an isothermal or a standard
   atmosphere (tavmodel.spherical, docs/fidelity.md); state (v, theta, zeta, Delta, ln m).
+- 5, point mass over a rotating spherical planet in three dimensions, banked, with J2
+  (tavmodel.spherical3d); state (v, theta, psi, zeta, lam, phi, ln m) in the track frame.
 
 Equilibrium flight assumes small theta, so dDelta/dtau = v in 1 and 2 (as VI.5, VII.5 do).
 The valid ranges and defaults of the arguments are those of :mod:`tavmodel.parameters`.
@@ -22,10 +24,19 @@ import math
 import weakref
 from typing import Any, Dict, Optional
 
-from . import checks, spherical
+from . import checks, spherical, spherical3d
 from . import equations as eq
 from . import parameters as P
-from .codes import DYNAMICS, EQUILIBRIUM, EQUILIBRIUM_SIMPLE, LEVELS, POINT_MASS, SPHERICAL
+from .codes import (
+    DYNAMICS,
+    EQUILIBRIUM,
+    EQUILIBRIUM_SIMPLE,
+    FLIGHT_LEVELS,
+    LEVELS,
+    POINT_MASS,
+    SPHERICAL,
+    SPHERICAL_3D,
+)
 from .integrator import Event, IntegrationError, Solver
 from .parameters import check_inputs
 from .scales import load_factor
@@ -51,7 +62,7 @@ class Flight:
     Parameters
     ----------
     dynamics : int
-        1, 2, 3 or 4 (:mod:`tavmodel.codes`; see the module docstring).
+        1, 2, 3, 4 or 5 (:mod:`tavmodel.codes`; see the module docstring).
     upsilon_0 : float
         Initial upsilon-number V/V_H [III.4], 0 < upsilon_0 < upsilon_o.
     upsilon_o : float
@@ -76,11 +87,21 @@ class Flight:
         The mu-ratio at the ground for the initial mass, p0/(g m0/(C_D S)) [III.9] (planet mode);
         the flight then stops there ('ground') and refuses to burn below m/m0 = e^-700.
     zeta_0 : float, optional
-        Initial altitude h_0/H (dynamics 4 only, which starts from it instead of mu_0).
+        Initial altitude h_0/H (dynamics 4 and 5, which start from it instead of mu_0).
     sphere : tavmodel.spherical.Sphere, optional
-        The planet of dynamics 4 (rotation and atmosphere); mu_ground alone instead gives the
-        isothermal non-rotating planet. Its ground is zeta = 0 and its orbit the circular speed
-        at the flight's radius (spherical.flight_events); zeta is then an output too.
+        The planet of dynamics 4 and 5 (rotation and atmosphere); mu_ground alone instead gives
+        the isothermal non-rotating planet. Its ground is zeta = 0 and its orbit the circular
+        speed at the flight's radius (spherical.flight_events); zeta is then an output too. At
+        dynamics 5 its omega is the rotation about the planet's north axis (< 0 retrograde).
+    sigma : float
+        Bank angle [rad] (dynamics 5; 0 elsewhere), finite: 0 lift up, > 0 lift to the right of
+        the velocity; an input (:meth:`set_inputs`).
+    latitude_0, longitude_0, heading_0 : float
+        Dynamics 5: the start's geographic latitude in [-pi/2, pi/2], longitude (east) in
+        [-2 pi, 2 pi] and heading (clockwise from north) in [0, 2 pi) [rad]; elsewhere their
+        defaults 0, 0 and pi/2.
+    j2 : float
+        Dynamics 5: the planet's J2 in [-0.1, 0.1] (0, the default: inverse-square gravity).
 
     Attributes
     ----------
@@ -90,9 +111,14 @@ class Flight:
         The outputs at tau: upsilon-number, flight-path angle [rad], mu-ratio, distance
         D/(2H), m/m0 and the aerodynamic load factor sqrt(L^2 + D^2)/(m g).
     zeta : float or None
-        The altitude h/H (dynamics 4), None in the others.
+        The altitude h/H (dynamics 4 and 5), None in the others.
+    latitude, longitude, heading, Delta_cross : float or None
+        Dynamics 5: geographic latitude [-pi/2, pi/2], longitude (-pi, pi], heading [0, 2 pi)
+        [rad], and the crossrange over 2H (positive to the right of the initial great circle,
+        along which Delta is then measured); None in the others.
     reason : str or None
-        Why the flight stopped ('orbit', 'rest', 'ground'), None while flying.
+        Why the flight stopped ('orbit', 'rest', 'ground'; at dynamics 5 also 'vertical' and
+        'off_track', tavmodel.spherical3d), None while flying.
 
     Raises
     ------
@@ -117,27 +143,54 @@ class Flight:
         mu_ground: Optional[float] = None,
         zeta_0: Optional[float] = None,
         sphere: Optional["spherical.Sphere"] = None,
+        sigma: float = 0.0,
+        latitude_0: float = 0.0,
+        longitude_0: float = 0.0,
+        heading_0: float = HALF_PI,
+        j2: float = 0.0,
     ) -> None:
-        checks.one_of("dynamics", dynamics, LEVELS)
+        checks.one_of("dynamics", dynamics, FLIGHT_LEVELS)
         checks.positive("upsilon_o", upsilon_o)
         P.upsilon_o.check(upsilon_o)
-        # -- dynamics 4: the start and the planet (its orbit speed depends on r and omega) --
-        self.sphere = None
-        self.zeta = None  # altitude h/H, an output of dynamics 4
-        if dynamics == SPHERICAL:
+        checks.finite("sigma", sigma)
+        # -- dynamics 4 and 5: the start and the planet (its orbit speed depends on r, omega) --
+        self.sphere = self.frame = None
+        self.zeta = None  # altitude h/H, an output of dynamics 4 and 5
+        self.latitude = self.longitude = self.heading = self.Delta_cross = None  # dynamics 5
+        if dynamics != SPHERICAL_3D:
+            for name, value, default in (
+                ("sigma", sigma, 0.0),
+                ("latitude_0", latitude_0, 0.0),
+                ("longitude_0", longitude_0, 0.0),
+                ("heading_0", heading_0, HALF_PI),
+                ("j2", j2, 0.0),
+            ):
+                if value != default:
+                    raise ValueError(
+                        f"{name} = {value!r} is valid only at dynamics 5; the valid value at "
+                        f"dynamics {dynamics} is {default!r}"
+                    )
+        if dynamics >= SPHERICAL:
             if sphere is None and mu_ground is not None:
                 sphere = spherical.Sphere.isothermal(mu_ground)
             elif mu_ground is not None:
                 raise ValueError(
-                    f"mu_ground = {mu_ground!r} is set by the sphere at dynamics 4 "
+                    f"mu_ground = {mu_ground!r} is set by the sphere at dynamics {dynamics} "
                     f"(its atmosphere at zeta = 0); the valid value is None"
                 )
-            spherical.check_start(sphere, upsilon_o, upsilon_0, theta_0, zeta_0)
+            if dynamics == SPHERICAL:
+                spherical.check_start(sphere, upsilon_o, upsilon_0, theta_0, zeta_0)
+            else:
+                spherical3d.check_start_3d(
+                    sphere, upsilon_o, upsilon_0, theta_0, zeta_0, latitude_0, longitude_0,
+                    heading_0, j2,
+                )  # fmt: skip
+                self.frame = spherical3d.TrackFrame(latitude_0, longitude_0, heading_0)
             self.sphere = sphere
             mu_ground = sphere.mu_ground
         else:
             checks.below_orbit("upsilon_0", upsilon_0, upsilon_o)
-        # -- end of dynamics 4 --
+        # -- end of dynamics 4 and 5 --
         checks.in_range("upsilon_rest", upsilon_rest, P.upsilon_rest.low, upsilon_0, high_open=True)
         # finite ranges that keep every term of IV.8, IV.9 and V.11 finite (a subnormal i_sp or a
         # huge g_ratio made the mass flow and theta overflow: inf, NaN, ZeroDivisionError)
@@ -160,6 +213,8 @@ class Flight:
         self.ln_mass_ratio_min = -math.inf if mu_ground is None else LN_MASS_RATIO_MIN
         self.eta = eta
         self.Lambda = Lambda
+        self.sigma = sigma
+        self.j2 = j2
         self.tau = 0.0
         self.reason = None  # why the flight stopped: 'orbit', 'rest', 'ground'
         self.theta_warned = False
@@ -167,12 +222,14 @@ class Flight:
             y0 = [upsilon_0, theta_0, math.log(mu_0), 0.0, 0.0]
         elif dynamics == SPHERICAL:
             y0 = [upsilon_0, theta_0, zeta_0, 0.0, 0.0]
+        elif dynamics == SPHERICAL_3D:  # the track frame's equator, heading its east
+            y0 = [upsilon_0, theta_0, HALF_PI, zeta_0, 0.0, 0.0, 0.0]
         else:
             y0 = [upsilon_0, 0.0, 0.0]
         self.y = y0
         atol = rtol * 1e-3
         rhs, self._set_rhs_inputs = self._rhs()
-        reads = {POINT_MASS: 3, SPHERICAL: 5}.get(dynamics, 1)
+        reads = {POINT_MASS: 3, SPHERICAL: 5, SPHERICAL_3D: 7}.get(dynamics, 1)
         self.solver = Solver(rhs, 0.0, y0, rtol=rtol, atol=atol, events=self._events(), reads=reads)
         if self.solver.event is not None:
             self._stop(self.solver.event, self.solver.event_y)
@@ -180,16 +237,25 @@ class Flight:
 
     # -- model ------------------------------------------------------------------------------
     def _rhs(self):
-        """(f, set_inputs): the right-hand side, and the setter of the inputs it holds.
+        """(f, set_inputs): the right-hand side, and the setter of the inputs it holds,
+        set_inputs(eta, Lambda, sigma).
 
         The inputs live in the closure's cells, as fast to read as constants; set_inputs
         rebinds them, so an input change costs no new function (a master may change one
         at every communication point)."""
         v_o, i_sp, g = self.upsilon_o, self.i_sp, self.g_ratio
-        if self.dynamics == SPHERICAL:  # -- dynamics 4: tavmodel.spherical --
-            f, set_inputs = spherical.flight_rhs(self.sphere.mu_at, v_o, self.sphere.omega, i_sp, g)
-            set_inputs(self.eta, self.Lambda)
+        if self.dynamics == SPHERICAL_3D:  # -- dynamics 5: tavmodel.spherical3d --
+            f, set_inputs = spherical3d.flight_rhs_3d(
+                self.sphere.mu_at, v_o, self.sphere.omega, self.frame.axis, self.j2, i_sp, g
+            )
+            set_inputs(self.eta, self.Lambda, self.sigma)
             return f, set_inputs
+        if self.dynamics == SPHERICAL:  # -- dynamics 4: tavmodel.spherical --
+            f, set_inputs4 = spherical.flight_rhs(
+                self.sphere.mu_at, v_o, self.sphere.omega, i_sp, g
+            )
+            set_inputs4(self.eta, self.Lambda)
+            return f, lambda eta, Lambda, sigma: set_inputs4(eta, Lambda)
         eta = Lam = dlnm = None
         inf3 = [math.inf] * 3
         inf5 = [math.inf] * 5
@@ -205,7 +271,7 @@ class Flight:
             eq.dDelta_dtau,
         )
 
-        def set_inputs(eta_new, Lambda_new):
+        def set_inputs(eta_new, Lambda_new, sigma_new=0.0):
             nonlocal eta, Lam, dlnm
             eta, Lam = eta_new, Lambda_new
             dlnm = eq.dlnm_dtau_IV8(eta, i_sp, g)
@@ -249,6 +315,8 @@ class Flight:
 
     def _events(self):
         v_o, v_rest = self.upsilon_o, self.upsilon_rest
+        if self.dynamics == SPHERICAL_3D:  # -- dynamics 5: and the singular points --
+            return spherical3d.flight_events_3d(v_o, v_rest, self.sphere.omega, self.frame.axis)
         if self.dynamics == SPHERICAL:  # -- dynamics 4: orbit at the circular speed at r --
             return spherical.flight_events(v_o, v_rest, self.sphere.omega)
         events = [
@@ -281,7 +349,7 @@ class Flight:
         return events
 
     # -- running ----------------------------------------------------------------------------
-    def set_inputs(self, eta: float, Lambda: float) -> None:
+    def set_inputs(self, eta: float, Lambda: float, sigma: Optional[float] = None) -> None:
         """Hold new inputs from now on.
 
         Restarts the solver only if they changed: a master that sets the same values every step
@@ -294,15 +362,31 @@ class Flight:
             Thrust-to-weight ratio F/(m g), already checked (:func:`check_inputs`).
         Lambda : float
             Lift-to-drag ratio L/D, already checked.
+        sigma : float, optional
+            Bank angle [rad], finite (dynamics 5; elsewhere only 0); None keeps it.
+
+        Raises
+        ------
+        ValueError
+            sigma not finite, or not 0 at dynamics 1-4; the flight is then unchanged.
         """
-        if eta == self.eta and Lambda == self.Lambda:
+        if sigma is None:
+            sigma = self.sigma
+        elif sigma != self.sigma:
+            checks.finite("sigma", sigma)
+            if self.dynamics != SPHERICAL_3D:
+                raise ValueError(
+                    f"sigma = {sigma!r} is valid only at dynamics 5; the valid value at "
+                    f"dynamics {self.dynamics} is 0.0"
+                )
+        if eta == self.eta and Lambda == self.Lambda and sigma == self.sigma:
             return
-        self.eta, self.Lambda = eta, Lambda
+        self.eta, self.Lambda, self.sigma = eta, Lambda, sigma
         if self.reason is not None:
             self._set_outputs()
             return
         s = self.solver
-        self._set_rhs_inputs(eta, Lambda)
+        self._set_rhs_inputs(eta, Lambda, sigma)
         s.restart(self.tau, self.y)
         if s.event is not None:  # e.g. less lift puts an equilibrium glide below the ground
             self._stop(s.event, s.event_y)
@@ -365,16 +449,28 @@ class Flight:
     def _stop(self, event, y):
         y = list(y)
         # the event is located to a few ulps; put the state exactly on the limit it reached
-        if event.name == "orbit":
+        name = event.name
+        if name == "orbit":
             y[0] = self.upsilon_o
             if self.dynamics == SPHERICAL:  # -- dynamics 4: the circular speed there --
                 y[0] = spherical.upsilon_circular(
                     spherical.r_ratio(y[2], self.upsilon_o), self.upsilon_o, self.sphere.omega
                 )
-        elif event.name == "rest":
+            elif self.dynamics == SPHERICAL_3D:
+                k = self.frame.axis
+                y[0] = spherical3d.upsilon_circular_3d(
+                    y[3], y[4], y[5], y[2], self.upsilon_o, self.sphere.omega, *k
+                )
+        elif name == "rest":
             y[0] = self.upsilon_rest
-        elif event.name == "ground" and self.dynamics == SPHERICAL:  # -- dynamics 4: h = 0 --
+        elif name == "ground" and self.dynamics == SPHERICAL:  # -- dynamics 4: h = 0 --
             y[2] = 0.0
+        elif name == "ground" and self.dynamics == SPHERICAL_3D:
+            y[3] = 0.0
+        elif name == "vertical":
+            y[1] = math.copysign(spherical3d.THETA_LIMIT, y[1])
+        elif name == "off_track":
+            y[5] = math.copysign(spherical3d.PHI_LIMIT, y[5])
         self.tau = self.solver.event_time
         self.y = y
         self.reason = event.name
@@ -391,6 +487,12 @@ class Flight:
             lnm = y[4]
         elif self.dynamics == SPHERICAL:  # -- dynamics 4: mu from the sphere's atmosphere --
             theta, self.zeta, self.Delta, lnm = y[1], y[2], y[3], y[4]
+            mu = min(self.sphere.mu_at(self.zeta, lnm), MU_REPORTED_MAX)
+        elif self.dynamics == SPHERICAL_3D:  # -- dynamics 5: and the geographic position --
+            theta, self.zeta, lnm = y[1], y[3], y[6]
+            vo2 = self.upsilon_o * self.upsilon_o
+            self.Delta, self.Delta_cross = vo2 * y[4], -vo2 * y[5]
+            self.latitude, self.longitude, self.heading = self.frame.geographic(y[4], y[5], y[2])
             mu = min(self.sphere.mu_at(self.zeta, lnm), MU_REPORTED_MAX)
         else:
             v_o = self.upsilon_o
@@ -429,6 +531,7 @@ class Flight:
         return {
             "eta": self.eta,
             "Lambda": self.Lambda,
+            "sigma": self.sigma,
             "tau": self.tau,
             "y": list(self.y),
             "reason": self.reason,
@@ -438,12 +541,12 @@ class Flight:
 
     def set_state(self, s: Dict[str, Any]) -> None:
         """Take a state of :meth:`get_state` (of a flight made with the same arguments)."""
-        self.eta, self.Lambda = s["eta"], s["Lambda"]
+        self.eta, self.Lambda, self.sigma = s["eta"], s["Lambda"], s["sigma"]
         self.tau, self.y = s["tau"], list(s["y"])
         self.reason, self.theta_warned = s["reason"], s["theta_warned"]
-        self._set_rhs_inputs(self.eta, self.Lambda)
+        self._set_rhs_inputs(self.eta, self.Lambda, self.sigma)
         self.solver.set_state(s["solver"])
         self._set_outputs()
 
 
-__all__ = ["DYNAMICS", "LEVELS", "Flight", "IntegrationError", "check_inputs"]
+__all__ = ["DYNAMICS", "FLIGHT_LEVELS", "LEVELS", "Flight", "IntegrationError", "check_inputs"]

@@ -207,6 +207,20 @@ atmosphere = _code("atmosphere", 0, (0, 1))
 #: departure (Mars' dust storms move it by some 50 %). Planet mode only.
 density_scale = Parameter("density_scale", 1.0, 0.0, 10.0, low_open=True)
 
+# -- planet mode at dynamics 5 (tavmodel.spherical3d) --------------------------------------------
+#: The bank angle [rad], an input (dynamics 5): 0 lift up, > 0 lift to the right of the velocity
+#: (a vehicle flying north turns east). Any finite angle.
+sigma = Parameter("sigma", 0.0, -math.inf, math.inf, low_open=True, high_open=True, unit="rad")
+#: The start's geocentric latitude [rad] (dynamics 5).
+latitude_0 = Parameter("latitude_0", 0.0, -math.pi / 2, math.pi / 2, unit="rad")
+#: The start's longitude [rad], east positive (dynamics 5): two turns either way.
+longitude_0 = Parameter("longitude_0", 0.0, -2.0 * math.pi, 2.0 * math.pi, unit="rad")
+#: The start's heading [rad], the azimuth of the planet-relative velocity clockwise from north
+#: (dynamics 5): pi/2 is due east, level 4's way.
+heading_0 = Parameter("heading_0", math.pi / 2, 0.0, 2.0 * math.pi, high_open=True, unit="rad")
+#: The gravity field (dynamics 5): 0 inverse-square, 1 with the planet's J2 (planets.Planet.J2).
+gravity = _code("gravity", 0, (0, 1))
+
 _ETA, _LAMBDA = eta, Lambda
 
 #: Every parameter and input by name.
@@ -238,6 +252,10 @@ PARAMETERS = {
 }
 
 
+#: The inputs and parameters of dynamics 5, in Flight and PlanetFlight (not yet FMU variables).
+LEVEL5_PARAMETERS = {p.name: p for p in (sigma, latitude_0, longitude_0, heading_0, gravity)}
+
+
 def check_inputs(eta: float, Lambda: float) -> None:
     """Raise ValueError unless both inputs are in their ranges (eta checked first).
 
@@ -252,4 +270,11 @@ def check_inputs(eta: float, Lambda: float) -> None:
     _LAMBDA.check(Lambda)
 
 
-__all__ = ["PARAMETERS", "Parameter", "check_inputs", *PARAMETERS]
+__all__ = [
+    "LEVEL5_PARAMETERS",
+    "PARAMETERS",
+    "Parameter",
+    "check_inputs",
+    *PARAMETERS,
+    *LEVEL5_PARAMETERS,
+]

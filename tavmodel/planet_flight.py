@@ -10,15 +10,19 @@ atmosphere has its surface pressure (dynamics 1-3), or at h = 0 (dynamics 4).
 Dynamics 4 (docs/fidelity.md) flies over the spherical planet of
 :meth:`Sphere.of_planet <tavmodel.spherical.Sphere.of_planet>`, with the `rotation` and
 `atmosphere` of planet mode; its outputs are planet-relative, h geometric, D along the surface.
+Dynamics 5 (tavmodel.spherical3d) flies the same planet in three dimensions from `latitude_0`,
+`longitude_0` and `heading_0`, banked by the input `sigma`, with `gravity` 1 adding J2; D is
+then the downrange along the initial great circle and `crossrange` the distance off it.
 
 Standard library only: this module runs inside the FMU.
 """
 
+import math
 from typing import Any, Dict, Optional, Union
 
-from . import checks, planets, spherical
+from . import checks, planets, spherical, spherical3d
 from . import parameters as P
-from .codes import POINT_MASS, SPHERICAL
+from .codes import FLIGHT_LEVELS, POINT_MASS, SPHERICAL, SPHERICAL_3D
 from .flight import Flight
 from .parameters import check_inputs
 from .planets import Planet
@@ -68,17 +72,40 @@ LEVEL4_ABOVE_CIRCULAR = (
 #: How each `rotation` code flies, as the refusal above says it.
 ROTATION_WAYS = ("on the non-rotating planet", "flying due east", "flying due west")
 
+#: The refusal of a level-5 setting at dynamics 1-4.
+LEVEL5_ONLY = (
+    "{name} = {value} is valid only at dynamics 5 (dynamics = {dynamics} flies in the "
+    "equatorial plane, lift up, with inverse-square gravity); the valid value at dynamics "
+    "{dynamics} is {default}"
+)
+#: The refusal of rotation = 2 at dynamics 5, where the heading sets the direction.
+LEVEL5_ROTATION = (
+    "rotation = {value} is not valid at dynamics 5, where heading_0 sets the direction of "
+    "flight: the valid values there are [0, 1] (0 non-rotating, 1 the planet's sidereal rate)"
+)
+#: The refusal of a level-5 start at or above the circular speed (V_0, h_0 as repr, V_max in
+#: m/s to 6 digits, latitude_0 and heading_0 as repr, planet the planet's name).
+LEVEL5_ABOVE_CIRCULAR = (
+    "V_0 = {V_0} m/s is outside the valid range (0, {V_max}) m/s at h_0 = {h_0} m, "
+    "latitude_0 = {latitude_0} rad, heading_0 = {heading_0} rad: at or above {planet}'s "
+    "circular speed there (dynamics 5)"
+)
+
 
 def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
-    """Raise ValueError unless dynamics, rotation and atmosphere are valid codes and rotation
-    and atmosphere are their defaults (0) at dynamics 1-3.
+    """Raise ValueError unless dynamics, rotation and atmosphere are valid codes, rotation and
+    atmosphere are their defaults (0) at dynamics 1-3 and rotation is 0 or 1 at dynamics 5.
 
     Levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they would
     ignore is refused (an importer sets every parameter; silence would mislead). The FMUs'
     non-dimensional mode checks the same (it flies levels 1-3 only)."""
-    P.dynamics.check(dynamics)
+    checks.one_of("dynamics", dynamics, FLIGHT_LEVELS)
     P.rotation.check(rotation)
     P.atmosphere.check(atmosphere)
+    if dynamics == SPHERICAL_3D:
+        if rotation == 2:
+            raise ValueError(LEVEL5_ROTATION.format(value=rotation))
+        return
     if dynamics != SPHERICAL:
         for p, value in ((P.rotation, rotation), (P.atmosphere, atmosphere)):
             if value != p.default:
@@ -97,7 +124,7 @@ class PlanetFlight:
     planet : Planet or str
         The planet: a :class:`~tavmodel.planets.Planet` or a preset's name ("Earth", "mars").
     dynamics : int
-        1, 2, 3 or 4 (:mod:`tavmodel.codes`, :mod:`tavmodel.flight`).
+        1, 2, 3, 4 or 5 (:mod:`tavmodel.codes`, :mod:`tavmodel.flight`).
     ballistic_coefficient : float
         m0/(C_D S) at the initial mass [kg/m2], in [1e-3, 1e7].
     V_0 : float
@@ -120,16 +147,26 @@ class PlanetFlight:
         Relative tolerance of the DOP853 integrator, in [1e-14, 1e-3].
     rotation : int
         Dynamics 4: 0 a non-rotating planet, 1 the flight due east along the equator, 2 due west
-        (the planet's sidereal rate). Levels 1-3 fly a non-rotating planet: they take only 0.
+        (the planet's sidereal rate). Dynamics 5: 0 or 1 (the planet's sidereal rate; the
+        heading sets the direction). Levels 1-3 fly a non-rotating planet: they take only 0.
     atmosphere : int
-        Dynamics 4: 0 the planet's isothermal atmosphere, 1 its standard atmosphere (refused on
-        a planet without one). Levels 1-3 fly the isothermal one: they take only 0.
+        Dynamics 4 and 5: 0 the planet's isothermal atmosphere, 1 its standard atmosphere
+        (refused on a planet without one). Levels 1-3 fly the isothermal one: they take only 0.
     density_scale : float
         The atmosphere's density and pressure over the nominal ones at every altitude, in
         (0, 10] (a dispersed atmosphere): drag and lift are density_scale times the nominal
         ones at the same geometric altitude, h stays the geometric altitude, the speed of
         sound is unchanged. Over the isothermal atmosphere (dynamics 1-3) the flight with
         (k, h_0 + H ln k) is the nominal one from h_0 shifted up by H ln k.
+    latitude_0, longitude_0, heading_0 : float
+        Dynamics 5: the start's geocentric latitude in [-pi/2, pi/2], longitude (east) in
+        [-2 pi, 2 pi] and heading (clockwise from north) in [0, 2 pi) [rad]; the other levels
+        take only their defaults 0, 0, pi/2 (due east along the equator).
+    gravity : int
+        Dynamics 5: 0 inverse-square, 1 with the planet's J2 (:attr:`Planet.J2
+        <tavmodel.planets.Planet.J2>`); the other levels take only 0.
+    sigma : float
+        Bank angle [rad], finite; an input (:meth:`set_inputs`), dynamics 5 only (0 elsewhere).
 
     Attributes
     ----------
@@ -147,7 +184,11 @@ class PlanetFlight:
         the distance flown, q = p upsilon^2 [III.5], Mach = V/a of the isothermal atmosphere.
         Dynamics 4: V planet-relative, h = zeta H geometric above the mean radius, D the ground
         range along the surface, q = rho V^2/2 = mu v^2 g m/(C_D S), Mach = V/a(h) of the
-        atmosphere in use.
+        atmosphere in use. Dynamics 5: as 4, D the downrange along the initial great circle.
+    latitude, longitude, heading, crossrange : float or None
+        Dynamics 5: geocentric latitude, longitude (-pi, pi], heading [0, 2 pi) [rad] and the
+        distance off the initial great circle [m] along the surface, positive to the right;
+        None in the others.
     upsilon, theta, mu, Delta, mass_ratio, load_factor, tau : float
         The non-dimensional outputs of :class:`~tavmodel.flight.Flight` at t.
     zeta : float or None
@@ -187,6 +228,8 @@ class PlanetFlight:
         "atmosphere",
         "density_scale",
     )
+    #: The arguments of dynamics 5 (not yet the FMUs' variables).
+    LEVEL5_PARAMETERS = ("latitude_0", "longitude_0", "heading_0", "gravity", "sigma")
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
 
@@ -206,9 +249,30 @@ class PlanetFlight:
         rotation: int = P.rotation.default,
         atmosphere: int = P.atmosphere.default,
         density_scale: float = P.density_scale.default,
+        latitude_0: float = P.latitude_0.default,
+        longitude_0: float = P.longitude_0.default,
+        heading_0: float = P.heading_0.default,
+        gravity: int = P.gravity.default,
+        sigma: float = P.sigma.default,
     ) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
         check_level_settings(dynamics, rotation, atmosphere)
+        level5 = dict(
+            latitude_0=latitude_0,
+            longitude_0=longitude_0,
+            heading_0=heading_0,
+            gravity=gravity,
+            sigma=sigma,
+        )
+        for name, value in level5.items():
+            p = P.LEVEL5_PARAMETERS[name]
+            p.check(value)
+            if dynamics != SPHERICAL_3D and value != p.default:
+                raise ValueError(
+                    LEVEL5_ONLY.format(
+                        name=name, value=repr(value), dynamics=dynamics, default=repr(p.default)
+                    )
+                )
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
         P.density_scale.check(density_scale)
@@ -228,13 +292,54 @@ class PlanetFlight:
             upsilon_rest=upsilon(V_rest, s.V_H),
         )
         self.sphere = None
-        if dynamics == SPHERICAL:
+        if dynamics == SPHERICAL_3D:
             P.h_0.check(h_0)
             sphere = spherical.Sphere.of_planet(
                 body, ballistic_coefficient, rotation, atmosphere, density_scale
             )
             zeta_0 = h_0 / s.H
-            self._check_level4_start(body, s, sphere, V_0, h_0, zeta_0, rotation)
+            k = spherical3d.TrackFrame(latitude_0, 0.0, heading_0).axis
+            v_c = spherical3d.upsilon_circular_3d(
+                zeta_0, 0.0, 0.0, math.pi / 2, s.upsilon_o, sphere.omega, *k
+            )
+            refusal = LEVEL5_ABOVE_CIRCULAR.format(
+                V_0=repr(V_0),
+                V_max="{V_max}",
+                h_0=repr(h_0),
+                latitude_0=repr(latitude_0),
+                heading_0=repr(heading_0),
+                planet="{planet}",
+            )
+            self._check_sphere_start(body, s, v_c, V_0, h_0, refusal)
+            self.flight = Flight(
+                dynamics,
+                zeta_0=zeta_0,
+                sphere=sphere,
+                sigma=sigma,
+                latitude_0=latitude_0,
+                longitude_0=longitude_0,
+                heading_0=heading_0,
+                j2=body.J2 if gravity == 1 else 0.0,
+                **kw,
+            )
+            self.sphere = sphere
+        elif dynamics == SPHERICAL:
+            P.h_0.check(h_0)
+            sphere = spherical.Sphere.of_planet(
+                body, ballistic_coefficient, rotation, atmosphere, density_scale
+            )
+            zeta_0 = h_0 / s.H
+            v_c = spherical.upsilon_circular(
+                spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o, sphere.omega
+            )
+            refusal = LEVEL4_ABOVE_CIRCULAR.format(
+                V_0=repr(V_0),
+                V_max="{V_max}",
+                h_0=repr(h_0),
+                way=ROTATION_WAYS[rotation],
+                planet="{planet}",
+            )
+            self._check_sphere_start(body, s, v_c, V_0, h_0, refusal)
             self.flight = Flight(dynamics, zeta_0=zeta_0, sphere=sphere, **kw)
             self.sphere = sphere
         else:
@@ -252,6 +357,8 @@ class PlanetFlight:
             self.flight = Flight(dynamics, **kw)
         self.dynamics, self.rotation, self.atmosphere = dynamics, rotation, atmosphere
         self.density_scale = density_scale
+        self.latitude_0, self.longitude_0, self.heading_0 = latitude_0, longitude_0, heading_0
+        self.gravity = gravity
         self.planet = body
         self.scales = s
         self.V_H, self.t_H, self.H = s.V_H, s.t_H, s.H
@@ -259,24 +366,14 @@ class PlanetFlight:
         self._set_outputs()
 
     @staticmethod
-    def _check_level4_start(body, s, sphere, V_0, h_0, zeta_0, rotation):
-        """Refuse a level-4 start in planet mode's own terms (V_0, h_0 in SI) before Flight
-        refuses it in tau's: h_0 up to one radius, V_0 below the circular speed at h_0."""
+    def _check_sphere_start(body, s, v_c, V_0, h_0, refusal):
+        """Refuse a level-4 or -5 start in planet mode's own terms (V_0, h_0 in SI) before
+        Flight refuses it in tau's: h_0 up to one radius, V_0 below the circular speed v_c
+        at h_0 (refusal the message, V_max and planet filled in)."""
         h_max = spherical.ZETA_0_MAX_OVER_2VO2 * body.R
         checks.in_range("h_0", h_0, 0.0, h_max, unit=" m")
-        v_c = spherical.upsilon_circular(
-            spherical.r_ratio(zeta_0, s.upsilon_o), s.upsilon_o, sphere.omega
-        )
         if not upsilon(V_0, s.V_H) < v_c:
-            raise ValueError(
-                LEVEL4_ABOVE_CIRCULAR.format(
-                    V_0=repr(V_0),
-                    V_max=f"{v_c * s.V_H:.6g}",
-                    h_0=repr(h_0),
-                    way=ROTATION_WAYS[rotation],
-                    planet=body.name,
-                )
-            )
+            raise ValueError(refusal.format(V_max=f"{v_c * s.V_H:.6g}", planet=body.name))
 
     # -- flying -----------------------------------------------------------------------------------
     def advance(self, t: float) -> Optional[str]:
@@ -302,7 +399,7 @@ class PlanetFlight:
         self._set_outputs()
         return reason
 
-    def set_inputs(self, eta: float, Lambda: float) -> None:
+    def set_inputs(self, eta: float, Lambda: float, sigma: Optional[float] = None) -> None:
         """Hold new inputs from now on (a stop they put the flight at happens now).
 
         Parameters
@@ -311,6 +408,8 @@ class PlanetFlight:
             Thrust-to-weight ratio F/(m g), in [0, 100].
         Lambda : float
             Lift-to-drag ratio L/D, in [1e-6, 100].
+        sigma : float, optional
+            Bank angle [rad], finite (dynamics 5; 0 elsewhere); None keeps it.
 
         Raises
         ------
@@ -318,8 +417,15 @@ class PlanetFlight:
             An input out of its range; the flight is then unchanged.
         """
         check_inputs(eta, Lambda)
-        self.flight.set_inputs(eta, Lambda)
+        if sigma is not None:
+            P.sigma.check(sigma)
+        self.flight.set_inputs(eta, Lambda, sigma)
         self._set_outputs()
+
+    @property
+    def sigma(self) -> float:
+        """The bank angle held now [rad]."""
+        return self.flight.sigma
 
     @property
     def eta(self) -> float:
@@ -350,8 +456,10 @@ class PlanetFlight:
         self.Delta, self.mass_ratio, self.load_factor = f.Delta, f.mass_ratio, f.load_factor
         self.tau, self.reason, self.theta_warned = f.tau, f.reason, f.theta_warned
         self.zeta = f.zeta
+        self.latitude, self.longitude, self.heading = f.latitude, f.longitude, f.heading
         s = self.scales
-        if self.sphere is not None:  # dynamics 4: geometric altitude, ground range, rho V^2/2
+        self.crossrange = None if f.Delta_cross is None else 2.0 * s.H * f.Delta_cross
+        if self.sphere is not None:  # dynamics 4, 5: geometric altitude, ground range, rho V^2/2
             self.V, self.t = f.upsilon * s.V_H, f.tau * s.t_H
             self.h, self.D = max(f.zeta * s.H, 0.0), 2.0 * s.H * f.Delta
             # mu = (rho V_H^2/2)/(g m/(C_D S)): its isothermal-equivalent pressure is rho V_H^2/2
@@ -385,6 +493,9 @@ __all__ = [
     "LEVEL4_ABOVE_CIRCULAR",
     "LEVEL4_NEEDS_PLANET",
     "LEVEL4_ONLY",
+    "LEVEL5_ABOVE_CIRCULAR",
+    "LEVEL5_ONLY",
+    "LEVEL5_ROTATION",
     "ROTATION_WAYS",
     "P_FLOOR",
     "PlanetFlight",

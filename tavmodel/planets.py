@@ -61,6 +61,9 @@ class Planet:
     standard : str
         Key of the planet's standard atmosphere: "us1976", a key of
         :data:`tavmodel.atmosphere.TABLES`, or "" for none (the default).
+    J2 : float
+        The unnormalised second zonal harmonic of the gravity field at the radius R [-], in
+        [-0.1, 0.1] (dynamics 5 with gravity = 1); 0 by default.
 
     Raises
     ------
@@ -77,6 +80,7 @@ class Planet:
     gamma: float  # ratio of specific heats
     rotation_rate: float = 0.0  # sidereal, rad/s; > 0 prograde (eastward), < 0 retrograde
     standard: str = ""  # key of the standard atmosphere: "us1976" or a key of atmosphere.TABLES
+    J2: float = 0.0  # second zonal harmonic at R (dynamics 5, gravity = 1)
 
     def __post_init__(self) -> None:
         for field in ("g", "R", "p0", "T", "R_s"):
@@ -94,6 +98,7 @@ class Planet:
             unit=" rad/s",
         )
         checks.one_of(f"{self.name}.standard", self.standard, ("", "us1976", *TABLES))
+        checks.in_range(f"{self.name}.J2", self.J2, -0.1, 0.1)
 
     @property
     def H(self) -> float:
@@ -186,6 +191,10 @@ def sidereal_rate(period_hours: float) -> float:
 
 
 #: The presets: NASA planetary fact sheets (module docstring); Titan rotates synchronously.
+#: J2 (unnormalised, at each gravity model's reference radius, taken here at R): Earth EGM2008
+#: (Pavlis et al. 2012, JGR 117, B04406); Mars MRO120D (Konopliv et al. 2016, Icarus 274,
+#: 253); Venus, Konopliv, Banerdt & Sjogren 1999 (Icarus 139, 3); Titan, Iess et al. 2010
+#: (Science 327, 1367).
 EARTH = Planet(
     "Earth",
     g=9.807,
@@ -196,6 +205,7 @@ EARTH = Planet(
     gamma=1.40,
     rotation_rate=sidereal_rate(23.9345),
     standard="us1976",
+    J2=1.08262668e-3,
 )
 MARS = Planet(
     "Mars",
@@ -207,6 +217,7 @@ MARS = Planet(
     gamma=1.31,
     rotation_rate=sidereal_rate(24.6229),
     standard="mars",
+    J2=1.9566e-3,
 )
 VENUS = Planet(
     "Venus",
@@ -218,6 +229,7 @@ VENUS = Planet(
     gamma=1.21,
     rotation_rate=sidereal_rate(-5832.6),
     standard="venus",
+    J2=4.458e-6,
 )
 TITAN = Planet(
     "Titan",
@@ -229,6 +241,7 @@ TITAN = Planet(
     gamma=1.40,
     rotation_rate=sidereal_rate(15.945 * 24.0),
     standard="titan",
+    J2=3.1808e-5,
 )
 
 #: The FMU's `planet` parameter: 0 is non-dimensional mode, 1-4 these bodies (tavmodel.codes).

@@ -260,6 +260,26 @@ def flight_events(upsilon_o: float, upsilon_rest: float, omega: float) -> List[E
     ]
 
 
+def check_sphere_and_altitude(
+    sphere: "Sphere", upsilon_o: float, zeta_0: Optional[float], dynamics: int
+) -> None:
+    """Refuse a sphere that is not a Sphere and a zeta_0 outside [0, 2 v_o^2] (h_0 up to one
+    radius) or None: the start checks of dynamics 4 and 5 that come first."""
+    if not isinstance(sphere, Sphere):
+        raise ValueError(
+            f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
+            f"values at dynamics {dynamics} are a Sphere, or None with mu_ground given (the "
+            f"isothermal non-rotating planet)"
+        )
+    zeta_max = ZETA_0_MAX_OVER_2VO2 * 2.0 * upsilon_o * upsilon_o
+    if zeta_0 is None:
+        raise ValueError(
+            f"zeta_0 = None: dynamics {dynamics} starts from the altitude zeta_0 = h_0/H, "
+            f"valid range [0, {zeta_max:g}]"
+        )
+    checks.in_range("zeta_0", zeta_0, 0.0, zeta_max)
+
+
 def check_start(
     sphere: "Sphere", upsilon_o: float, upsilon_0: float, theta_0: float, zeta_0: Optional[float]
 ) -> None:
@@ -273,19 +293,7 @@ def check_start(
     ValueError
         sphere not a Sphere, zeta_0 None, or an argument out of its range.
     """
-    if not isinstance(sphere, Sphere):
-        raise ValueError(
-            f"sphere = {sphere!r} is not a tavmodel.spherical.Sphere; the valid "
-            f"values at dynamics 4 are a Sphere, or None with mu_ground given (the "
-            f"isothermal non-rotating planet)"
-        )
-    zeta_max = ZETA_0_MAX_OVER_2VO2 * 2.0 * upsilon_o * upsilon_o
-    if zeta_0 is None:
-        raise ValueError(
-            f"zeta_0 = None: dynamics 4 starts from the altitude zeta_0 = h_0/H, "
-            f"valid range [0, {zeta_max:g}]"
-        )
-    checks.in_range("zeta_0", zeta_0, 0.0, zeta_max)
+    check_sphere_and_altitude(sphere, upsilon_o, zeta_0, 4)
     checks.in_range("theta_0", theta_0, -math.pi / 2, math.pi / 2)
     checks.in_range(
         "omega", sphere.omega, -1.0 / upsilon_o, 1.0 / upsilon_o, low_open=True, high_open=True

@@ -294,7 +294,7 @@ def test_a_point_below_the_least_mass_ratio_is_refused_with_the_state_kept():
         (dict(upsilon_0=25.0), "upsilon_0"),
         (dict(i_sp=0.0), "i_sp"),
         (dict(i_sp=-3.0), "i_sp"),
-        (dict(dynamics=5), "dynamics"),
+        (dict(dynamics=6), "dynamics"),
         (dict(mu_0=0.0, dynamics=3), "mu_0"),
         (dict(upsilon_o=math.inf), "upsilon_o"),
         (dict(rtol=0.0), "rtol"),

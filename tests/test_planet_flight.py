@@ -111,7 +111,7 @@ def test_a_planet_by_name_or_object_is_the_same_flight():
         (dict(I_sp=0.0), ["I_sp = 0.0", "(0, inf) s"]),
         (dict(dynamics=3, h_0=-5.0), ["h_0 = -5.0", "[0, 1e+06] m"]),
         (dict(V_rest=3000.0, V_0=2000.0), ["upsilon_rest = ", "valid range"]),
-        (dict(dynamics=5), ["dynamics = 5 is not one of [1, 2, 3, 4]"]),
+        (dict(dynamics=6), ["dynamics = 6 is not one of [1, 2, 3, 4, 5]"]),
         (dict(Lambda=0.0), ["Lambda = 0.0", "[1e-06, 100]"]),
     ],
 )

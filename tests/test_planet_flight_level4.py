@@ -208,7 +208,7 @@ FLATLAND = dataclasses.replace(EARTH, name="Flatland", standard="")
         (MARS, dict(V_0=3400.0, rotation=1), ["V_0 = 3400.0", "(0, 328", "due east"]),
         (EARTH, dict(h_0=-1.0), ["h_0 = -1.0", "[0, 1e+06]"]),
         (EARTH, dict(theta_0=2.0), ["theta_0 = 2.0"]),
-        (EARTH, dict(dynamics=5), ["dynamics = 5", "[1, 2, 3, 4]"]),
+        (EARTH, dict(dynamics=6), ["dynamics = 6", "[1, 2, 3, 4, 5]"]),
         (EARTH, dict(dynamics=3, rotation=1), ["rotation = 1", "dynamics 4", "is 0"]),
         (EARTH, dict(dynamics=2, atmosphere=1), ["atmosphere = 1", "dynamics 4", "is 0"]),
     ],

@@ -1,14 +1,12 @@
-"""The level-5 rates (tavmodel.spherical3d) against an independent integration in inertial
-Cartesian coordinates: position and velocity, the J2 gravity as the gradient of its potential,
-drag against and thrust along the planet-relative velocity, lift normal to it in the plane of
-the local vertical turned by the bank angle about it. Both are integrated by scipy's DOP853 at
-rtol 1e-12 from the same start; the spherical state is recovered from the Cartesian one. Over
-a few hundred to a thousand seconds of flight the two agree to ~1e-10; 1e-8 relative (1e-8
-rad for the angles) leaves a margin of 100 while a wrong sign of any term (the smallest, J2's
-northward pull or the transport term, move a 600 s flight by 1e-5 or more) fails it.
-
-And the reduction: along the equator due east or due west, sigma = 0 and J2 = 0, the rates are
-level 4's point_mass_rates (the ground angle rate is dDelta/dtau / v_o^2), to 1e-12.
+"""Dynamics 5 (tavmodel.spherical3d, Flight(dynamics=5)) against an independent integration in
+inertial Cartesian coordinates: position and velocity, the J2 gravity as the gradient of its
+potential, drag against and thrust along the planet-relative velocity, lift normal to it in
+the plane of the local vertical turned by the bank angle about it, the mass burnt by the
+thrust. scipy's DOP853 integrates it at rtol 1e-12 from the same start; the geographic state
+is recovered from the Cartesian one. Flight integrates in its track frame at rtol 1e-12; over
+a few hundred to a thousand seconds the two agree to ~1e-10. 1e-8 relative (1e-8 rad for the
+angles) leaves a margin of 100 while a wrong sign of any term (the smallest, J2's northward
+pull or the transport term, move a 600 s flight by 1e-5 or more) fails it.
 """
 
 import math
@@ -18,45 +16,30 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from tavmodel import planets, spherical
-from tavmodel.spherical3d import J2, gravity_j2, point_mass_rates_3d
+from tavmodel.flight import Flight
 
 RTOL = 1e-12
+MU_GROUND = 30.0
 
 
-def _setup(planet, rotating=True):
-    body = planets.get(planet)
-    vo = body.upsilon_o
-    omega = abs(spherical.omega_number(body.rotation_rate, body.t_H, 1)) if rotating else 0.0
-    return body, vo, omega
-
-
-def _mu(zeta, mu_ground):
-    return mu_ground * math.exp(-zeta)  # the isothermal atmosphere at the initial mass
-
-
-def _spherical_rhs(vo, omega, j2, eta, Lambda, sigma, mu_ground):
-    def f(t, y):
-        v, theta, psi, zeta, lam, phi = y
-        return point_mass_rates_3d(
-            v, theta, psi, zeta, phi, _mu(zeta, mu_ground), eta, Lambda, sigma, vo, omega, j2, 0.0
-        )[:6]
-
-    return f
+def _omega(body, rotating=True):
+    return body.rotation_rate * body.t_H if rotating else 0.0  # signed: Venus turns westward
 
 
 def _frame(r):
-    """(up, east, north) unit vectors at the position r (rotating frame)."""
+    """(up, east, north) unit vectors at the position r (planet axes)."""
     up = r / np.linalg.norm(r)
     east = np.cross([0.0, 0.0, 1.0], up)
     east /= np.linalg.norm(east)
-    north = np.cross(up, east)
-    return up, east, north
+    return up, east, np.cross(up, east)
 
 
-def _cartesian_rhs(vo, omega, j2, eta, Lambda, sigma, mu_ground):
-    """Lengths in V_H t_H = 2H, times in t_H: R = v_o^2, g0 = 1, Omega = omega."""
+def cartesian_rhs(vo, omega, j2, eta, Lambda, sigma, i_sp, g_ratio=1.0):
+    """Lengths in V_H t_H = 2H, times in t_H: R = v_o^2, g0 = 1, Omega = omega; the state is
+    inertial position, velocity and ln(m/m0)."""
     R = vo * vo
     w = np.array([0.0, 0.0, omega])
+    dlnm = -g_ratio * eta / i_sp  # F = eta m g burnt at I_sp: dm/dt = -F/(g0 I_sp)
 
     def gravity(x):
         r = np.linalg.norm(x)
@@ -68,7 +51,7 @@ def _cartesian_rhs(vo, omega, j2, eta, Lambda, sigma, mu_ground):
         return a
 
     def f(t, y):
-        x, u = y[:3], y[3:]
+        x, u, lnm = y[:3], y[3:6], y[6]
         rel = u - np.cross(w, x)
         speed = np.linalg.norm(rel)
         vhat = rel / speed
@@ -77,32 +60,31 @@ def _cartesian_rhs(vo, omega, j2, eta, Lambda, sigma, mu_ground):
         lift_up = up - np.dot(up, vhat) * vhat
         lift_up /= np.linalg.norm(lift_up)
         right = np.cross(vhat, lift_up)
-        drag = _mu(zeta, mu_ground) * speed * speed
+        drag = MU_GROUND * math.exp(-zeta - lnm) * speed * speed
         a = gravity(x) + (eta - drag) * vhat
         a += Lambda * drag * (math.cos(sigma) * lift_up + math.sin(sigma) * right)
-        return np.concatenate([u, a])
+        return np.concatenate([u, a, [dlnm]])
 
     return f
 
 
-def _to_cartesian(y, vo, omega):
-    v, theta, psi, zeta, lam, phi = y
+def to_cartesian(v, theta, heading, zeta, lon, lat, vo, omega):
     r = vo * vo * (1.0 + zeta / (2.0 * vo * vo))
-    x = r * np.array([math.cos(phi) * math.cos(lam), math.cos(phi) * math.sin(lam), math.sin(phi)])
+    x = r * np.array([math.cos(lat) * math.cos(lon), math.cos(lat) * math.sin(lon), math.sin(lat)])
     up, east, north = _frame(x)
+    ct = math.cos(theta)
     rel = v * (
-        math.sin(theta) * up
-        + math.cos(theta) * math.sin(psi) * east
-        + math.cos(theta) * math.cos(psi) * north
+        math.sin(theta) * up + ct * math.sin(heading) * east + ct * math.cos(heading) * north
     )
-    return np.concatenate([x, rel + np.cross([0.0, 0.0, omega], x)])
+    return np.concatenate([x, rel + np.cross([0.0, 0.0, omega], x), [0.0]])
 
 
-def _to_spherical(c, t, vo, omega):
-    """The planet-relative state of the inertial one at time t (the planet turned by omega t)."""
+def to_geographic(c, t, vo, omega):
+    """(v, theta, heading, zeta, longitude, latitude) of the inertial state at time t (the
+    planet turned by omega t)."""
     a = -omega * t
     rot = np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0, 0, 1]])
-    x_in, u_in = c[:3], c[3:]
+    x_in, u_in = c[:3], c[3:6]
     rel_in = u_in - np.cross([0.0, 0.0, omega], x_in)
     x, rel = rot @ x_in, rot @ rel_in
     r = np.linalg.norm(x)
@@ -120,90 +102,110 @@ def _to_spherical(c, t, vo, omega):
     )
 
 
-CASES = [
-    # planet, latitude, heading, bank, rotating, J2, eta, Lambda, seconds
-    ("Earth", 0.5, 0.3, 0.4, True, True, 0.0, 1.0, 600.0),
-    ("Earth", -0.9, 2.5, -0.7, True, False, 0.2, 0.5, 500.0),
-    ("Earth", 1.2, 4.0, 0.0, False, True, 0.0, 2.0, 800.0),
-    ("Mars", 0.3, 5.5, 0.6, True, True, 0.0, 0.3, 600.0),
-    ("Venus", -0.4, 1.0, -0.3, True, True, 0.0, 0.5, 400.0),
-    ("Titan", 0.8, 3.3, 0.5, True, True, 0.0, 0.4, 1000.0),
-]
+def angle_difference(a, b):
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
-@pytest.mark.parametrize("case", CASES, ids=[f"{c[0]}-{i}" for i, c in enumerate(CASES)])
-def test_the_rates_are_the_inertial_cartesian_flight_s(case):
-    planet, lat, head, sigma, rotating, with_j2, eta, Lambda, seconds = case
-    body, vo, omega = _setup(planet, rotating)
-    j2 = J2[planet] if with_j2 else 0.0
+def fly_both(planet, lat, lon, head, sigma, rotating, with_j2, eta, Lambda, seconds, n=6):
+    """Flight(dynamics=5) and the Cartesian oracle from one start: yields (t, the flight at t,
+    the oracle's geographic state at t) at n times."""
+    body = planets.get(planet)
+    vo, omega = body.upsilon_o, _omega(body, rotating)
+    j2 = body.J2 if with_j2 else 0.0
     # a start near the top of the atmosphere, below circular speed, descending gently
-    v0 = 0.8 * vo
-    zeta0 = 14.0  # ~120 km on Earth: drag about 0.006 g at the start
-    mu_ground = 30.0
-    y0 = [v0, -0.02, head, zeta0, 0.2, lat]
-    tau = seconds / body.t_H
-    ts = np.linspace(0.0, tau, 6)
-    args = (vo, omega, j2, eta, Lambda, sigma, mu_ground)
-    sph = solve_ivp(
-        _spherical_rhs(*args), (0, tau), y0, method="DOP853", rtol=RTOL, atol=1e-14, t_eval=ts
+    v0, theta0, zeta0, i_sp = 0.8 * vo, -0.02, 14.0, 30.0
+    flight = Flight(
+        5,
+        upsilon_0=v0,
+        upsilon_o=vo,
+        i_sp=i_sp,
+        eta=eta,
+        Lambda=Lambda,
+        theta_0=theta0,
+        zeta_0=zeta0,
+        sphere=spherical.Sphere.isothermal(MU_GROUND, omega),
+        sigma=sigma,
+        latitude_0=lat,
+        longitude_0=lon,
+        heading_0=head,
+        j2=j2,
+        rtol=RTOL,
     )
+    tau = seconds / body.t_H
+    ts = np.linspace(0.0, tau, n)
     car = solve_ivp(
-        _cartesian_rhs(*args),
+        cartesian_rhs(vo, omega, j2, eta, Lambda, sigma, i_sp),
         (0, tau),
-        _to_cartesian(y0, vo, omega),
+        to_cartesian(v0, theta0, head, zeta0, lon, lat, vo, omega),
         method="DOP853",
         rtol=RTOL,
         atol=1e-12,
         t_eval=ts,
     )
-    assert sph.success and car.success
+    assert car.success
     for k, t in enumerate(ts):
-        a = sph.y[:, k]
-        b = _to_spherical(car.y[:, k], t, vo, omega)
-        assert b[0] == pytest.approx(a[0], rel=1e-8), ("v", t)
-        assert b[3] == pytest.approx(a[3], rel=1e-8, abs=1e-8), ("zeta", t)
-        for j, name in ((1, "theta"), (2, "psi"), (5, "phi")):
-            assert abs(b[j] - a[j]) < 1e-8, (name, t, a[j], b[j])
-        dlam = (b[4] - a[4] + math.pi) % (2 * math.pi) - math.pi
-        assert abs(dlam) < 1e-8, ("lambda", t)
-    # the flight went somewhere: a turn, a descent and a move in latitude
-    assert abs(sph.y[2, -1] - head) > 1e-3 and abs(sph.y[5, -1] - lat) > 1e-3
+        assert flight.advance(t) is None
+        yield t, flight, to_geographic(car.y[:, k], t, vo, omega)
 
 
-@pytest.mark.parametrize("planet", ["Earth", "Mars", "Venus", "Titan"])
-@pytest.mark.parametrize("way", [1, -1])
-def test_along_the_equator_the_rates_are_level_4_s(planet, way):
-    body, vo, omega = _setup(planet)
-    rng = np.random.default_rng(3)
-    for _ in range(50):
-        v, theta, zeta = rng.uniform(0.1, vo), rng.uniform(-1.2, 1.2), rng.uniform(0, 40)
-        mu, eta, Lambda, dlnm = 10 ** rng.uniform(-6, 1), rng.uniform(0, 2), rng.uniform(0, 5), -0.1
-        psi = math.pi / 2 if way > 0 else 3 * math.pi / 2
-        r5 = point_mass_rates_3d(
-            v, theta, psi, zeta, 0.0, mu, eta, Lambda, 0.0, vo, omega, 0.0, dlnm
-        )
-        r4 = spherical.point_mass_rates(v, theta, zeta, mu, eta, Lambda, vo, way * omega, dlnm)
-        assert r5[0] == pytest.approx(r4[0], rel=1e-12, abs=1e-14)
-        assert r5[1] == pytest.approx(r4[1], rel=1e-12, abs=1e-14)
-        assert abs(r5[2]) < 1e-14  # no turn
-        assert r5[3] == pytest.approx(r4[2], rel=1e-12, abs=1e-14)
-        assert r5[4] == pytest.approx(way * r4[3] / (vo * vo), rel=1e-12)
-        assert abs(r5[5]) < 1e-14 * abs(r4[3])  # stays on the equator
-        assert r5[6] == dlnm
+def assert_same(flight, b, where):
+    assert flight.upsilon == pytest.approx(b[0], rel=1e-8), ("v", where)
+    assert flight.zeta == pytest.approx(b[3], rel=1e-8, abs=1e-8), ("zeta", where)
+    assert abs(flight.theta - b[1]) < 1e-8, ("theta", where, flight.theta, b[1])
+    assert abs(flight.latitude - b[5]) < 1e-8, ("latitude", where, flight.latitude, b[5])
+    assert angle_difference(flight.heading, b[2]) < 1e-8, ("heading", where)
+    assert angle_difference(flight.longitude, b[4]) < 1e-8, ("longitude", where)
+    for name in ("upsilon", "theta", "heading", "latitude", "longitude", "mu", "Delta"):
+        assert math.isfinite(getattr(flight, name)), name
 
 
-def test_j2_gravity_is_the_gradient_of_its_potential():
-    """G_r and G_N by central differences of GM/r (1 - J2 (R/r)^2 P2(sin phi)) with a step of
-    1e-6: rounding bounds the difference's error by about 2e-10, truncation by 1e-12."""
-    j2 = J2["Earth"]
+CASES = [
+    # planet, latitude, longitude, heading, bank, rotating, J2, eta, Lambda, seconds
+    ("Earth", 0.5, 0.2, 0.3, 0.4, True, True, 0.0, 1.0, 600.0),
+    ("Earth", -0.9, -2.0, 2.5, -0.7, True, False, 0.2, 0.5, 500.0),
+    ("Earth", 1.2, 3.0, 4.0, 0.0, False, True, 0.0, 2.0, 800.0),
+    ("Earth", 0.0, 0.0, math.pi / 2, 0.0, False, False, 0.0, 1.5, 600.0),
+    ("Mars", 0.3, 1.0, 5.5, 0.6, True, True, 0.0, 0.3, 600.0),
+    ("Mars", -1.3, 0.5, 3.0, -1.2, True, False, 0.5, 0.8, 500.0),
+    ("Venus", -0.4, 4.0, 1.0, -0.3, True, True, 0.0, 0.5, 400.0),
+    ("Titan", 0.8, -1.0, 3.3, 0.5, True, True, 0.0, 0.4, 1000.0),
+]
 
-    def pot(r, phi):
-        s = math.sin(phi)
-        return (1.0 / r) * (1.0 - j2 * (1.0 / r) ** 2 * (3 * s * s - 1) / 2)
 
-    for r, phi in [(1.0, 0.3), (1.05, -1.1), (1.2, 0.0), (1.01, 1.5)]:
-        h = 1e-6
-        g_r, g_n = gravity_j2(r, phi, j2)
-        # the acceleration is +grad of this potential: inward is -dU/dr, northward dU/dphi / r
-        assert g_r == pytest.approx(-(pot(r + h, phi) - pot(r - h, phi)) / (2 * h), abs=1e-9)
-        assert g_n == pytest.approx((pot(r, phi + h) - pot(r, phi - h)) / (2 * h) / r, abs=1e-9)
+@pytest.mark.parametrize("case", CASES, ids=[f"{c[0]}-{i}" for i, c in enumerate(CASES)])
+def test_level_5_is_the_inertial_cartesian_flight(case):
+    planet, lat, lon, head, sigma = case[:5]
+    last = None
+    for t, flight, b in fly_both(*case):
+        assert_same(flight, b, t)
+        last = flight
+    # the flight went somewhere: down, along and (off the equator's east-west) across the
+    # parallels, and turned when banked
+    assert last.zeta < 14.0 and angle_difference(last.longitude, lon) > 1e-3
+    if lat or math.sin(head) != 1.0:
+        assert abs(last.latitude - lat) > 1e-3
+    if sigma:
+        assert angle_difference(last.heading, head) > 1e-3
+
+
+def test_a_flight_across_the_pole_is_regular():
+    """Over the north pole along a meridian (no rotation, no bank: J2 pulls in the meridian
+    plane): the latitude peaks at pi/2 - tiny, the longitude jumps by pi, the heading turns
+    from north to south, the downrange grows smoothly and the crossrange stays 0."""
+    body = planets.get("Earth")
+    vo = body.upsilon_o
+    lats, lons, heads, downs = [], [], [], []
+    for t, f, b in fly_both("Earth", 1.45, 0.3, 0.0, 0.0, False, True, 0.0, 0.3, 250.0, n=13):
+        assert_same(f, b, t)
+        lats.append(f.latitude)
+        lons.append(f.longitude)
+        heads.append(f.heading)
+        downs.append(f.Delta / vo**2)  # the angle along the track
+        assert abs(f.Delta_cross) < 1e-9
+    assert max(lats) > math.pi / 2 - 0.02
+    assert lats[-1] < max(lats)  # over the pole and down the other side
+    assert angle_difference(lons[-1], 0.3 + math.pi) < 1e-9
+    assert angle_difference(heads[0], 0.0) < 1e-12 and angle_difference(heads[-1], math.pi) < 1e-9
+    # the angle flown is the arc from the start over the pole: (pi/2 - 1.45) + (pi/2 - lat_end)
+    assert downs[-1] == pytest.approx(math.pi - 1.45 - lats[-1], rel=1e-9)
+    assert all(b > a for a, b in zip(downs, downs[1:]))

@@ -32,8 +32,9 @@ from tavmodel import _dop853_tableau as T  # noqa: E402
 #: never formed. (3, 1): dynamics 1 and 2 (v; Delta, ln m); (5, 3): dynamics 3 (v, theta,
 #: ln mu; Delta, ln m); (5, 5): dynamics 4 (v, theta, zeta, Delta, ln m: mu needs zeta and ln m,
 #: and ln m stays last, where the flight's mass-ratio checks read it; the Delta stage states it
-#: forms cost 1 % of a step); (1, 1) and (2, 2) for the textbook problems of the solver's tests.
-SIZES = ((3, 1), (5, 3), (5, 5), (1, 1), (2, 2))
+#: forms cost 1 % of a step); (7, 7): dynamics 5 (v, theta, psi, zeta, lam, phi, ln m: every
+#: component feeds the rates); (1, 1) and (2, 2) for the textbook problems of the solver's tests.
+SIZES = ((3, 1), (5, 3), (5, 5), (7, 7), (1, 1), (2, 2))
 #: the sizes the native FMU integrates (its flight's dynamics)
 C_SIZES = ((3, 1), (5, 3), (5, 5))
 #: C sizes compiled only with their macro defined (none: dynamics 4's (5, 5) was guarded until
