@@ -65,6 +65,9 @@ GENERATED = ["tav_equations.h", "tav_constants.h", "tav_levels.h", "tav_variable
 # the level-4 atmospheres: tav_sphere.c and the tables sphere_tables.py writes for it
 COMMON_SOURCES.append("tav_sphere.c")
 HEADERS.append("tav_sphere.h")
+# the level-5 track frame (spherical3d.TrackFrame's twin)
+COMMON_SOURCES.append("tav_track.c")
+HEADERS.append("tav_track.h")
 GENERATED.append("tav_sphere_tables.h")
 FMI_HEADERS = {
     2: ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
@@ -87,8 +90,11 @@ ME_STATES = [
         "ln of the mu-ratio (dynamics 3); the altitude zeta = h/H (dynamics 4); 0 in the "
         "equilibrium dynamics",
     ),
-    ("x_Delta", "non-dimensional distance D/(2H)"),
+    ("x_Delta", "non-dimensional distance D/(2H) (dynamics 5: the downrange angle lam [rad])"),
     ("x_ln_mass_ratio", "ln(m/m0)"),
+    # appended for dynamics 5 (0 at the other levels): no value reference before them moves
+    ("x_psi", "heading from the track frame's north [rad] (dynamics 5; 0 at the other levels)"),
+    ("x_phi", "crossrange angle, to the left of the initial great circle [rad] (dynamics 5)"),
 ]
 ME_NOMINAL = 1.0
 ME_INDICATORS = [
@@ -99,6 +105,16 @@ ME_INDICATORS = [
     ),
     ("z_rest", "event indicator upsilon - upsilon_rest: rest where it reaches 0 from above"),
     ("z_ground", "event indicator of the ground (planet mode; -1 otherwise): reaches 0 from below"),
+    (
+        "z_vertical",
+        "event indicator |theta| - (pi/2 - 1e-3) (dynamics 5; -1 otherwise): vertical where it "
+        "reaches 0 from below",
+    ),
+    (
+        "z_off_track",
+        "event indicator |phi| - (pi/2 - 1e-2) (dynamics 5; -1 otherwise): off_track where it "
+        "reaches 0 from below",
+    ),
 ]
 
 # The translated functions the C composition (tav_flight.c, tav_logic.c) calls, with the
@@ -126,6 +142,36 @@ EXPECTED = {
         "dlnm",
     ],
     "sph_r_ratio": ["zeta", "upsilon_o"],
+    "s3d_point_mass_rates_3d": [
+        "v",
+        "theta",
+        "psi",
+        "zeta",
+        "lam",
+        "phi",
+        "mu",
+        "eta",
+        "lift_up",
+        "lift_right",
+        "upsilon_o",
+        "omega",
+        "kx",
+        "ky",
+        "kz",
+        "j2",
+        "dlnm",
+    ],
+    "s3d_upsilon_circular_3d": [
+        "zeta",
+        "lam",
+        "phi",
+        "psi",
+        "upsilon_o",
+        "omega",
+        "kx",
+        "ky",
+        "kz",
+    ],
     "sph_upsilon_circular": ["r_R", "upsilon_o", "omega"],
     "sph_omega_number": ["rotation_rate", "t_H", "direction"],
     "sph_mu_scale": ["V_H", "g", "ballistic_coefficient"],
@@ -167,6 +213,11 @@ SPHERICAL_FUNCTIONS = (
 )
 
 
+#: The functions of tavmodel/spherical3d.py the level-5 C (tav_flight.c) calls, as s3d_NAME; the
+#: track frame (spherical3d.TrackFrame) is tav_track.c's, a hand-kept twin.
+SPHERICAL_3D_FUNCTIONS = ("point_mass_rates_3d", "upsilon_circular_3d")
+
+
 def _fmu_src_module(name):
     """A module of fmu_src/ as the FMU bundles it (a top-level name: "interface")."""
     if str(FMU_SRC) not in sys.path:
@@ -188,13 +239,14 @@ def hexfloat(x):
 
 
 def equations_header():
-    from tavmodel import atmosphere, equations, scales, spherical
+    from tavmodel import atmosphere, equations, scales, spherical, spherical3d
 
     tr = Translator({(scales.Scales, "atmosphere"): atmosphere.IsothermalAtmosphere})
     table = {}
     table.update({c: p for c, p in tr.module(equations, "eq_").values()})
     table.update({c: p for c, p in tr.module(scales, "sc_").values()})
     table.update({c: p for c, p in tr.module(spherical, "sph_", SPHERICAL_FUNCTIONS).values()})
+    table.update({c: p for c, p in tr.module(spherical3d, "s3d_", SPHERICAL_3D_FUNCTIONS).values()})
     iso = atmosphere.IsothermalAtmosphere
     table["atm_pressure"] = tr.function(iso.pressure, "atm_pressure")
     table["atm_altitude_from_pressure"] = tr.function(
@@ -289,6 +341,47 @@ def levels_header():
     needs_planet = c_string(
         planet_flight.LEVEL4_NEEDS_PLANET.format(value="%ld", choices=list(codes.DYNAMICS))
     )
+    level5_rotation = c_string(planet_flight.LEVEL5_ROTATION.format(value="%ld"))
+    level5_only = c_string(
+        planet_flight.LEVEL5_ONLY.format(name="%s", value="%s", dynamics="%ld", default="%s")
+    )
+    # check_level5_settings, one block per setting in its order
+    level5 = []
+    for name, p in P.LEVEL5_PARAMETERS.items():
+        if p.choices is not None:
+            table = f"TAV_{name.upper()}_CHOICES"
+            level5.append(
+                f"""    if (!tav_check_one_of(err, size, "{name}", (long){name}, {table},
+                          sizeof {table} / sizeof {table}[0])) {{
+        return 0;
+    }}
+    if (dynamics != {codes.SPHERICAL_3D} && {name} != {p.default}) {{
+        snprintf(v, sizeof v, "%ld", (long){name});
+        snprintf(err, size, {level5_only}, "{name}", v, dynamics, dynamics, "{p.default!r}");
+        return 0;
+    }}"""
+            )
+        else:
+            level5.append(
+                f"""    if (!tav_check_interval(err, size, "{name}", {name}, TAV_RANGE_{name})) {{
+        return 0;
+    }}
+    if (dynamics != {codes.SPHERICAL_3D} && {name} != {hexfloat(p.default)}) {{
+        tav_repr(v, sizeof v, {name});
+        snprintf(err, size, {level5_only}, "{name}", v, dynamics, dynamics, "{p.default!r}");
+        return 0;
+    }}"""
+            )
+    level5_args = ", ".join(
+        f"{'long' if p.choices is not None else 'double'} {name}"
+        for name, p in P.LEVEL5_PARAMETERS.items()
+    )
+    level5_choices = "\n".join(
+        f"static const long TAV_{name.upper()}_CHOICES[] = {choices(p)};"
+        for name, p in P.LEVEL5_PARAMETERS.items()
+        if p.choices is not None
+    )
+    level5_body = "\n".join(level5)
     return f"""/* Generated by fmu_native/generate.py: do not edit. */
 #ifndef TAV_LEVELS_H
 #define TAV_LEVELS_H
@@ -300,6 +393,7 @@ def levels_header():
 
 static const long TAV_ROTATION_CHOICES[] = {choices(P.rotation)};
 static const long TAV_ATMOSPHERE_CHOICES[] = {choices(P.atmosphere)};
+{level5_choices}
 
 /* 1, or 0 with why in err: a code out of its choices, dynamics {codes.SPHERICAL} at planet =
  * {codes.NONDIMENSIONAL}, a rotation or atmosphere other than 0 at dynamics 1-3 */
@@ -310,7 +404,8 @@ static int tav_check_levels(char* err, size_t size, long planet, long dynamics, 
                           sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])) {{
         return 0;
     }}
-    if (planet == {codes.NONDIMENSIONAL} && dynamics == {codes.SPHERICAL}) {{
+    if (planet == {codes.NONDIMENSIONAL}
+        && (dynamics == {codes.SPHERICAL} || dynamics == {codes.SPHERICAL_3D})) {{
         snprintf(err, size, {needs_planet}, dynamics);
         return 0;
     }}
@@ -319,6 +414,13 @@ static int tav_check_levels(char* err, size_t size, long planet, long dynamics, 
         || !tav_check_one_of(err, size, "atmosphere", atmosphere, TAV_ATMOSPHERE_CHOICES,
                              sizeof TAV_ATMOSPHERE_CHOICES / sizeof TAV_ATMOSPHERE_CHOICES[0])) {{
         return 0;
+    }}
+    if (dynamics == {codes.SPHERICAL_3D}) {{
+        if (rotation == 2) {{
+            snprintf(err, size, {level5_rotation}, rotation);
+            return 0;
+        }}
+        return 1;
     }}
     if (dynamics == {codes.SPHERICAL}) {{
         return 1;
@@ -333,6 +435,15 @@ static int tav_check_levels(char* err, size_t size, long planet, long dynamics, 
                  {P.atmosphere.default}L);
         return 0;
     }}
+    return 1;
+}}
+
+/* 1, or 0 with why in err: tavmodel.planet_flight.check_level5_settings (each level-5 setting
+ * in its range and, at dynamics 1-4, its default) */
+static int tav_check_level5(char* err, size_t size, long dynamics, {level5_args})
+{{
+    char v[40];
+{level5_body}
     return 1;
 }}
 
@@ -355,7 +466,16 @@ def _range_macro(p):
 
 def constants_header():
     from tavmodel import _dop853_tableau as T
-    from tavmodel import codes, equations, flight, integrator, planet_flight, planets, spherical
+    from tavmodel import (
+        codes,
+        equations,
+        flight,
+        integrator,
+        planet_flight,
+        planets,
+        spherical,
+        spherical3d,
+    )
     from tavmodel import parameters as P
 
     out = [
@@ -441,6 +561,10 @@ def constants_header():
         hexfloat(spherical.ZETA_0_MAX_OVER_2VO2),
         f"{spherical.ZETA_0_MAX_OVER_2VO2!r}: h_0 at most one radius",
     )
+    out.append("/* --- tavmodel.spherical3d (dynamics 5) --- */")
+    for name in ("THETA_LIMIT", "PHI_LIMIT", "THETA_TRIAL_MAX", "PHI_TRIAL_MAX", "TWO_PI"):
+        value = getattr(spherical3d, name)
+        define(f"TAV_{name}", hexfloat(value), f"{name} = {value!r}")
     rotations = sorted(spherical.ROTATIONS)
     if rotations != list(range(len(rotations))):
         raise RuntimeError(f"spherical.ROTATIONS is not 0..n-1: {rotations}")
@@ -456,6 +580,7 @@ def constants_header():
     define("TAV_DYNAMICS_EQUILIBRIUM", codes.EQUILIBRIUM, "")
     define("TAV_DYNAMICS_POINT_MASS", codes.POINT_MASS, "")
     define("TAV_DYNAMICS_SPHERICAL", codes.SPHERICAL, "planet mode only")
+    define("TAV_DYNAMICS_SPHERICAL_3D", codes.SPHERICAL_3D, "planet mode only")
     out.append(
         "static const long TAV_DYNAMICS_CHOICES[] = {"
         + ", ".join(str(d) for d in sorted(codes.LEVELS))
@@ -478,6 +603,22 @@ def constants_header():
             )
         ),
         "V_0, the circular speed, h_0, the way, the planet",
+    )
+    define(
+        "TAV_LEVEL5_ABOVE_CIRCULAR",
+        c_string(
+            planet_flight.LEVEL5_ABOVE_CIRCULAR.format(
+                V_0="%s", V_max="%.6g", h_0="%s", latitude_0="%s", heading_0="%s", planet="%s"
+            )
+        ),
+        "V_0, the circular speed, h_0, latitude_0, heading_0, the planet",
+    )
+    define(
+        "TAV_LEVEL5_ONLY",
+        c_string(
+            planet_flight.LEVEL5_ONLY.format(name="%s", value="%s", dynamics="%ld", default="%s")
+        ),
+        "the setting's name, its value as repr, the dynamics twice, its default as repr",
     )
     define(
         "TAV_DENSITY_SCALE_NEEDS_PLANET",
@@ -503,7 +644,7 @@ def constants_header():
         + ", ".join(c_string(events[k]) for k in sorted(events))
         + "};"
     )
-    for name in ("orbit", "rest", "ground"):
+    for name in ("orbit", "rest", "ground", "vertical", "off_track"):
         define(f"TAV_EVENT_{name.upper()}", codes.EVENT_CODES[name], f"codes.EVENTS: {name}")
     out.append("")
     out.append("/* --- tavmodel.planets: the FMU's planet = index (0 = non-dimensional) --- */")
@@ -515,6 +656,7 @@ def constants_header():
         "typedef struct {\n    const char* name;\n    double g, R, p0, T, R_s, gamma;\n"
         "    double H, V_H, t_H, upsilon_o, g_ratio; /* Planet's properties */\n"
         "    double rotation_rate; /* sidereal, rad/s (< 0 retrograde) */\n"
+        "    double J2; /* the gravity field's J2 (dynamics 5, gravity = 1) */\n"
         "    double atm_p0, atm_H; /* its IsothermalAtmosphere */\n} TavPlanet;"
     )
     rows = []
@@ -534,6 +676,7 @@ def constants_header():
             p.upsilon_o,
             p.g_ratio,
             p.rotation_rate,
+            p.J2,
             atm.p0,
             atm.H,
         ]

@@ -10,7 +10,14 @@ library only: this file is bundled into the FMU.
 
 from tavfmi.table import ND, Var
 from tavmodel import parameters
-from tavmodel.codes import ATMOSPHERE_NAMES, DYNAMICS_NAMES, EVENTS, PLANETS, ROTATION_NAMES
+from tavmodel.codes import (
+    ATMOSPHERE_NAMES,
+    DYNAMICS_NAMES,
+    EVENTS,
+    GRAVITY_NAMES,
+    PLANETS,
+    ROTATION_NAMES,
+)
 
 DESCRIPTION = (
     "Trans-atmospheric vehicle flight dynamics in the non-dimensional form "
@@ -55,7 +62,9 @@ VARIABLES = [
         "with theta from V.11 fed back into V.6; 3 = point mass (IV.4, IV.5 with "
         "centrifugal relief, IV.9 with the sign fix); 4 = point mass over a spherical "
         "planet, planet mode only (gravity g0 (R/r)^2, centrifugal V^2/r, ground range "
-        "along the surface, with the parameters rotation and atmosphere)",
+        "along the surface, with the parameters rotation and atmosphere); 5 = point mass "
+        "over a rotating spherical planet in three dimensions, planet mode only (the input "
+        "sigma, the parameters latitude_0, longitude_0, heading_0 and gravity)",
     ),
     _parameter(
         "upsilon_0",
@@ -72,7 +81,7 @@ VARIABLES = [
         "parameter",
         "fixed",
         "rad",
-        "initial flight-path angle (dynamics 3 and 4; in 1 and 2 theta is V.11)",
+        "initial flight-path angle (dynamics 3, 4 and 5; in 1 and 2 theta is V.11)",
     ),
     _parameter(
         "mu_0",
@@ -142,7 +151,7 @@ VARIABLES = [
         "parameter",
         "fixed",
         "m",
-        "initial altitude (planet mode, dynamics 3 and 4; in 1 and 2 h follows from V.7)",
+        "initial altitude (planet mode, dynamics 3, 4 and 5; in 1 and 2 h follows from V.7)",
     ),
     _parameter("I_sp", "Real", "parameter", "fixed", "s", "specific impulse (planet mode)"),
     _parameter(
@@ -243,7 +252,7 @@ VARIABLES = [
         "continuous",
         None,
         "m",
-        "altitude in the planet's isothermal atmosphere (planet mode; dynamics 4: geometric "
+        "altitude in the planet's isothermal atmosphere (planet mode; dynamics 4 and 5: geometric "
         "altitude above the mean radius)",
         None,
         None,
@@ -255,7 +264,8 @@ VARIABLES = [
         "continuous",
         None,
         "m",
-        "distance flown (planet mode; dynamics 4: ground range along the surface)",
+        "distance flown (planet mode; dynamics 4: ground range along the surface; 5: downrange "
+        "along the initial great circle)",
         None,
         None,
     ),
@@ -288,7 +298,9 @@ VARIABLES = [
         "discrete",
         None,
         None,
-        "why the flight stopped: 0 flying, 1 orbit, 2 rest, 3 ground",
+        "why the flight stopped: 0 flying, 1 orbit, 2 rest, 3 ground, 4 vertical (dynamics "
+        "5: theta within 1e-3 rad of +-pi/2, where the heading is undefined), 5 off_track "
+        "(dynamics 5: 89.4 degrees off the initial great circle)",
         None,
         None,
     ),
@@ -311,9 +323,10 @@ VARIABLES = [
         "parameter",
         "fixed",
         None,
-        "dynamics 4 in planet mode only (dynamics 1-3 take only 0): 0 = non-rotating "
-        "planet; 1 = rotating planet (its sidereal rate), the flight due east along the "
-        "equator; 2 = rotating planet, the flight due west along the equator",
+        "dynamics 4 and 5 in planet mode only (dynamics 1-3 take only 0): 0 = non-rotating "
+        "planet; 1 = rotating planet (its sidereal rate), at dynamics 4 the flight due east "
+        "along the equator, at 5 the heading sets the direction; 2 = rotating planet, the "
+        "flight due west along the equator (dynamics 4 only)",
     ),
     _parameter(
         "atmosphere",
@@ -321,7 +334,7 @@ VARIABLES = [
         "parameter",
         "fixed",
         None,
-        "dynamics 4 in planet mode only (dynamics 1-3 take only 0): 0 = the planet's "
+        "dynamics 4 and 5 in planet mode only (dynamics 1-3 take only 0): 0 = the planet's "
         "isothermal atmosphere, as in dynamics 1-3; 1 = its standard atmosphere (US 1976 "
         "for Earth, reference atmospheres for Mars, Venus and Titan)",
     ),
@@ -335,6 +348,97 @@ VARIABLES = [
         "planet mode, every dynamics (planet = 0 takes only 1): the atmosphere's density and "
         "pressure over the nominal ones at every altitude, for dispersions; drag and lift are "
         "density_scale times the nominal ones at the same geometric altitude h",
+    ),
+    # -- dynamics 5, appended: no value reference moves ---------------------------------------
+    _parameter(
+        "sigma",
+        "Real",
+        "input",
+        "continuous",
+        "rad",
+        "bank angle, held over each communication step (dynamics 5; the other levels take "
+        "only 0): 0 = lift up in the vertical plane, > 0 = lift turned to the right of the "
+        "velocity (a vehicle flying north turns east)",
+    ),
+    _parameter(
+        "latitude_0",
+        "Real",
+        "parameter",
+        "fixed",
+        "rad",
+        "dynamics 5 (the other levels take only 0): the start's geocentric latitude",
+    ),
+    _parameter(
+        "longitude_0",
+        "Real",
+        "parameter",
+        "fixed",
+        "rad",
+        "dynamics 5 (the other levels take only 0): the start's longitude, east positive",
+    ),
+    _parameter(
+        "heading_0",
+        "Real",
+        "parameter",
+        "fixed",
+        "rad",
+        "dynamics 5 (the other levels take only pi/2): the start's heading, the azimuth of "
+        "the planet-relative velocity clockwise from north (pi/2 = due east)",
+    ),
+    _parameter(
+        "gravity",
+        "Integer",
+        "parameter",
+        "fixed",
+        None,
+        "dynamics 5 (the other levels take only 0): 0 = inverse-square gravity; 1 = with "
+        "the planet's J2 (oblateness)",
+    ),
+    Var(
+        "latitude",
+        "Real",
+        "output",
+        "continuous",
+        None,
+        "rad",
+        "geocentric latitude (dynamics 5; 0 at the other levels)",
+        None,
+        None,
+    ),
+    Var(
+        "longitude",
+        "Real",
+        "output",
+        "continuous",
+        None,
+        "rad",
+        "longitude, east positive, in (-pi, pi] (dynamics 5; 0 at the other levels)",
+        None,
+        None,
+    ),
+    Var(
+        "heading",
+        "Real",
+        "output",
+        "continuous",
+        None,
+        "rad",
+        "heading, the azimuth of the planet-relative velocity clockwise from north, in "
+        "[0, 2 pi) (dynamics 5; 0 at the other levels)",
+        None,
+        None,
+    ),
+    Var(
+        "crossrange",
+        "Real",
+        "output",
+        "continuous",
+        None,
+        "m",
+        "distance from the initial great circle along the surface, positive to the right "
+        "(dynamics 5, where D is the downrange along that circle; 0 at the other levels)",
+        None,
+        None,
     ),
 ]
 
@@ -398,6 +502,7 @@ def _enumerations():
         "event": ("EventType", event),
         "rotation": ("RotationType", _coded("rotation", ROTATION_NAMES)),
         "atmosphere": ("AtmosphereType", _coded("atmosphere", ATMOSPHERE_NAMES)),
+        "gravity": ("GravityType", _coded("gravity", GRAVITY_NAMES)),
     }
 
 

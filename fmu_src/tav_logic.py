@@ -20,12 +20,14 @@ from tavfmi import snapshot
 from tavfmi.table import names
 from tavmodel import parameters as P
 from tavmodel import planets
-from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL
+from tavmodel.codes import DYNAMICS, EVENT_CODES, NONDIMENSIONAL, SPHERICAL, SPHERICAL_3D
 from tavmodel.flight import THETA_WARNING, Flight, IntegrationError, check_inputs
 from tavmodel.planet_flight import (
     DENSITY_SCALE_NEEDS_PLANET,
     LEVEL4_NEEDS_PLANET,
+    LEVEL5_ONLY,
     PlanetFlight,
+    check_level5_settings,
     check_level_settings,
 )
 from tavmodel.scales import mach_from_upsilon
@@ -89,30 +91,41 @@ class TavLogic:
         """Set inputs, ``[(name, value), ...]`` in the order of the FMI call: each checked (a
         refused one logs why and keeps its value), the accepted ones applied to the flight at
         once, with one restart of its integrator."""
-        eta, Lam = self.eta, self.Lambda
+        held = {"eta": self.eta, "Lambda": self.Lambda, "sigma": self.sigma}
         pending = False
         for name, value in pairs:
-            new = (value, Lam) if name == "eta" else (eta, value)
             try:
-                check_inputs(*new)
+                self._check_input(name, value, held)
             except ValueError as e:
                 if pending:  # the inputs before it take effect first, as if set one by one
-                    self._apply_inputs(eta, Lam)
+                    self._apply_inputs(**held)
                     pending = False
-                kept = eta if name == "eta" else Lam
-                self.log_error(f"input refused, keeping {name} = {kept!r}: {e}")
+                self.log_error(f"input refused, keeping {name} = {held[name]!r}: {e}")
                 continue
-            eta, Lam = new
+            held[name] = value
             pending = True
         if pending:
-            self._apply_inputs(eta, Lam)
+            self._apply_inputs(**held)
 
-    def _apply_inputs(self, eta, Lam):
-        self.eta, self.Lambda = eta, Lam
+    def _check_input(self, name, value, held):
+        if name == "sigma":
+            P.sigma.check(value)
+            flight = self.flight
+            if flight is not None and value != 0.0 and self.dynamics != SPHERICAL_3D:
+                raise ValueError(
+                    LEVEL5_ONLY.format(
+                        name="sigma", value=repr(value), dynamics=self.dynamics, default="0.0"
+                    )
+                )
+        else:
+            check_inputs(*(value if n == name else held[n] for n in ("eta", "Lambda")))
+
+    def _apply_inputs(self, eta, Lambda, sigma):
+        self.eta, self.Lambda, self.sigma = eta, Lambda, sigma
         flight = self.flight
         if flight is not None:
             flying = flight.reason is None
-            flight.set_inputs(eta, Lam)
+            flight.set_inputs(eta, Lambda, sigma)
             self._copy_outputs()
             if flying and flight.reason is not None:  # e.g. less lift put a glide below ground
                 self._log_stop_or_warning()
@@ -154,12 +167,16 @@ class TavLogic:
     def _new_flight(self):
         P.planet.check(self.planet)
         P.dynamics.check(self.dynamics)
-        if self.planet == NONDIMENSIONAL and self.dynamics == SPHERICAL:
+        if self.planet == NONDIMENSIONAL and self.dynamics in (SPHERICAL, SPHERICAL_3D):
             raise ValueError(
                 LEVEL4_NEEDS_PLANET.format(value=repr(self.dynamics), choices=list(DYNAMICS))
             )
         # before the mode's own checks, in both modes (the native FMU checks in this order)
         check_level_settings(self.dynamics, self.rotation, self.atmosphere)
+        check_level5_settings(
+            self.dynamics, self.latitude_0, self.longitude_0, self.heading_0, self.gravity,
+            self.sigma,
+        )  # fmt: skip
         if self.planet == NONDIMENSIONAL:
             if P.density_scale.check(self.density_scale) != P.density_scale.default:
                 raise ValueError(
@@ -256,6 +273,8 @@ class TavLogic:
         self.event = EVENT_CODES[f.reason] if f.reason is not None else 0
         if self.planet_mode:  # PlanetFlight's dimensional outputs
             self.Mach, self.V, self.h, self.D, self.q = f.Mach, f.V, f.h, f.D, f.q
+            self.latitude, self.longitude, self.heading = f.latitude, f.longitude, f.heading
+            self.crossrange = f.crossrange
         else:
             self.Mach = f.upsilon * self._mach_per_upsilon
 
@@ -267,6 +286,7 @@ class TavLogic:
             {
                 "eta": self.eta,
                 "Lambda": self.Lambda,
+                "sigma": self.sigma,
                 "t_start": self.t_start,
                 "event_time": self.event_time,
                 "failure": self.failure,
@@ -281,7 +301,7 @@ class TavLogic:
         through tavfmi.snapshot.restore_or_refuse)."""
         for name in PARAMETERS:
             setattr(self, name, s[name])
-        self.eta, self.Lambda = s["eta"], s["Lambda"]
+        self.eta, self.Lambda, self.sigma = s["eta"], s["Lambda"], s["sigma"]
         self.t_start, self.event_time, self.failure = s["t_start"], s["event_time"], s["failure"]
         self.stop_unreported = s["stop_unreported"]
         if s["flight"] is None:

@@ -22,13 +22,16 @@ def add_unit_definitions(root, units):
 
 def add_units_and_ranges(root, variables):
     """FMI 2.0: the unit, min and max of each table variable on its ScalarVariable's type
-    element."""
+    element, and its start value as repr (pythonfmu 0.7 writes %.16g, which does not read
+    back as the same double for every value: pi/2 comes back one ulp off)."""
     by_name = {v.name: v for v in variables}
     for sv in root.find("ModelVariables"):
         v = by_name[sv.get("name")]
         typed = sv[0]
         if v.unit is not None:
             typed.set("unit", v.unit)
+        if typed.get("start") is not None and v.start is not None:
+            typed.set("start", number_text(v.start, v.type))
         for attr in ("min", "max"):
             bound = getattr(v, attr)
             if bound is not None:
@@ -51,14 +54,16 @@ def add_initial_unknowns(root):
 
 
 def add_ranges3(root, variables):
-    """FMI 3.0: the min and max of each table variable as attributes of its element (the
-    variables pythonfmu3 adds beyond the table, such as the independent one, are left as they
-    are)."""
+    """FMI 3.0: the min and max of each table variable as attributes of its element, and its
+    start value as repr (pythonfmu3 writes %.16g, as pythonfmu does); the variables pythonfmu3
+    adds beyond the table, such as the independent one, are left as they are."""
     by_name = {v.name: v for v in variables}
     for sv in root.find("ModelVariables"):
         v = by_name.get(sv.get("name"))
         if v is None:
             continue
+        if sv.get("start") is not None and v.start is not None and v.type == "Real":
+            sv.set("start", number_text(v.start, v.type))
         for attr in ("min", "max"):
             bound = getattr(v, attr)
             if bound is not None:

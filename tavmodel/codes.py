@@ -17,20 +17,19 @@ POINT_MASS = 3
 #: only in the FMUs.
 SPHERICAL = 4
 #: Point mass over a rotating spherical planet in three dimensions, with bank-angle control and
-#: J2 (tavmodel.spherical3d); in Flight and PlanetFlight, not yet in the FMUs.
+#: J2 (tavmodel.spherical3d), planet mode only in the FMUs.
 SPHERICAL_3D = 5
 #: The dynamics codes of the paper's model, in order (the FMUs fly these at planet = 0).
 DYNAMICS = (EQUILIBRIUM_SIMPLE, EQUILIBRIUM, POINT_MASS)
-#: The dynamics codes the FMUs (Python and native) fly.
-LEVELS = DYNAMICS + (SPHERICAL,)
-#: The dynamics codes Flight and PlanetFlight fly.
-FLIGHT_LEVELS = LEVELS + (SPHERICAL_3D,)
+#: The dynamics codes Flight, PlanetFlight and the FMUs (Python and native) fly.
+LEVELS = DYNAMICS + (SPHERICAL, SPHERICAL_3D)
 #: Short names of the dynamics (identifiers: the FMI 3.0 enumeration's item names).
 DYNAMICS_NAMES = {
     EQUILIBRIUM_SIMPLE: "equilibrium",
     EQUILIBRIUM: "equilibrium_theta",
     POINT_MASS: "point_mass",
     SPHERICAL: "spherical",
+    SPHERICAL_3D: "spherical_3d",
 }
 
 #: The `planet` code of the non-dimensional mode (time in tau, no planet).
@@ -40,14 +39,17 @@ PLANETS = {1: "Earth", 2: "Mars", 3: "Venus", 4: "Titan"}
 #: Every valid `planet` code: the non-dimensional mode, then the presets.
 PLANET_MODES = (NONDIMENSIONAL, *PLANETS)
 
-#: Why a flight stopped (the FMU's `event` output; "none" while flying). Dynamics 5 stops too at
-#: its coordinates' singular points: 'vertical' and 'off_track' (tavmodel.spherical3d).
-EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground"}
+#: Why a flight stopped (the FMU's `event` output; "none" while flying); 'vertical' and
+#: 'off_track' are dynamics 5's stops at its coordinates' singular points (tavmodel.spherical3d).
+EVENTS = {0: "none", 1: "orbit", 2: "rest", 3: "ground", 4: "vertical", 5: "off_track"}
 #: Short names of the `rotation` codes (dynamics 4; tavmodel.spherical.ROTATIONS: the sign of
 #: the planet's rate along the flight): the FMI 3.0 enumeration's item names.
 ROTATION_NAMES = {0: "none", 1: "east", 2: "west"}
 #: Short names of the `atmosphere` codes (dynamics 4): the FMI 3.0 enumeration's item names.
 ATMOSPHERE_NAMES = {0: "isothermal", 1: "standard"}
+
+#: Short names of the `gravity` codes (dynamics 5): the FMI 3.0 enumeration's item names.
+GRAVITY_NAMES = {0: "inverse_square", 1: "j2"}
 
 #: The code of each stop reason, the inverse of EVENTS.
 EVENT_CODES = {name: code for code, name in EVENTS.items()}
@@ -60,7 +62,7 @@ __all__ = [
     "EQUILIBRIUM_SIMPLE",
     "EVENTS",
     "EVENT_CODES",
-    "FLIGHT_LEVELS",
+    "GRAVITY_NAMES",
     "LEVELS",
     "NONDIMENSIONAL",
     "PLANETS",

@@ -31,7 +31,6 @@ from .codes import (
     DYNAMICS,
     EQUILIBRIUM,
     EQUILIBRIUM_SIMPLE,
-    FLIGHT_LEVELS,
     LEVELS,
     POINT_MASS,
     SPHERICAL,
@@ -149,14 +148,15 @@ class Flight:
         heading_0: float = HALF_PI,
         j2: float = 0.0,
     ) -> None:
-        checks.one_of("dynamics", dynamics, FLIGHT_LEVELS)
+        checks.one_of("dynamics", dynamics, LEVELS)
         checks.positive("upsilon_o", upsilon_o)
         P.upsilon_o.check(upsilon_o)
         checks.finite("sigma", sigma)
         # -- dynamics 4 and 5: the start and the planet (its orbit speed depends on r, omega) --
         self.sphere = self.frame = None
         self.zeta = None  # altitude h/H, an output of dynamics 4 and 5
-        self.latitude = self.longitude = self.heading = self.Delta_cross = None  # dynamics 5
+        self.Delta_cross = None  # dynamics 5; latitude, longitude, heading: properties
+        self._geographic = None
         if dynamics != SPHERICAL_3D:
             for name, value, default in (
                 ("sigma", sigma, 0.0),
@@ -492,7 +492,7 @@ class Flight:
             theta, self.zeta, lnm = y[1], y[3], y[6]
             vo2 = self.upsilon_o * self.upsilon_o
             self.Delta, self.Delta_cross = vo2 * y[4], -vo2 * y[5]
-            self.latitude, self.longitude, self.heading = self.frame.geographic(y[4], y[5], y[2])
+            self._geographic = None  # computed when read: most steps nobody asks
             mu = min(self.sphere.mu_at(self.zeta, lnm), MU_REPORTED_MAX)
         else:
             v_o = self.upsilon_o
@@ -515,6 +515,30 @@ class Flight:
         self.mu = mu
         self.mass_ratio = math.exp(lnm) if lnm else 1.0
         self.load_factor = load_factor(mu, v, Lam)
+
+    def _geography(self):
+        if self.frame is None:
+            return (None, None, None)
+        if self._geographic is None:
+            y = self.y
+            self._geographic = self.frame.geographic(y[4], y[5], y[2])
+        return self._geographic
+
+    @property
+    def latitude(self) -> Optional[float]:
+        """The geographic latitude [rad] at tau (dynamics 5; None in the others)."""
+        return self._geography()[0]
+
+    @property
+    def longitude(self) -> Optional[float]:
+        """The longitude [rad], east positive, in (-pi, pi] (dynamics 5; None in the others)."""
+        return self._geography()[1]
+
+    @property
+    def heading(self) -> Optional[float]:
+        """The heading [rad] from north, clockwise, in [0, 2 pi) (dynamics 5; None in the
+        others)."""
+        return self._geography()[2]
 
     def theta_is_large(self) -> bool:
         """True once per flight, when the equilibrium theta (dynamics 1, 2) first leaves the
@@ -549,4 +573,4 @@ class Flight:
         self._set_outputs()
 
 
-__all__ = ["DYNAMICS", "FLIGHT_LEVELS", "LEVELS", "Flight", "IntegrationError", "check_inputs"]
+__all__ = ["DYNAMICS", "LEVELS", "Flight", "IntegrationError", "check_inputs"]

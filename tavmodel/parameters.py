@@ -128,7 +128,7 @@ eta = Parameter("eta", 0.0, 0.0, 100.0)
 Lambda = Parameter("Lambda", 2.0, 1e-6, 100.0)
 
 # -- the parameters of every mode ---------------------------------------------------------------
-#: The dynamics (tavmodel.codes.LEVELS; dynamics 4 in planet mode only).
+#: The dynamics (tavmodel.codes.LEVELS; dynamics 4 and 5 in planet mode only).
 dynamics = _code("dynamics", codes.EQUILIBRIUM_SIMPLE, codes.LEVELS)
 #: Initial flight-path angle [rad] (dynamics 3): beyond the vertical there is no angle.
 theta_0 = Parameter("theta_0", 0.0, -math.pi / 2, math.pi / 2)
@@ -248,12 +248,17 @@ PARAMETERS = {
         rotation,
         atmosphere,
         density_scale,
+        sigma,
+        latitude_0,
+        longitude_0,
+        heading_0,
+        gravity,
     )
 }
 
 
-#: The inputs and parameters of dynamics 5, in Flight and PlanetFlight (not yet FMU variables).
-LEVEL5_PARAMETERS = {p.name: p for p in (sigma, latitude_0, longitude_0, heading_0, gravity)}
+#: The inputs and parameters of dynamics 5 (the other levels take only their defaults).
+LEVEL5_PARAMETERS = {p.name: p for p in (latitude_0, longitude_0, heading_0, gravity, sigma)}
 
 
 def check_inputs(eta: float, Lambda: float) -> None:
@@ -276,5 +281,4 @@ __all__ = [
     "Parameter",
     "check_inputs",
     *PARAMETERS,
-    *LEVEL5_PARAMETERS,
 ]

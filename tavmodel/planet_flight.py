@@ -22,7 +22,7 @@ from typing import Any, Dict, Optional, Union
 
 from . import checks, planets, spherical, spherical3d
 from . import parameters as P
-from .codes import FLIGHT_LEVELS, POINT_MASS, SPHERICAL, SPHERICAL_3D
+from .codes import POINT_MASS, SPHERICAL, SPHERICAL_3D
 from .flight import Flight
 from .parameters import check_inputs
 from .planets import Planet
@@ -37,18 +37,18 @@ P_FLOOR = 1e-300
 #: The refusal of a level-4 setting at dynamics 1-3 (the native FMU's generator writes it as
 #: a C format: name, then value, dynamics, dynamics and default as integers).
 LEVEL4_ONLY = (
-    "{name} = {value} is valid only at dynamics 4 (dynamics = {dynamics} flies a "
+    "{name} = {value} is valid only at dynamics 4 and 5 (dynamics = {dynamics} flies a "
     "non-rotating planet in its isothermal atmosphere); the valid value at dynamics "
     "{dynamics} is {default}"
 )
 
 
-#: The refusal of dynamics 4 in the non-dimensional mode (planet = 0): value the dynamics, choices
-#: the list of the dynamics valid there (the FMUs' logic raises it; the native FMU's generator
-#: writes it as a C format).
+#: The refusal of dynamics 4 or 5 in the non-dimensional mode (planet = 0): value the dynamics,
+#: choices the list of the dynamics valid there (the FMUs' logic raises it; the native FMU's
+#: generator writes it as a C format).
 LEVEL4_NEEDS_PLANET = (
-    "dynamics = {value} needs a planet: level 4 flies over a spherical planet, in planet "
-    "mode only (planet = 1-4); the valid dynamics at planet = 0 are {choices}"
+    "dynamics = {value} needs a planet: levels 4 and 5 fly over a spherical planet, in "
+    "planet mode only (planet = 1-4); the valid dynamics at planet = 0 are {choices}"
 )
 
 
@@ -72,19 +72,21 @@ LEVEL4_ABOVE_CIRCULAR = (
 #: How each `rotation` code flies, as the refusal above says it.
 ROTATION_WAYS = ("on the non-rotating planet", "flying due east", "flying due west")
 
-#: The refusal of a level-5 setting at dynamics 1-4.
+#: The refusal of a level-5 setting at dynamics 1-4 (the native FMU's generator writes it as a C
+#: format: name, value as repr, dynamics, dynamics, default as repr).
 LEVEL5_ONLY = (
     "{name} = {value} is valid only at dynamics 5 (dynamics = {dynamics} flies in the "
     "equatorial plane, lift up, with inverse-square gravity); the valid value at dynamics "
     "{dynamics} is {default}"
 )
-#: The refusal of rotation = 2 at dynamics 5, where the heading sets the direction.
+#: The refusal of rotation = 2 at dynamics 5, where the heading sets the direction (a C format
+#: too: value as an integer).
 LEVEL5_ROTATION = (
     "rotation = {value} is not valid at dynamics 5, where heading_0 sets the direction of "
     "flight: the valid values there are [0, 1] (0 non-rotating, 1 the planet's sidereal rate)"
 )
 #: The refusal of a level-5 start at or above the circular speed (V_0, h_0 as repr, V_max in
-#: m/s to 6 digits, latitude_0 and heading_0 as repr, planet the planet's name).
+#: m/s to 6 digits, latitude_0 and heading_0 as repr, planet the planet's name; a C format too).
 LEVEL5_ABOVE_CIRCULAR = (
     "V_0 = {V_0} m/s is outside the valid range (0, {V_max}) m/s at h_0 = {h_0} m, "
     "latitude_0 = {latitude_0} rad, heading_0 = {heading_0} rad: at or above {planet}'s "
@@ -99,7 +101,7 @@ def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
     Levels 1-3 fly a non-rotating planet in its isothermal atmosphere: a setting they would
     ignore is refused (an importer sets every parameter; silence would mislead). The FMUs'
     non-dimensional mode checks the same (it flies levels 1-3 only)."""
-    checks.one_of("dynamics", dynamics, FLIGHT_LEVELS)
+    P.dynamics.check(dynamics)
     P.rotation.check(rotation)
     P.atmosphere.check(atmosphere)
     if dynamics == SPHERICAL_3D:
@@ -114,6 +116,27 @@ def check_level_settings(dynamics: int, rotation: int, atmosphere: int) -> None:
                         name=p.name, value=value, dynamics=dynamics, default=p.default
                     )
                 )
+
+
+def check_level5_settings(
+    dynamics: int,
+    latitude_0: float,
+    longitude_0: float,
+    heading_0: float,
+    gravity: int,
+    sigma: float,
+) -> None:
+    """Raise ValueError unless each level-5 setting is in its range and, at dynamics 1-4, its
+    default (checked in this order; the FMUs check the same in both modes)."""
+    values = (latitude_0, longitude_0, heading_0, gravity, sigma)
+    for (name, p), value in zip(P.LEVEL5_PARAMETERS.items(), values):
+        p.check(value)
+        if dynamics != SPHERICAL_3D and value != p.default:
+            raise ValueError(
+                LEVEL5_ONLY.format(
+                    name=name, value=repr(value), dynamics=dynamics, default=repr(p.default)
+                )
+            )
 
 
 class PlanetFlight:
@@ -185,10 +208,10 @@ class PlanetFlight:
         Dynamics 4: V planet-relative, h = zeta H geometric above the mean radius, D the ground
         range along the surface, q = rho V^2/2 = mu v^2 g m/(C_D S), Mach = V/a(h) of the
         atmosphere in use. Dynamics 5: as 4, D the downrange along the initial great circle.
-    latitude, longitude, heading, crossrange : float or None
+    latitude, longitude, heading, crossrange : float
         Dynamics 5: geocentric latitude, longitude (-pi, pi], heading [0, 2 pi) [rad] and the
         distance off the initial great circle [m] along the surface, positive to the right;
-        None in the others.
+        0 at the other levels (as the FMU's outputs).
     upsilon, theta, mu, Delta, mass_ratio, load_factor, tau : float
         The non-dimensional outputs of :class:`~tavmodel.flight.Flight` at t.
     zeta : float or None
@@ -227,9 +250,12 @@ class PlanetFlight:
         "rotation",
         "atmosphere",
         "density_scale",
+        "latitude_0",
+        "longitude_0",
+        "heading_0",
+        "gravity",
+        "sigma",
     )
-    #: The arguments of dynamics 5 (not yet the FMUs' variables).
-    LEVEL5_PARAMETERS = ("latitude_0", "longitude_0", "heading_0", "gravity", "sigma")
     #: The arguments the scales need, checked first, in this order.
     SCALE_ARGUMENTS = ("ballistic_coefficient", "V_0", "I_sp", "V_rest")
 
@@ -257,22 +283,7 @@ class PlanetFlight:
     ) -> None:
         body = planet if isinstance(planet, Planet) else planets.get(planet)
         check_level_settings(dynamics, rotation, atmosphere)
-        level5 = dict(
-            latitude_0=latitude_0,
-            longitude_0=longitude_0,
-            heading_0=heading_0,
-            gravity=gravity,
-            sigma=sigma,
-        )
-        for name, value in level5.items():
-            p = P.LEVEL5_PARAMETERS[name]
-            p.check(value)
-            if dynamics != SPHERICAL_3D and value != p.default:
-                raise ValueError(
-                    LEVEL5_ONLY.format(
-                        name=name, value=repr(value), dynamics=dynamics, default=repr(p.default)
-                    )
-                )
+        check_level5_settings(dynamics, latitude_0, longitude_0, heading_0, gravity, sigma)
         for name, value in zip(self.SCALE_ARGUMENTS, (ballistic_coefficient, V_0, I_sp, V_rest)):
             P.PARAMETERS[name].check(value)
         P.density_scale.check(density_scale)
@@ -423,6 +434,22 @@ class PlanetFlight:
         self._set_outputs()
 
     @property
+    def latitude(self) -> float:
+        """The geocentric latitude [rad] (dynamics 5; 0 in the others)."""
+        return self.flight.latitude if self.flight.frame is not None else 0.0
+
+    @property
+    def longitude(self) -> float:
+        """The longitude [rad], east positive, in (-pi, pi] (dynamics 5; 0 in the others)."""
+        return self.flight.longitude if self.flight.frame is not None else 0.0
+
+    @property
+    def heading(self) -> float:
+        """The heading [rad] from north, clockwise, in [0, 2 pi) (dynamics 5; 0 in the
+        others)."""
+        return self.flight.heading if self.flight.frame is not None else 0.0
+
+    @property
     def sigma(self) -> float:
         """The bank angle held now [rad]."""
         return self.flight.sigma
@@ -456,9 +483,9 @@ class PlanetFlight:
         self.Delta, self.mass_ratio, self.load_factor = f.Delta, f.mass_ratio, f.load_factor
         self.tau, self.reason, self.theta_warned = f.tau, f.reason, f.theta_warned
         self.zeta = f.zeta
-        self.latitude, self.longitude, self.heading = f.latitude, f.longitude, f.heading
         s = self.scales
-        self.crossrange = None if f.Delta_cross is None else 2.0 * s.H * f.Delta_cross
+        # levels 1-4: 0, as the FMU's outputs
+        self.crossrange = 0.0 if f.Delta_cross is None else 2.0 * s.H * f.Delta_cross
         if self.sphere is not None:  # dynamics 4, 5: geometric altitude, ground range, rho V^2/2
             self.V, self.t = f.upsilon * s.V_H, f.tau * s.t_H
             self.h, self.D = max(f.zeta * s.H, 0.0), 2.0 * s.H * f.Delta
@@ -499,5 +526,6 @@ __all__ = [
     "ROTATION_WAYS",
     "P_FLOOR",
     "PlanetFlight",
+    "check_level5_settings",
     "check_level_settings",
 ]

@@ -58,12 +58,17 @@ from .integrator import Event
 from .spherical import ZETA_TRIAL_MIN, MuAt, Sphere, check_sphere_and_altitude
 
 TWO_PI = 2.0 * math.pi
+INFS = (inf, -inf)
 #: |theta| at which a flight stops ('vertical'): within 1e-3 rad (0.06 degree) of the vertical
 #: the heading's rate grows as 1/cos(theta) and is undefined at the vertical itself.
 THETA_LIMIT = math.pi / 2 - 1e-3
 #: |phi| (the crossrange angle) at which a flight stops ('off_track'): 89.4 degrees off the
 #: initial great circle, near the track frame's poles, where dlam/dtau grows as 1/cos(phi).
 PHI_LIMIT = math.pi / 2 - 1e-2
+#: A trial stage may step a little past the singular points the events stop the flight at;
+#: beyond these it is rejected (the rates divide by cos(theta) and cos(phi)).
+THETA_TRIAL_MAX = THETA_LIMIT + 0.5e-3
+PHI_TRIAL_MAX = PHI_LIMIT + 0.5e-2
 
 
 def point_mass_rates_3d(
@@ -260,8 +265,7 @@ def flight_rhs_3d(
     inf7 = [inf] * 7
     rates = point_mass_rates_3d
     kx, ky, kz = axis
-    # a trial stage may step a little past the singular points, the events stop the flight at
-    theta_max, phi_max = THETA_LIMIT + 0.5e-3, PHI_LIMIT + 0.5e-2
+    theta_max, phi_max = THETA_TRIAL_MAX, PHI_TRIAL_MAX
     zeta_min = ZETA_TRIAL_MIN
 
     def set_inputs(eta_new, Lambda_new, sigma_new):
@@ -306,7 +310,9 @@ def flight_events_3d(
     kx, ky, kz = axis
 
     def orbit(y):
-        if not 1.0 + y[3] / (2.0 * upsilon_o * upsilon_o) > 0.0:
+        # below the centre, or an angle that has no sine (a stage the solver rejects anyway;
+        # an importer's Model Exchange state there is refused before the events are asked)
+        if not 1.0 + y[3] / (2.0 * upsilon_o * upsilon_o) > 0.0 or y[2] in INFS or y[4] in INFS:
             return -inf
         return y[0] - upsilon_circular_3d(y[3], y[4], y[5], y[2], upsilon_o, omega, kx, ky, kz)
 

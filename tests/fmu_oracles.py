@@ -21,7 +21,7 @@ from tavmodel import closed_forms as cf
 from tavmodel import planets
 
 V_O = 19.4  # the FMU's default upsilon_o (interface.py)
-EVENT_CODES = {"orbit": 1, "rest": 2, "ground": 3}
+EVENT_CODES = {"orbit": 1, "rest": 2, "ground": 3, "vertical": 4, "off_track": 5}
 
 
 def simulate(fmu, stop, dt=0.1, inputs=None, early_return=False, start_time=None, **start):
@@ -437,7 +437,11 @@ BAD_PARAMETERS = [
     ("upsilon_rest", 0.0),
     ("upsilon_rest", 12.0),
     ("dynamics", 0),
-    ("dynamics", 5),
+    ("dynamics", 6),
+    ("latitude_0", 2.0),
+    ("heading_0", 6.3),
+    ("longitude_0", math.nan),
+    ("gravity", 2),
     ("planet", 5),
     ("planet", -1),
     ("Lambda", 0.0),
@@ -452,6 +456,7 @@ BAD_PLANET_PARAMETERS = [
     dict(planet=2, ballistic_coefficient=0.0),
     dict(planet=1, I_sp=0.0),
     dict(planet=1, dynamics=3, h_0=-5.0),
+    dict(planet=1, dynamics=5, V_0=8500.0),
 ]
 
 BAD_INPUTS = [
@@ -463,6 +468,8 @@ BAD_INPUTS = [
     ("eta", math.nan),
     ("eta", -math.inf),
     ("eta", 1e9),
+    ("sigma", math.nan),
+    ("sigma", math.inf),
 ]
 
 # -- FMU state replay (test_fmu_hosts.py, test_fmi3.py) ---------------------------------------

@@ -236,3 +236,111 @@ def test_the_flight_mirrored_in_the_equator_is_the_mirror_flight(planet):
         mirrored = (math.pi - a.heading) % (2 * math.pi)
         assert abs((b.heading - mirrored + math.pi) % (2 * math.pi) - math.pi) < 1e-8
     assert abs(a.latitude - 0.6) > 0.05 and abs(a.crossrange) > 1e4  # it went somewhere
+
+
+@pytest.mark.parametrize(
+    "planet, h_0, lat, head, sigma",
+    [
+        ("Earth", 80e3, 0.5, 1.0, 0.6),
+        ("Mars", 60e3, -1.2, 5.0, -0.9),
+        ("Titan", 400e3, 1.4, 0.2, 0.3),
+    ],
+)
+def test_the_crossrange_and_downrange_are_the_spherical_trigonometry_of_the_track(
+    planet, h_0, lat, head, sigma
+):
+    """The outputs' geometry against the navigator's formulas on the sphere, from the start and
+    the reported latitude and longitude alone: the cross-track distance asin(sin d sin(b -
+    heading_0)) R (d the angle from the start, b the initial bearing to the point) is the
+    crossrange, and acos(cos d / cos(crossrange/R)) R the downrange D (below half a turn).
+    Both to 1e-9 R: the formulas and the track frame round differently."""
+    body = planets.get(planet)
+    f = PlanetFlight(
+        planet, dynamics=5, V_0=0.85 * body.upsilon_o * body.V_H, h_0=h_0, theta_0=0.0,
+        Lambda=1.0, sigma=sigma, latitude_0=lat, heading_0=head, longitude_0=0.4, rotation=1,
+        gravity=1,
+    )  # fmt: skip
+    lat0, lon0, R = lat, 0.4, body.R
+    checked = 0
+    for t in range(20, 2000, 20):
+        if f.advance(float(t)) is not None:
+            break
+        la, dlon = f.latitude, f.longitude - lon0
+        d = math.acos(
+            max(
+                -1.0,
+                min(
+                    1.0,
+                    math.sin(lat0) * math.sin(la) + math.cos(lat0) * math.cos(la) * math.cos(dlon),
+                ),
+            )
+        )
+        b = math.atan2(
+            math.sin(dlon) * math.cos(la),
+            math.cos(lat0) * math.sin(la) - math.sin(lat0) * math.cos(la) * math.cos(dlon),
+        )
+        xt = math.asin(math.sin(d) * math.sin(b - head))
+        assert f.crossrange == pytest.approx(xt * R, abs=1e-9 * R), t
+        if d < 3.0:
+            at = math.acos(max(-1.0, min(1.0, math.cos(d) / math.cos(xt))))
+            assert f.D == pytest.approx(at * R, abs=1e-9 * R), t
+        checked += 1
+    assert checked > 5 and abs(f.crossrange) > 1e4  # banked: off the great circle
+
+
+# -- what latitude, heading and J2 cost (docs/fidelity.md, "Latitude, heading and J2") ---------
+
+GLIDES = {  # the glides of tav fidelity's examples, in the standard atmosphere, to 1 km/s
+    "Earth": dict(V_0=6000.0, h_0=80e3),
+    "Mars": dict(V_0=3200.0, h_0=50e3),
+}
+#: (latitude_0, heading_0) of the off-equator starts
+STARTS = [(0.5, math.pi / 2), (1.0, math.pi / 2), (0.5, math.pi / 4), (-0.7, 2.5), (0.3, 4.0)]
+STARTS += [(1.3, 1.0), (0.0, 0.0), (0.8, 0.0)]
+
+
+def _glide_time(planet, **kw):
+    f = PlanetFlight(
+        planet, dynamics=5, theta_0=0.0, ballistic_coefficient=300.0, V_rest=1000.0,
+        Lambda=0.5, atmosphere=1, **GLIDES[planet], **kw,
+    )  # fmt: skip
+    assert f.advance(3000.0) == "rest"
+    return f.t
+
+
+@pytest.mark.parametrize("planet, tolerance", [("Earth", 0.7), ("Mars", 5.5)])
+def test_the_rotation_costs_the_eastward_share_of_the_due_east_or_west_cost(planet, tolerance):
+    """The rule of thumb: off the equator, the rotation changes the glide's time by x times the
+    due-east change (x > 0) or |x| times the due-west one (x < 0), x = cos(latitude)
+    sin(heading) the share of the planet's turn along the flight; measured within 0.7 points
+    (percent of the time) on Earth and 5.5 on Mars (whose due-east change, +39 %, is far from
+    linear), and a flight due north or south at low latitude still gains the transport term
+    (+0.5 % Earth, +1 % Mars): within the same tolerances."""
+    still = _glide_time(planet, rotation=0)
+    east = _glide_time(planet, rotation=1) / still - 1
+    west = _glide_time(planet, rotation=1, heading_0=3 * math.pi / 2) / still - 1
+    assert east > 0.1 and west < -0.07  # the rotation matters on both glides
+    for lat, head in STARTS:
+        x = math.cos(lat) * math.sin(head)
+        rule = x * east if x > 0 else -x * west
+        got = _glide_time(planet, rotation=1, latitude_0=lat, heading_0=head) / still - 1
+        assert abs(100 * (got - rule)) < tolerance, (lat, head, got, rule)
+
+
+@pytest.mark.parametrize("planet", ["Earth", "Mars"])
+def test_j2_costs_its_change_of_the_surface_gravity_amplified_near_orbit(planet):
+    """The rule of thumb: J2 changes the surface gravity at latitude phi by 1.5 J2 (1 - 3
+    sin^2 phi) (stronger at the equator, weaker toward the poles), and the glide's time by
+    about -k times that, k between 1 and 1/(1 - V_0^2/(g R)) (the weight net of the centrifugal
+    relief, at the start): measured k = 1.3-1.4 on Earth (bound 2.4), 2.0-2.2 on Mars (bound
+    5.3), on flights due east from the equator to 69 degrees."""
+    body = planets.get(planet)
+    bound = 1.0 / (1.0 - GLIDES[planet]["V_0"] ** 2 / (body.g * body.R))
+    for lat in (0.0, 0.3, 1.0, 1.2):
+        dg = 1.5 * body.J2 * (1.0 - 3.0 * math.sin(lat) ** 2)
+        if abs(dg) < 0.3 * 1.5 * body.J2:
+            continue  # near sin^2 = 1/3 the change is the latitude drift's, not the rule's
+        a = _glide_time(planet, latitude_0=lat)
+        b = _glide_time(planet, latitude_0=lat, gravity=1)
+        k = -(b / a - 1) / dg
+        assert 1.0 < k < bound, (lat, k, bound)

@@ -80,11 +80,18 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
         if t.tag == "EnumerationType"
     }
     expected_items = {
-        "dynamics": {1: "equilibrium", 2: "equilibrium_theta", 3: "point_mass", 4: "spherical"},
+        "dynamics": {
+            1: "equilibrium",
+            2: "equilibrium_theta",
+            3: "point_mass",
+            4: "spherical",
+            5: "spherical_3d",
+        },
         "planet": {0: "nondimensional", **{i: p.name for i, p in planets.BY_INDEX.items()}},
         "event": dict(interface.EVENTS),
         "rotation": {0: "none", 1: "east", 2: "west"},
         "atmosphere": {0: "isothermal", 1: "standard"},
+        "gravity": {0: "inverse_square", 1: "j2"},
     }
     assert expected_items["planet"] == {
         0: "nondimensional",

@@ -68,7 +68,10 @@ def test_min_and_max_are_the_ends_of_the_model_ranges(declared):
         if p.choices is not None:
             assert (lo, hi) == (min(p.choices), max(p.choices)), name
             continue
-        assert lo == p.low, name  # every range here has a finite low end
+        if lo is None:  # sigma: any finite angle, no end declared
+            assert p.low == -math.inf, name
+        else:
+            assert lo == p.low, name
         if hi is not None:
             assert hi == p.high, name
         elif math.isfinite(p.high):
@@ -157,6 +160,7 @@ def test_codes_enumerations_and_version(declared):
     assert items["EventType"] == codes.EVENTS
     assert items["RotationType"] == codes.ROTATION_NAMES
     assert items["AtmosphereType"] == codes.ATMOSPHERE_NAMES
+    assert items["GravityType"] == codes.GRAVITY_NAMES
     assert sorted(items["DynamicsType"]) == sorted(P.dynamics.choices) == list(codes.LEVELS)
 
 

@@ -173,15 +173,25 @@ REFUSALS = [  # (parameters, what the one error line says)
     (dict(planet=1, dynamics=4, atmosphere=2), "atmosphere = 2 is not one of [0, 1]"),
     (
         dict(planet=0, dynamics=4),
-        "dynamics = 4 needs a planet: level 4 flies over a spherical planet, in planet mode only",
+        "dynamics = 4 needs a planet: levels 4 and 5 fly over a spherical planet, in planet mode "
+        "only",
     ),
     (
         dict(planet=1, dynamics=3, rotation=1),
-        "rotation = 1 is valid only at dynamics 4 (dynamics "
+        "rotation = 1 is valid only at dynamics 4 and 5 (dynamics "
         "= 3 flies a non-rotating planet in its isothermal "
         "atmosphere); the valid value at dynamics 3 is 0",
     ),
     (dict(planet=0, dynamics=1, atmosphere=1), "atmosphere = 1 is valid only at dynamics 4"),
+    (dict(planet=0, dynamics=5), "dynamics = 5 needs a planet: levels 4 and 5 fly over"),
+    (dict(planet=1, dynamics=5, rotation=2), "rotation = 2 is not valid at dynamics 5"),
+    (dict(planet=2, dynamics=4, latitude_0=0.3), "latitude_0 = 0.3 is valid only at dynamics 5"),
+    (dict(planet=0, dynamics=2, gravity=1), "gravity = 1 is valid only at dynamics 5"),
+    (dict(planet=3, dynamics=3, sigma=0.2), "sigma = 0.2 is valid only at dynamics 5"),
+    (
+        dict(planet=1, dynamics=5, V_0=7920.0, h_0=0.0, heading_0=0.0),
+        "V_0 = 7920.0 m/s is outside the valid range (0, 7904.45) m/s at h_0 = 0.0 m",
+    ),
     (
         dict(planet=2, dynamics=4, V_0=3400.0, h_0=80000.0, rotation=1),
         "V_0 = 3400.0 m/s is outside the valid range (0, ",

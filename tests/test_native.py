@@ -179,16 +179,16 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
     svs = list(root.find("ModelVariables"))
     index = {sv.get("name"): i for i, sv in enumerate(svs, start=1)}
     by_vr = {int(sv.get("valueReference")): sv.get("name") for sv in svs}
-    states = ["x_upsilon", "x_theta", "x_ln_mu", "x_Delta", "x_ln_mass_ratio"]
+    states = ["x_upsilon", "x_theta", "x_ln_mu", "x_Delta", "x_ln_mass_ratio", "x_psi", "x_phi"]
     first = len(interface.VARIABLES) + 1  # after the table (and FMI 3.0's time)
-    assert [nat[s][0] for s in states] == list(range(first, first + 5))
+    assert [nat[s][0] for s in states] == list(range(first, first + 7))
     for s in states:
         typed = svs[index[s] - 1]
         typed = typed[0] if fmi == 2 else typed
         assert nat[s][2:4] == ("local", "continuous") and float(typed.get("nominal")) == 1.0
     structure = root.find("ModelStructure")
     if fmi == 2:
-        assert root.get("numberOfEventIndicators") == "3"
+        assert root.get("numberOfEventIndicators") == "5"
         ders = [svs[int(u.get("index")) - 1] for u in structure.find("Derivatives")]
         assert [svs[int(d[0].get("derivative")) - 1].get("name") for d in ders] == states
         initial = [
@@ -202,7 +202,7 @@ def test_model_exchange_variables_states_derivatives_indicators(native, fmi):
         assert [by_vr[int(d.get("derivative"))] for d in ders] == states
         assert [
             by_vr[int(u.get("valueReference"))] for u in structure.findall("EventIndicator")
-        ] == ["z_orbit", "z_rest", "z_ground"]
+        ] == ["z_orbit", "z_rest", "z_ground", "z_vertical", "z_off_track"]
         initial = [by_vr[int(u.get("valueReference"))] for u in structure.findall("InitialUnknown")]
     assert [d.get("name") for d in ders] == [f"der({s})" for s in states]
     assert set(states) | {f"der({s})" for s in states} <= set(initial)
@@ -582,7 +582,7 @@ def test_dynamics_4_is_flown_natively_where_the_pythonfmu_fmu_flies_it(
             assert status == ERROR
             (msg,) = s.errors()
             assert msg == (
-                "initialisation failed: dynamics = 4 needs a planet: level 4 flies over a "
+                "initialisation failed: dynamics = 4 needs a planet: levels 4 and 5 fly over a "
                 "spherical planet, in planet mode only (planet = 1-4); the valid dynamics at "
                 f"planet = 0 are {list(codes.DYNAMICS)}"
             ), msg

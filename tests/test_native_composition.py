@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tavmodel import atmosphere, equations, scales, spherical
-from tavmodel.codes import SPHERICAL
+from tavmodel import atmosphere, equations, scales, spherical, spherical3d
+from tavmodel.codes import SPHERICAL, SPHERICAL_3D
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "fmu_src"))
@@ -33,11 +33,12 @@ import interface  # noqa: E402
 from tav_logic import TavLogic  # noqa: E402
 
 ULPS = 2
-NMAX, EVMAX = 5, 3
+NMAX, EVMAX = 7, 5
 SEED = 20261216
 STATES_PER_FLIGHT = 60
 N_STATES = 100_000  # random states, over all flights (each: rhs, events, outputs)
 N_STATES_LEVEL4 = 30_000  # the same at dynamics 4 (some 500 flights)
+N_STATES_LEVEL5 = 24_000  # the same at dynamics 5 (some 400 flights)
 
 
 # -- the C library ---------------------------------------------------------------------------------
@@ -114,6 +115,11 @@ def _python_of(c_name):
         return lambda *a: getattr(spherical, name)(*a)[int(i)]
     if c_name.startswith("sph_"):
         return getattr(spherical, c_name[4:])
+    if c_name.startswith("s3d_") and c_name.endswith("]"):
+        name, i = c_name[4:-1].split("[")
+        return lambda *a: getattr(spherical3d, name)(*a)[int(i)]
+    if c_name.startswith("s3d_"):
+        return getattr(spherical3d, c_name[4:])
     if c_name == "atm_pressure":
         return lambda p0, H, h: iso.pressure(types.SimpleNamespace(p0=p0, H=H), h)
     if c_name == "atm_altitude_from_pressure":
@@ -271,7 +277,7 @@ class Logic(TavLogic):
 PLAUSIBLE = {  # name: a draw of a plausible value (valid or not: the checks decide)
     "eta": lambda r: r.choice([0.0, r.uniform(0, 2), r.uniform(0, 120)]),
     "Lambda": lambda r: 10 ** r.uniform(-7, 2.1),
-    "dynamics": lambda r: r.choice([1, 2, 3] * 5 + [0, 4]),
+    "dynamics": lambda r: r.choice([1, 2, 3] * 5 + [0, 4, 5, 6]),
     "upsilon_0": lambda r: r.uniform(0, 25),
     "theta_0": lambda r: r.uniform(-1.8, 1.8),
     "mu_0": lambda r: 10 ** r.uniform(-6, 1),
@@ -290,6 +296,13 @@ PLAUSIBLE = {  # name: a draw of a plausible value (valid or not: the checks dec
     "rotation": lambda r: r.choice([0] * 6 + [1, 2, 3, -1]),
     "atmosphere": lambda r: r.choice([0] * 6 + [1, 2, -1]),
     "density_scale": lambda r: r.choice([1.0] * 4 + [r.uniform(0.05, 3.0), r.uniform(8, 12)]),
+    "sigma": lambda r: r.choice([0.0] * 4 + [r.uniform(-3.5, 3.5), r.uniform(-20, 20)]),
+    "latitude_0": lambda r: r.choice(
+        [0.0] * 4 + [r.uniform(-1.6, 1.6), r.choice([-1, 1]) * 1.5707963267948966]
+    ),
+    "longitude_0": lambda r: r.choice([0.0] * 4 + [r.uniform(-7, 7)]),
+    "heading_0": lambda r: r.choice([1.5707963267948966] * 4 + [r.uniform(-0.1, 6.4), 0.0]),
+    "gravity": lambda r: r.choice([0] * 6 + [1, 2, -1]),
 }
 ODD = [math.nan, math.inf, -math.inf, 0.0, -1.0, 1e300, 5e-324]
 
@@ -323,6 +336,26 @@ def level4_parameters(rng):
     out["eta"] = rng.choice([0.0, 0.0, rng.uniform(0, 2)])
     out["ballistic_coefficient"] = 10 ** rng.uniform(1, 4)
     out["V_rest"] = 10 ** rng.uniform(0, 3)
+    return out
+
+
+def level5_parameters(rng):
+    """Random planet-mode parameters at dynamics 5 (valid or not: the checks decide): level
+    4's draw, any latitude, longitude and heading (now and then at a pole, on an end of a
+    range or beyond), a bank, J2 on and off, rotation 0 and 1 (2 refused)."""
+    out = level4_parameters(rng)
+    out.update(dynamics=SPHERICAL_3D)
+    out["rotation"] = rng.choice([0, 1, 0, 1, 2])
+    out["latitude_0"] = (
+        rng.uniform(-1.5707963267948966, 1.5707963267948966)
+        if rng.random() < 0.9
+        else rng.choice([1.5707963267948966, -1.5707963267948966, 1.6])
+    )
+    out["longitude_0"] = rng.uniform(-7.0, 7.0)
+    out["heading_0"] = rng.uniform(0.0, 6.2832) if rng.random() < 0.95 else 6.283185307179586
+    out["gravity"] = rng.choice([0, 1, 1, 2])
+    out["sigma"] = rng.uniform(-3.2, 3.2) if rng.random() < 0.95 else rng.choice(ODD)
+    out["theta_0"] = rng.uniform(-0.3, 0.3) if rng.random() < 0.95 else rng.uniform(-1.6, 1.6)
     return out
 
 
@@ -360,7 +393,7 @@ def new_pair(lib, params, start_time=0.0):
     logic = Logic()
     for name, value in params.items():
         lib.tn_set(T, VR[name], float(value))
-        if name in ("eta", "Lambda"):
+        if name in ("eta", "Lambda", "sigma"):
             logic.set_inputs([(name, value)])
         else:
             setattr(logic, name, value)
@@ -390,7 +423,7 @@ def random_states(rng, logic, n, trial=True):
             lnmu = 701.0 if rng.random() < 0.01 else rng.uniform(-60, 15)
             if not trial and f.mu_ground is not None:  # the ground stops it: p <= p0
                 lnmu = min(lnmu, math.log(f.mu_ground) - lnm)
-            rows[k] = [v, rng.uniform(-3.5, 3.5), lnmu, rng.uniform(0, 1e4), lnm]
+            rows[k, :5] = [v, rng.uniform(-3.5, 3.5), lnmu, rng.uniform(0, 1e4), lnm]
         elif f.dynamics == SPHERICAL:  # zeta: below the trial floor, in and above the tables
             zeta_max = 2.0 * v_o * v_o
             z = rng.random()
@@ -401,7 +434,25 @@ def random_states(rng, logic, n, trial=True):
             else:
                 zeta = rng.uniform(-3.0 if z < 0.05 else -1.0, 60 if z < 0.8 else zeta_max)
             theta = math.inf if trial and rng.random() < 0.005 else rng.uniform(-3.5, 3.5)
-            rows[k] = [v, theta, zeta, rng.uniform(0, 1e4), lnm]
+            rows[k, :5] = [v, theta, zeta, rng.uniform(0, 1e4), lnm]
+        elif f.dynamics == SPHERICAL_3D:  # and the heading, the track frame's angles
+            zeta_max = 2.0 * v_o * v_o
+            z = rng.random()
+            if not trial:
+                zeta = 0.0 if z < 0.03 else rng.uniform(0, 60 if z < 0.8 else zeta_max)
+                theta = rng.uniform(-spherical3d.THETA_LIMIT, spherical3d.THETA_LIMIT)
+                phi = rng.uniform(-spherical3d.PHI_LIMIT, spherical3d.PHI_LIMIT)
+            else:
+                zeta = (
+                    rng.choice([math.nan, -1.0, math.inf])
+                    if z < 0.01
+                    else rng.uniform(-3.0 if z < 0.05 else -1.0, 60 if z < 0.8 else zeta_max)
+                )
+                theta = math.inf if rng.random() < 0.005 else rng.uniform(-1.6, 1.6)
+                phi = rng.uniform(-1.6, 1.6)
+            psi = math.inf if trial and rng.random() < 0.005 else rng.uniform(-7, 7)
+            lam = rng.uniform(-1, 700)
+            rows[k] = [v, theta, psi, zeta, lam, phi, lnm]
         else:
             rows[k, :3] = [v, rng.uniform(0, 1e4), lnm]
     return rows
@@ -425,6 +476,7 @@ def new_stats():
         flights=0,
         level4_flights=0,
         level4_standard=0,
+        level5_flights=0,
         states=0,
         steps=0,
         step_errors=0,
@@ -456,6 +508,7 @@ def fly_random(lib, rng, draw, stats, n_states):
             f = logic.nd_flight
             stats["level4_flights"] += f.dynamics == SPHERICAL
             stats["level4_standard"] += f.dynamics == SPHERICAL and logic.atmosphere == 1
+            stats["level5_flights"] += f.dynamics == SPHERICAL_3D
             n = len(f.y)
             assert lib.tn_flight_n(T) == n
             saved = logic.flight.get_state()
@@ -533,6 +586,19 @@ def test_random_level4_parameters_states_and_flights(lib):
     assert stats["steps"] > 3000 and stats["input_changes"] > 600
 
 
+def test_random_level5_parameters_states_and_flights(lib):
+    """Dynamics 5 (tavmodel.spherical3d through PlanetFlight): the level-5 settings' checks in
+    both modes, the start checks, the rates in the track frame, the five events, the outputs
+    (the geographic position and heading, the crossrange) and the steps with bank changes, over
+    every planet, rotation, atmosphere and gravity."""
+    rng = random.Random(SEED + 5)
+    stats = new_stats()
+    fly_random(lib, rng, level5_parameters, stats, N_STATES_LEVEL5)
+    assert stats["level5_flights"] > 200
+    assert stats["refused"] > 150 and stats["stops"] > 50
+    assert stats["steps"] > 2000 and stats["input_changes"] > 400
+
+
 def _steps(lib, T, logic, rng, stats):
     """Random communication steps and input changes: the same statuses, messages and values."""
     scale = logic.t_scale
@@ -540,7 +606,7 @@ def _steps(lib, T, logic, rng, stats):
     t = 0.0
     for _ in range(12):
         if rng.random() < 0.3:
-            name = rng.choice(["eta", "Lambda"])
+            name = rng.choice(["eta", "Lambda", "sigma"])
             value = PLAUSIBLE[name](rng)
             stopped = logic.flight.reason
             st_set = lib.tn_set(T, VR[name], value)

@@ -325,11 +325,12 @@ def test_model_exchange_calls_at_dynamics_4(native, tmp_path):
         fn(ptr, n)
         return list(a)
 
-    states = lambda: get(fmu.getContinuousStates, 5)  # noqa: E731
-    derivatives = lambda: get(  # noqa: E731
-        fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives, 5
-    )
-    indicators = lambda: get(fmu.getEventIndicators, 3)  # noqa: E731
+    states = lambda: get(fmu.getContinuousStates, 7)[:5]  # noqa: E731
+
+    def derivatives():
+        return get(fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives, 7)[:5]
+
+    indicators = lambda: get(fmu.getEventIndicators, 5)[:3]  # noqa: E731
     assert s.exit() == OK
     fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
@@ -338,8 +339,8 @@ def test_model_exchange_calls_at_dynamics_4(native, tmp_path):
     rhs, _ = lib._rhs()
     events = lib._events()
     for y in (x, [x[0] * 0.9, -0.1, 20.0, 3.0, -0.05], [0.5, -0.4, 1e-3, 40.0, -0.2]):
-        _, ptr = c_array(y)
-        fmu.setContinuousStates(ptr, 5)
+        _, ptr = c_array(y + [0.0, 0.0])
+        fmu.setContinuousStates(ptr, 7)
         assert derivatives() == [r / p.t_H for r in rhs(list(y))]
         assert indicators() == [e.g(list(y)) for e in events]
     z = indicators()
@@ -349,8 +350,8 @@ def test_model_exchange_calls_at_dynamics_4(native, tmp_path):
     assert z[0] == pytest.approx(0.5 - v_c, rel=1e-15) and z[2] == -1e-3
     # below the ground: the indicator crossed, the event update stops the flight on h = 0
     fmu.setTime(600.0)
-    below, ptr = c_array([0.4, -0.5, -1e-9, 45.0, -0.25])
-    fmu.setContinuousStates(ptr, 5)
+    below, ptr = c_array([0.4, -0.5, -1e-9, 45.0, -0.25, 0.0, 0.0])
+    fmu.setContinuousStates(ptr, 7)
     assert indicators()[2] > 0
     fmu.enterEventMode()
     flags = fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()

@@ -241,16 +241,16 @@ def test_model_exchange_calls_directly(native, tmp_path):
         fn(ptr, n)
         return a
 
-    states = lambda: get(fmu.getContinuousStates, 5)  # noqa: E731
+    states = lambda: get(fmu.getContinuousStates, 7)  # noqa: E731
     derivative_getter = fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives
-    derivatives = lambda: get(derivative_getter, 5)  # noqa: E731
-    indicators = lambda: get(fmu.getEventIndicators, 3)  # noqa: E731
+    derivatives = lambda: get(derivative_getter, 7)  # noqa: E731
+    indicators = lambda: get(fmu.getEventIndicators, 5)  # noqa: E731
     assert s.exit() == OK
     fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
     x = states()
     v0 = 2000.0 / p.V_H
-    assert list(x) == [v0, 0.0, 0.0, 0.0, 0.0]
+    assert list(x) == [v0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     dx = derivatives()
     i_sp = 400.0 / p.t_H
     assert dx[0] == pytest.approx(
@@ -259,15 +259,17 @@ def test_model_exchange_calls_directly(native, tmp_path):
     assert dx[3] == pytest.approx(v0 / p.t_H, rel=1e-14)
     assert dx[4] == pytest.approx(-p.g_ratio * 0.5 / i_sp / p.t_H, rel=1e-14)
     assert dx[1] == dx[2] == 0.0  # the equilibrium dynamics keep theta, ln mu algebraic
+    assert dx[5] == dx[6] == 0.0  # psi and phi: dynamics 5 only
     z = indicators()
     assert z[0] == pytest.approx(v0 - p.upsilon_o) and z[1] == pytest.approx(v0 - 4.0 / p.V_H)
     assert z[2] < 0  # above the ground
-    assert list(get(fmu.getNominalsOfContinuousStates, 5)) == [1.0] * 5
+    assert z[3] == z[4] == -1.0  # vertical and off_track: dynamics 5 only
+    assert list(get(fmu.getNominalsOfContinuousStates, 7)) == [1.0] * 7
     state = fmu.getFMUState() if fmi3 else fmu.getFMUstate()
     # the state at orbit speed: the indicator crosses, the event update stops the flight
     fmu.setTime(12.0)
-    moved, ptr = c_array(x + [p.upsilon_o - v0 + 1e-9, 0, 0, 1.0, -0.01])
-    fmu.setContinuousStates(ptr, 5)
+    moved, ptr = c_array(x + [p.upsilon_o - v0 + 1e-9, 0, 0, 1.0, -0.01, 0, 0])
+    fmu.setContinuousStates(ptr, 7)
     assert indicators()[0] > 0
     fmu.enterEventMode()
     flags = fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
@@ -279,7 +281,7 @@ def test_model_exchange_calls_directly(native, tmp_path):
     assert s.get("event") == 0 and list(states()) == list(x)
     fmu.enterContinuousTimeMode()
     _, ptr = c_array(4)
-    assert status_of(lambda: fmu.setContinuousStates(ptr, 4)) != OK  # nx is 5
+    assert status_of(lambda: fmu.setContinuousStates(ptr, 4)) != OK  # nx is 7
     s.close()
 
 
@@ -305,11 +307,13 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
         "der(x_ln_mu)",
         "der(x_Delta)",
         "der(x_ln_mass_ratio)",
+        "der(x_psi)",
+        "der(x_phi)",
     ]
 
     def derivatives():
-        a, ptr = c_array(5)
-        (fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives)(ptr, 5)
+        a, ptr = c_array(7)
+        (fmu.getContinuousStateDerivatives if fmi3 else fmu.getDerivatives)(ptr, 7)
         assert list(a) == s.values(names)  # the same values whichever way they are read
         return list(a)
 
@@ -321,19 +325,21 @@ def test_derivatives_follow_every_change_of_what_they_depend_on(native, tmp_path
             eq.dlnmu_dtau_IV9(v, theta, eta, i_sp, g_ratio),
             eq.dDelta_dtau(v, theta),
             eq.dlnm_dtau_IV8(eta, i_sp, g_ratio),
+            0.0,
+            0.0,
         ]
 
     def set_states(x):
         _, ptr = c_array(x)
-        assert status_of(lambda: fmu.setContinuousStates(ptr, 5)) == OK
+        assert status_of(lambda: fmu.setContinuousStates(ptr, 7)) == OK
 
     assert s.exit() == OK
     fmu.updateDiscreteStates() if fmi3 else fmu.newDiscreteStates()
     fmu.enterContinuousTimeMode()
-    x1 = [12.0, 0.02, math.log(0.004), 0.0, 0.0]
+    x1 = [12.0, 0.02, math.log(0.004), 0.0, 0.0, 0.0, 0.0]
     d1 = derivatives()
     assert d1 == pytest.approx(rhs(12.0, 0.02, math.log(0.004), 3.0), rel=1e-15, abs=1e-300)
-    x2 = [11.5, -0.03, math.log(0.006), 2.0, -0.01]
+    x2 = [11.5, -0.03, math.log(0.006), 2.0, -0.01, 0.0, 0.0]
     set_states(x2)
     d2 = derivatives()
     assert d2 == pytest.approx(rhs(11.5, -0.03, math.log(0.006), 3.0), rel=1e-15)

@@ -85,6 +85,7 @@ def test_random_call_sequences_under_the_sanitizers(fuzzer):
         "replays": 0,
         "corrupted_refused": 0,
         "level4_flights": 0,
+        "level5_flights": 0,
     }
     for seed in seeds:
         res = subprocess.run(
@@ -105,6 +106,7 @@ def test_random_call_sequences_under_the_sanitizers(fuzzer):
     assert total["errors"] > 0.2 * total["calls"] and total["replays"] > 0.3 * total["cases"]
     assert total["corrupted_refused"] > 0.5 * total["cases"]
     assert total["level4_flights"] > 0.05 * total["cases"]  # dynamics 4 flown under ASan too
+    assert total["level5_flights"] > 0.03 * total["cases"]  # and dynamics 5
 
 
 def test_sources_compile_cleanly_with_every_warning(tmp_path):

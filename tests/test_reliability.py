@@ -578,8 +578,10 @@ REASONS = [
     r"\b\w+ = \S+( [\w/]+)? (is outside the valid range|is not a finite number; the valid "
     r"range is) [\[(]",
     r"\b\w+ = \S+ is not one of \[",
-    r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 \(dynamics = ",
-    r"dynamics = 4 needs a planet: ",
+    r"\b(rotation|atmosphere) = \S+ is valid only at dynamics 4 and 5 \(dynamics = ",
+    r"\b(latitude_0|longitude_0|heading_0|gravity|sigma) = \S+ is valid only at dynamics 5 ",
+    r"rotation = \S+ is not valid at dynamics 5, where heading_0 sets the direction",
+    r"dynamics = [45] needs a planet: ",
     r"integration failed, state kept at t = ",
     r"\w+ cannot be set( after initialisation|: it is an? )",
     r"no variable with value reference -?\d+",  # (pythonfmu reads >= 2^31 as < 0)

@@ -480,10 +480,10 @@ def test_build_rejects_unknown_parameters(work, tmp_path):
 
 def test_build_refuses_a_value_outside_the_fmus_range(work, tmp_path):
     """--set is checked against the min and max of the FMU's modelDescription.xml (eta_0 in
-    [0, 100], dynamics in [1, 4] there), the variable's declared type's where it has none."""
+    [0, 100], dynamics in [1, 5] there), the variable's declared type's where it has none."""
     for item, words in (
         ("Propulsion.eta_0=-1", "Propulsion.eta_0 = '-1': outside the FMU's range [0.0, 100.0]"),
-        ("TAV.dynamics=5", "TAV.dynamics = '5': outside the FMU's range [1, 4]"),
+        ("TAV.dynamics=6", "TAV.dynamics = '6': outside the FMU's range [1, 5]"),
         ("TAV.rotation=3", "TAV.rotation = '3': outside the FMU's range [0, 2]"),
         ("TAV.upsilon_0=-0.5", "TAV.upsilon_0 = '-0.5': outside the FMU's range [0.0, inf]"),
     ):

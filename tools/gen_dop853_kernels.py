@@ -36,7 +36,7 @@ from tavmodel import _dop853_tableau as T  # noqa: E402
 #: component feeds the rates); (1, 1) and (2, 2) for the textbook problems of the solver's tests.
 SIZES = ((3, 1), (5, 3), (5, 5), (7, 7), (1, 1), (2, 2))
 #: the sizes the native FMU integrates (its flight's dynamics)
-C_SIZES = ((3, 1), (5, 3), (5, 5))
+C_SIZES = ((3, 1), (5, 3), (5, 5), (7, 7))
 #: C sizes compiled only with their macro defined (none: dynamics 4's (5, 5) was guarded until
 #: the native FMU flew level 4)
 C_GUARDED = {}

@@ -21,8 +21,8 @@
 
 #include "tav_constants.h"
 
-#define TAV_NMAX 5   /* components of the state (the point mass has 5) */
-#define TAV_EVMAX 3  /* terminal events (orbit, rest, ground) */
+#define TAV_NMAX 7   /* components of the state (dynamics 5 has 7) */
+#define TAV_EVMAX 5  /* terminal events (orbit, rest, ground; vertical, off_track) */
 #define TAV_NF 8     /* dense output row: F0 .. F6, y_old */
 
 typedef void (*TavFun)(const void* ctx, const double* y, double* f);

@@ -17,9 +17,11 @@ static double py_min(double a, double b) { return b < a ? b : a; }
 #define R(buf, x) (tav_repr((buf), sizeof(buf), (x)), (buf))
 
 /* Flight._events(): orbit (rising), rest (falling), ground (rising, planet mode only; always at
- * dynamics 4, spherical.flight_events) */
-const int TAV_EVENT_DIRECTIONS[TAV_EVMAX] = {+1, -1, +1};
-const int TAV_EVENT_CODES[TAV_EVMAX] = {TAV_EVENT_ORBIT, TAV_EVENT_REST, TAV_EVENT_GROUND};
+ * dynamics 4 and 5, spherical.flight_events), and at dynamics 5 vertical and off_track (rising,
+ * spherical3d.flight_events_3d) */
+const int TAV_EVENT_DIRECTIONS[TAV_EVMAX] = {+1, -1, +1, +1, +1};
+const int TAV_EVENT_CODES[TAV_EVMAX] = {TAV_EVENT_ORBIT, TAV_EVENT_REST, TAV_EVENT_GROUND,
+                                        TAV_EVENT_VERTICAL, TAV_EVENT_OFF_TRACK};
 
 int tav_check_inputs(double eta, double Lambda, char* err, size_t size)
 {
@@ -49,6 +51,26 @@ void tav_flight_rhs(const TavFlight* fl, const double* y, double* f)
         f[0] = eq_dv_dtau_V6(v, theta, eta, Lam, v_o);
         f[1] = v;
         f[2] = fl->dlnm;
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* spherical3d.flight_rhs_3d's f */
+        const double v = y[0], theta = y[1], psi = y[2], zeta = y[3], lam = y[4], phi = y[5];
+        double mu;
+        /* a trial stage far outside (Python: v = 0, zeta below ZETA_TRIAL_MIN, NaN or +inf,
+         * theta or phi through the singular points, mu inf; sin/cos of an infinite psi or lam
+         * raise ValueError): reject the step */
+        if (v == 0.0 || !(zeta >= TAV_ZETA_TRIAL_MIN && zeta < INFINITY)
+            || !(-TAV_THETA_TRIAL_MAX < theta && theta < TAV_THETA_TRIAL_MAX)
+            || !(-TAV_PHI_TRIAL_MAX < phi && phi < TAV_PHI_TRIAL_MAX)
+            || (mu = tav_sphere_mu(&fl->sphere, zeta, y[6])) == INFINITY || isinf(psi)
+            || isinf(lam)) {
+            for (int i = 0; i < 7; i++) {
+                f[i] = INFINITY;
+            }
+            return;
+        }
+        const double* k = fl->track.axis;
+        s3d_point_mass_rates_3d(v, theta, psi, zeta, lam, phi, mu, eta, fl->lift_up,
+                                fl->lift_right, v_o, fl->omega, k[0], k[1], k[2], fl->j2,
+                                fl->dlnm, f);
     } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* spherical.flight_rhs's f */
         const double v = y[0], theta = y[1], zeta = y[2];
         double mu;
@@ -83,11 +105,31 @@ void tav_flight_rhs(const TavFlight* fl, const double* y, double* f)
 
 int tav_flight_n_events(const TavFlight* fl)
 {
-    return fl->has_ground ? 3 : 2;
+    return fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D ? 5 : fl->has_ground ? 3 : 2;
 }
 
 double tav_flight_event(const TavFlight* fl, int event, const double* y)
 {
+    if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* spherical3d.flight_events_3d */
+        const double v_o = fl->upsilon_o;
+        const double* k = fl->track.axis;
+        switch (event) {
+        case 0: /* orbit: v reaches the circular speed along the heading */
+            if (!(1.0 + y[3] / (2.0 * v_o * v_o) > 0.0) || isinf(y[2]) || isinf(y[4])) {
+                return -INFINITY;
+            }
+            return y[0] - s3d_upsilon_circular_3d(y[3], y[4], y[5], y[2], v_o, fl->omega, k[0],
+                                                  k[1], k[2]);
+        case 1:
+            return y[0] - fl->upsilon_rest;
+        case 2:
+            return -y[3];
+        case 3:
+            return fabs(y[1]) - TAV_THETA_LIMIT;
+        default:
+            return fabs(y[5]) - TAV_PHI_LIMIT;
+        }
+    }
     if (fl->dynamics == TAV_DYNAMICS_SPHERICAL) { /* spherical.flight_events */
         if (event == 0) { /* orbit: v reaches the circular speed at the flight's r */
             const double v_o = fl->upsilon_o, vo2 = v_o * v_o, w = fl->omega * vo2;
@@ -135,13 +177,19 @@ static TavProblem problem(const TavFlight* fl)
 
 static void bind_inputs(TavFlight* fl)
 {
+    if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* flight_rhs_3d's set_inputs */
+        /* sigma = 0 gives Lambda itself: level 4's lift to the last bit */
+        fl->lift_up = fl->sigma == 0.0 ? fl->Lambda : fl->Lambda * cos(fl->sigma);
+        fl->lift_right = fl->Lambda * sin(fl->sigma);
+    }
     fl->dlnm = eq_dlnm_dtau_IV8(fl->eta, fl->i_sp, fl->g_ratio);
 }
 
-void tav_flight_hold_inputs(TavFlight* fl, double eta, double Lambda)
+void tav_flight_hold_inputs(TavFlight* fl, double eta, double Lambda, double sigma)
 {
     fl->eta = eta;
     fl->Lambda = Lambda;
+    fl->sigma = sigma;
     bind_inputs(fl);
 }
 
@@ -163,6 +211,15 @@ void tav_flight_set_outputs(TavFlight* fl)
         fl->zeta = y[2];
         fl->Delta = y[3];
         lnm = y[4];
+        mu = py_min(tav_sphere_mu(&fl->sphere, fl->zeta, lnm), TAV_MU_REPORTED_MAX);
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* and the geographic position */
+        theta = y[1];
+        fl->zeta = y[3];
+        lnm = y[6];
+        const double vo2 = fl->upsilon_o * fl->upsilon_o;
+        fl->Delta = vo2 * y[4];
+        fl->Delta_cross = -vo2 * y[5];
+        fl->geographic_stale = 1;
         mu = py_min(tav_sphere_mu(&fl->sphere, fl->zeta, lnm), TAV_MU_REPORTED_MAX);
     } else {
         const double v_o = fl->upsilon_o;
@@ -191,6 +248,15 @@ void tav_flight_set_outputs(TavFlight* fl)
     fl->load_factor = sc_load_factor(mu, v, Lam);
 }
 
+void tav_flight_geographic(TavFlight* fl)
+{
+    if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D && fl->geographic_stale) {
+        tav_track_geographic(&fl->track, fl->y[4], fl->y[5], fl->y[2], &fl->latitude,
+                             &fl->longitude, &fl->heading);
+        fl->geographic_stale = 0;
+    }
+}
+
 int tav_flight_theta_is_large(TavFlight* fl)
 {
     if (fl->dynamics < TAV_DYNAMICS_POINT_MASS && !fl->theta_warned
@@ -207,16 +273,28 @@ void tav_flight_on_limit(const TavFlight* fl, int event, double* y)
 {
     /* the event is located to a few ulps; put the state exactly on the limit it reached */
     const int spherical = fl->dynamics == TAV_DYNAMICS_SPHERICAL;
-    if (TAV_EVENT_CODES[event] == TAV_EVENT_ORBIT) {
+    const int spherical_3d = fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D;
+    const int code = TAV_EVENT_CODES[event];
+    if (code == TAV_EVENT_ORBIT) {
         y[0] = fl->upsilon_o;
         if (spherical) { /* dynamics 4: the circular speed there */
             y[0] = sph_upsilon_circular(sph_r_ratio(y[2], fl->upsilon_o), fl->upsilon_o,
                                         fl->omega);
+        } else if (spherical_3d) { /* dynamics 5: along the heading */
+            const double* k = fl->track.axis;
+            y[0] = s3d_upsilon_circular_3d(y[3], y[4], y[5], y[2], fl->upsilon_o, fl->omega,
+                                           k[0], k[1], k[2]);
         }
-    } else if (TAV_EVENT_CODES[event] == TAV_EVENT_REST) {
+    } else if (code == TAV_EVENT_REST) {
         y[0] = fl->upsilon_rest;
-    } else if (TAV_EVENT_CODES[event] == TAV_EVENT_GROUND && spherical) { /* dynamics 4: h = 0 */
+    } else if (code == TAV_EVENT_GROUND && spherical) { /* dynamics 4: h = 0 */
         y[2] = 0.0;
+    } else if (code == TAV_EVENT_GROUND && spherical_3d) {
+        y[3] = 0.0;
+    } else if (code == TAV_EVENT_VERTICAL) {
+        y[1] = copysign(TAV_THETA_LIMIT, y[1]);
+    } else if (code == TAV_EVENT_OFF_TRACK) {
+        y[5] = copysign(TAV_PHI_LIMIT, y[5]);
     }
 }
 
@@ -243,6 +321,56 @@ static int check_start(double omega, double v_o, double upsilon_0, double theta_
     return tav_check_interval(err, size, "upsilon_0", upsilon_0, 0.0, v_c, 1, 1, "");
 }
 
+/* spherical3d.check_start_3d after check_sphere_and_altitude's zeta_0: theta_0 inside the
+ * vertical's limit, latitude_0, longitude_0, heading_0 and j2 in their ranges, |omega| below
+ * 1/v_o, upsilon_0 below the circular speed along heading_0 at zeta_0; the track frame in *t */
+static int check_start_3d(double omega, const TavFlightArgs* a, TavTrack* t, char* err,
+                          size_t size)
+{
+    const double v_o = a->upsilon_o;
+    const double zeta_max = TAV_ZETA_0_MAX_OVER_2VO2 * 2.0 * v_o * v_o;
+    if (!tav_check_interval(err, size, "zeta_0", a->zeta_0, 0.0, zeta_max, 0, 0, "")
+        || !tav_check_interval(err, size, "theta_0", a->theta_0, -TAV_THETA_LIMIT, TAV_THETA_LIMIT,
+                               1, 1, " rad")
+        || !tav_check_interval(err, size, "latitude_0", a->latitude_0, TAV_RANGE_latitude_0)
+        || !tav_check_interval(err, size, "longitude_0", a->longitude_0, TAV_RANGE_longitude_0)
+        || !tav_check_interval(err, size, "heading_0", a->heading_0, TAV_RANGE_heading_0)
+        || !tav_check_interval(err, size, "j2", a->j2, -0.1, 0.1, 0, 0, "")
+        || !tav_check_interval(err, size, "omega", omega, -1.0 / v_o, 1.0 / v_o, 1, 1, "")) {
+        return 0;
+    }
+    tav_track_init(t, a->latitude_0, a->longitude_0, a->heading_0);
+    const double* k = t->axis;
+    const double v_c = s3d_upsilon_circular_3d(a->zeta_0, 0.0, 0.0, TAV_HALF_PI, v_o, omega,
+                                               k[0], k[1], k[2]);
+    return tav_check_interval(err, size, "upsilon_0", a->upsilon_0, 0.0, v_c, 1, 1, "");
+}
+
+/* Flight's refusal of a level-5 argument other than its default at dynamics 1-4 */
+static int check_level5_defaults(const TavFlightArgs* a, char* err, size_t size)
+{
+    const struct {
+        const char* name;
+        double value, dflt;
+        const char* text;
+    } args[] = {
+        {"sigma", a->sigma, 0.0, "0.0"},
+        {"latitude_0", a->latitude_0, 0.0, "0.0"},
+        {"longitude_0", a->longitude_0, 0.0, "0.0"},
+        {"heading_0", a->heading_0, TAV_HALF_PI, "1.5707963267948966"},
+        {"j2", a->j2, 0.0, "0.0"},
+    };
+    for (size_t i = 0; i < sizeof args / sizeof args[0]; i++) {
+        if (args[i].value != args[i].dflt) {
+            char v[40];
+            snprintf(err, size, "%s = %s is valid only at dynamics 5; the valid value at dynamics "
+                     "%ld is %s", args[i].name, R(v, args[i].value), a->dynamics, args[i].text);
+            return 0;
+        }
+    }
+    return 1;
+}
+
 int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t size,
                     int* value_error)
 {
@@ -250,32 +378,40 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     if (!tav_check_one_of(err, size, "dynamics", a->dynamics, TAV_DYNAMICS_CHOICES,
                           sizeof TAV_DYNAMICS_CHOICES / sizeof TAV_DYNAMICS_CHOICES[0])
         || !tav_check_positive(err, size, "upsilon_o", a->upsilon_o, "")
-        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, TAV_RANGE_upsilon_o)) {
+        || !tav_check_interval(err, size, "upsilon_o", a->upsilon_o, TAV_RANGE_upsilon_o)
+        || !tav_check_finite(err, size, "sigma", a->sigma)
+        || (a->dynamics != TAV_DYNAMICS_SPHERICAL_3D && !check_level5_defaults(a, err, size))) {
         return -1;
     }
-    /* -- dynamics 4: the start and the planet (its orbit speed depends on r and omega) -- */
+    /* -- dynamics 4 and 5: the start and the planet (its orbit speed depends on r, omega) -- */
     TavSphere sphere;
+    TavTrack track;
     int has_ground = a->has_ground;
     double mu_ground = a->mu_ground;
-    if (a->dynamics == TAV_DYNAMICS_SPHERICAL) {
+    if (a->dynamics >= TAV_DYNAMICS_SPHERICAL) {
         if (a->sphere == NULL && has_ground) {
             if (!tav_sphere_isothermal(&sphere, mu_ground, err, size)) {
                 return -1;
             }
         } else if (a->sphere == NULL || has_ground) {
             char m[40];
-            snprintf(err, size, a->sphere == NULL
-                     ? "sphere = None is not a tavmodel.spherical.Sphere; the valid values at "
-                       "dynamics 4 are a Sphere, or None with mu_ground given (the isothermal "
-                       "non-rotating planet)"
-                     : "mu_ground = %s is set by the sphere at dynamics 4 (its atmosphere at "
-                       "zeta = 0); the valid value is None", R(m, mu_ground));
+            if (a->sphere == NULL) {
+                snprintf(err, size, "sphere = None is not a tavmodel.spherical.Sphere; the valid "
+                         "values at dynamics %ld are a Sphere, or None with mu_ground given (the "
+                         "isothermal non-rotating planet)", a->dynamics);
+            } else {
+                snprintf(err, size, "mu_ground = %s is set by the sphere at dynamics %ld (its "
+                         "atmosphere at zeta = 0); the valid value is None", R(m, mu_ground),
+                         a->dynamics);
+            }
             return -1;
         } else {
             sphere = *a->sphere;
         }
         const double omega = a->sphere == NULL ? 0.0 : a->omega;
-        if (!check_start(omega, a->upsilon_o, a->upsilon_0, a->theta_0, a->zeta_0, err, size)) {
+        if (a->dynamics == TAV_DYNAMICS_SPHERICAL
+                ? !check_start(omega, a->upsilon_o, a->upsilon_0, a->theta_0, a->zeta_0, err, size)
+                : !check_start_3d(omega, a, &track, err, size)) {
             return -1;
         }
         has_ground = 1;
@@ -284,7 +420,7 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
                                    "")) {
         return -1;
     }
-    /* -- end of dynamics 4 -- */
+    /* -- end of dynamics 4 and 5 -- */
     if (!tav_check_interval(err, size, "upsilon_rest", a->upsilon_rest, TAV_UPSILON_REST_MIN,
                                a->upsilon_0, 0, 1, "")
         /* finite ranges that keep every term of IV.8, IV.9 and V.11 finite */
@@ -304,9 +440,13 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
         return -1;
     }
     memset(fl, 0, sizeof *fl);
-    if (a->dynamics == TAV_DYNAMICS_SPHERICAL) {
+    if (a->dynamics >= TAV_DYNAMICS_SPHERICAL) {
         fl->sphere = sphere;
         fl->omega = a->sphere == NULL ? 0.0 : a->omega;
+    }
+    if (a->dynamics == TAV_DYNAMICS_SPHERICAL_3D) {
+        fl->track = track;
+        fl->j2 = a->j2;
     }
     fl->dynamics = (int)a->dynamics;
     fl->upsilon_o = a->upsilon_o;
@@ -318,6 +458,7 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     fl->ln_mass_ratio_min = has_ground ? TAV_LN_MASS_RATIO_MIN : -INFINITY;
     fl->eta = a->eta;
     fl->Lambda = a->Lambda;
+    fl->sigma = a->sigma;
     fl->tau = 0.0;
     fl->reason = 0;
     fl->theta_warned = 0;
@@ -332,6 +473,12 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
         y0[0] = a->upsilon_0;
         y0[1] = a->theta_0;
         y0[2] = a->zeta_0;
+    } else if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* on the track frame's equator */
+        fl->n = 7;
+        y0[0] = a->upsilon_0;
+        y0[1] = a->theta_0;
+        y0[2] = TAV_HALF_PI;
+        y0[3] = a->zeta_0;
     } else {
         fl->n = 3;
         y0[0] = a->upsilon_0;
@@ -342,10 +489,12 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     TavProblem p = problem(fl);
     *value_error = 0;
     /* the stages pass only the components each reads: v for dynamics 1 and 2, (v, theta,
-     * ln mu) for 3, all five for 4 (mu needs zeta and ln m); Delta and ln m are quadratures */
-    const int reads = fl->dynamics == TAV_DYNAMICS_POINT_MASS  ? 3
-                      : fl->dynamics == TAV_DYNAMICS_SPHERICAL ? 5
-                                                               : 1;
+     * ln mu) for 3, all five for 4 (mu needs zeta and ln m), all seven for 5; Delta and ln m
+     * are quadratures */
+    const int reads = fl->dynamics == TAV_DYNAMICS_POINT_MASS     ? 3
+                      : fl->dynamics == TAV_DYNAMICS_SPHERICAL    ? 5
+                      : fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D ? 7
+                                                                  : 1;
     if (tav_solver_init(&fl->solver, &p, fl->n, reads, 0.0, y0, a->rtol, atol, err, size) != 0) {
         return -1;
     }
@@ -356,13 +505,14 @@ int tav_flight_init(TavFlight* fl, const TavFlightArgs* a, char* err, size_t siz
     return 0;
 }
 
-void tav_flight_set_inputs(TavFlight* fl, double eta, double Lambda)
+void tav_flight_set_inputs(TavFlight* fl, double eta, double Lambda, double sigma)
 {
-    if (eta == fl->eta && Lambda == fl->Lambda) {
+    if (eta == fl->eta && Lambda == fl->Lambda && sigma == fl->sigma) {
         return;
     }
     fl->eta = eta;
     fl->Lambda = Lambda;
+    fl->sigma = sigma;
     if (fl->reason != 0) {
         tav_flight_set_outputs(fl);
         return;

@@ -34,12 +34,21 @@ void tav_log(TavLogic* L, TavStatus status, const char* category, const char* fm
 
 static double py_max(double a, double b) { return b > a ? b : a; }
 
-/* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m] (dynamics 4: zeta in
- * the place of ln mu, the flight's own state) -------------------------------------------------- */
+/* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m, psi, phi] (dynamics 4:
+ * zeta in the place of ln mu, the flight's own state; dynamics 5: x = [v, theta, zeta, lam,
+ * ln m, psi, phi] of y = [v, theta, psi, zeta, lam, phi, ln m]; psi and phi 0 below it) ------- */
 
 static void x_to_y(const TavFlight* f, const double* x, double* y)
 {
-    if (f->n == 5) {
+    if (f->n == 7) {
+        y[0] = x[0];
+        y[1] = x[1];
+        y[2] = x[5];
+        y[3] = x[2];
+        y[4] = x[3];
+        y[5] = x[6];
+        y[6] = x[4];
+    } else if (f->n == 5) {
         memcpy(y, x, 5 * sizeof(double));
     } else {
         y[0] = x[0];
@@ -50,6 +59,16 @@ static void x_to_y(const TavFlight* f, const double* x, double* y)
 
 static void y_to_x(const TavFlight* f, const double* y, double* x)
 {
+    if (f->n == 7) {
+        x[0] = y[0];
+        x[1] = y[1];
+        x[2] = y[3];
+        x[3] = y[4];
+        x[4] = y[6];
+        x[5] = y[2];
+        x[6] = y[5];
+        return;
+    }
     if (f->n == 5) {
         memcpy(x, y, 5 * sizeof(double));
     } else {
@@ -59,6 +78,8 @@ static void y_to_x(const TavFlight* f, const double* y, double* x)
         x[3] = y[1];
         x[4] = y[2];
     }
+    x[5] = 0.0;
+    x[6] = 0.0;
 }
 
 /* -- setup ------------------------------------------------------------------------------------------- */
@@ -96,14 +117,16 @@ void tav_logic_init(TavLogic* L, int fmi, int model_exchange, TavLog log, void* 
 
 /* -- the flight from the parameters (TavLogic._new_flight) ------------------------------------------ */
 
-/* PlanetFlight at dynamics 4: h_0, the sphere (Sphere.of_planet), the start in planet mode's
- * own terms (_check_level4_start), then the Flight */
-static int new_level4_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, double v0,
+/* PlanetFlight at dynamics 4 and 5: h_0, the sphere (Sphere.of_planet), the start in planet
+ * mode's own terms (_check_sphere_start: the circular speed at h_0 with the rotation, at 5
+ * along heading_0), then the Flight */
+static int new_sphere_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, double v0,
                              TavFlightArgs* a, char* err, size_t size, int* value_error)
 {
     TavData* d = &L->d;
     const double h_0 = V(h_0);
     const long rotation = (long)V(rotation);
+    const int level5 = a->dynamics == TAV_DYNAMICS_SPHERICAL_3D;
     if (!tav_check_interval(err, size, "h_0", h_0, TAV_RANGE_h_0)) {
         return -1;
     }
@@ -114,17 +137,30 @@ static int new_level4_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, 
     }
     const double omega = sph_omega_number(body->rotation_rate, body->t_H, TAV_ROTATIONS[rotation]);
     const double zeta_0 = h_0 / body->H;
-    char a1[40], a2[40];
+    char a1[40], a2[40], a3[40], a4[40];
     if (!tav_check_finite(err, size, "omega", omega) /* Sphere() */
         || !tav_check_interval(err, size, "h_0", h_0, 0.0, TAV_ZETA_0_MAX_OVER_2VO2 * body->R, 0,
                                0, " m")) {
         return -1;
     }
-    const double v_c = sph_upsilon_circular(sph_r_ratio(zeta_0, body->upsilon_o),
-                                            body->upsilon_o, omega);
+    double v_c;
+    if (level5) {
+        TavTrack track;
+        tav_track_init(&track, V(latitude_0), 0.0, V(heading_0));
+        const double* k = track.axis;
+        v_c = s3d_upsilon_circular_3d(zeta_0, 0.0, 0.0, TAV_HALF_PI, body->upsilon_o, omega, k[0],
+                                      k[1], k[2]);
+    } else {
+        v_c = sph_upsilon_circular(sph_r_ratio(zeta_0, body->upsilon_o), body->upsilon_o, omega);
+    }
     if (!(sc_upsilon(V(V_0), body->V_H) < v_c)) {
-        snprintf(err, size, TAV_LEVEL4_ABOVE_CIRCULAR, R(a1, V(V_0)), v_c * body->V_H,
-                 R(a2, h_0), TAV_ROTATION_WAYS[rotation], body->name);
+        if (level5) {
+            snprintf(err, size, TAV_LEVEL5_ABOVE_CIRCULAR, R(a1, V(V_0)), v_c * body->V_H,
+                     R(a2, h_0), R(a3, V(latitude_0)), R(a4, V(heading_0)), body->name);
+        } else {
+            snprintf(err, size, TAV_LEVEL4_ABOVE_CIRCULAR, R(a1, V(V_0)), v_c * body->V_H,
+                     R(a2, h_0), TAV_ROTATION_WAYS[rotation], body->name);
+        }
         return -1;
     }
     a->upsilon_0 = v0;
@@ -135,6 +171,7 @@ static int new_level4_flight(TavLogic* L, TavFlight* fl, const TavPlanet* body, 
     a->zeta_0 = zeta_0;
     a->sphere = &sphere;
     a->omega = omega;
+    a->j2 = level5 && V(gravity) == 1.0 ? body->J2 : 0.0;
     return tav_flight_init(fl, a, err, size, value_error);
 }
 
@@ -146,11 +183,13 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     if (!tav_check_one_of(err, size, "planet", planet, TAV_PLANET_CHOICES,
                           sizeof TAV_PLANET_CHOICES / sizeof TAV_PLANET_CHOICES[0])
         || !tav_check_levels(err, size, planet, dynamics, (long)V(rotation),
-                             (long)V(atmosphere))) {
+                             (long)V(atmosphere))
+        || !tav_check_level5(err, size, dynamics, V(latitude_0), V(longitude_0), V(heading_0),
+                             (long)V(gravity), V(sigma))) {
         return -1;
     }
     TavFlightArgs a = {dynamics, 0, 0, 0, 0, V(eta), V(Lambda), V(theta_0), 0, V(rtol), 0, 0, 0,
-                       0, NULL, 0};
+                       0, NULL, 0, V(sigma), V(latitude_0), V(longitude_0), V(heading_0), 0.0};
     if (planet == 0) {
         char ds[40], dd[40];
         if (!tav_check_interval(err, size, "density_scale", V(density_scale),
@@ -209,8 +248,8 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
     }
     d->mach_per_upsilon = sc_mach_from_upsilon(1.0, body->gamma);
     const double v0 = sc_upsilon(V(V_0), body->V_H);
-    if (dynamics == TAV_DYNAMICS_SPHERICAL) {
-        return new_level4_flight(L, fl, body, v0, &a, err, size, value_error);
+    if (dynamics >= TAV_DYNAMICS_SPHERICAL) {
+        return new_sphere_flight(L, fl, body, v0, &a, err, size, value_error);
     }
     if (!(v0 < body->upsilon_o)) {
         char vv[40];
@@ -256,10 +295,14 @@ static int copy_outputs(TavLogic* L, char* err, size_t size)
     V(tau) = f->tau;
     V(Mach) = f->upsilon * d->mach_per_upsilon;
     V(event) = f->reason;
-    if (d->planet_mode && f->dynamics == TAV_DYNAMICS_SPHERICAL) {
-        /* PlanetFlight's dynamics 4: V planet-relative, h geometric, D along the surface, q =
-         * rho V^2/2 (mu's isothermal-equivalent pressure is rho V_H^2/2), Mach of the
-         * atmosphere in use */
+    if (d->planet_mode && f->dynamics >= TAV_DYNAMICS_SPHERICAL) {
+        /* PlanetFlight's dynamics 4 and 5: V planet-relative, h geometric, D along the surface,
+         * q = rho V^2/2 (mu's isothermal-equivalent pressure is rho V_H^2/2), Mach of the
+         * atmosphere in use; at 5 the geographic position and the crossrange */
+        if (f->dynamics == TAV_DYNAMICS_SPHERICAL_3D) {
+            V(crossrange) = 2.0 * d->H * f->Delta_cross;
+            d->geographic_pending = 1; /* latitude, longitude, heading: when read */
+        }
 #define DIM(key) scales_to_dimensional_##key(d->V_H, d->t_H, d->H, 1.0, d->g, \
     d->ballistic_coefficient, d->atm_H, d->atm_p0, f->upsilon, f->mu, f->tau, f->Delta, \
     f->mass_ratio)
@@ -291,6 +334,20 @@ static int copy_outputs(TavLogic* L, char* err, size_t size)
         V(q) = sc_dynamic_pressure(p, f->upsilon);
     }
     return 0;
+}
+
+/* the flight's latitude, longitude and heading into the values, where copy_outputs left them
+ * to be computed when read */
+static void fill_geographic(TavLogic* L)
+{
+    TavData* d = &L->d;
+    if (d->geographic_pending) {
+        tav_flight_geographic(&d->flight);
+        V(latitude) = d->flight.latitude;
+        V(longitude) = d->flight.longitude;
+        V(heading) = d->flight.heading;
+        d->geographic_pending = 0;
+    }
 }
 
 static void log_stop_or_warning(TavLogic* L)
@@ -342,6 +399,7 @@ static void preview_outputs(TavLogic* L)
     L->has_preview = 0;
     if (new_flight(L, &d->flight, err, sizeof err, &value_error) == 0) {
         copy_outputs(L, err, sizeof err);
+        fill_geographic(L); /* of the preview's flight, before the flight is put back */
         L->preview = d->flight;
         L->has_preview = 1;
     }
@@ -403,18 +461,32 @@ static TavStatus set_input(TavLogic* L, unsigned vr, double value)
     }
     const char* name = TAV_VARIABLES[vr].name;
     const double eta = vr == VR_eta ? value : V(eta);
-    const double Lam = vr == VR_eta ? V(Lambda) : value;
+    const double Lam = vr == VR_Lambda ? value : V(Lambda);
+    const double sigma = vr == VR_sigma ? value : V(sigma);
     char err[TAV_MESSAGE], old[40];
-    if (!tav_check_inputs(eta, Lam, err, sizeof err)) {
+    if (vr == VR_sigma) { /* TavLogic._check_input */
+        char v[40];
+        if (!tav_check_interval(err, sizeof err, "sigma", value, TAV_RANGE_sigma)) {
+            LOG_ERROR("input refused, keeping %s = %s: %s", name, R(old, d->value[vr]), err);
+            return TAV_ERROR;
+        }
+        if (d->has_flight && value != 0.0 && V(dynamics) != TAV_DYNAMICS_SPHERICAL_3D) {
+            LOG_ERROR("input refused, keeping %s = %s: " TAV_LEVEL5_ONLY, name,
+                      R(old, d->value[vr]), "sigma", R(v, value), (long)V(dynamics),
+                      (long)V(dynamics), "0.0");
+            return TAV_ERROR;
+        }
+    } else if (!tav_check_inputs(eta, Lam, err, sizeof err)) {
         LOG_ERROR("input refused, keeping %s = %s: %s", name, R(old, d->value[vr]), err);
         return TAV_ERROR;
     }
     if (d->has_flight) {
         if (L->model_exchange && d->flight.reason == 0) {
-            tav_flight_hold_inputs(&d->flight, eta, Lam); /* the importer's solver integrates */
+            /* the importer's solver integrates */
+            tav_flight_hold_inputs(&d->flight, eta, Lam, sigma);
         } else {
             const TavFlight before = d->flight;
-            tav_flight_set_inputs(&d->flight, eta, Lam);
+            tav_flight_set_inputs(&d->flight, eta, Lam, sigma);
             if (copy_outputs(L, err, sizeof err) != 0) {
                 d->flight = before;
                 copy_outputs(L, err, sizeof err);
@@ -562,6 +634,14 @@ TavStatus tav_get(TavLogic* L, const char* call, const char* kind, TavType type,
     }
     if (L->model_exchange) {
         me_outputs(L);
+    }
+    if (L->d.geographic_pending) {
+        for (size_t i = 0; i < n; i++) {
+            if (vr[i] == VR_latitude || vr[i] == VR_longitude || vr[i] == VR_heading) {
+                fill_geographic(L);
+                break;
+            }
+        }
     }
     for (size_t i = 0; i < n; i++) {
         const unsigned r = vr[i];
@@ -747,11 +827,13 @@ TavStatus tav_me_set_states(TavLogic* L, const double* x, size_t n)
      * infinity, v <= 0 in the equilibrium dynamics, m/m0 or mu beyond exp(709)) is outside the
      * model's domain and refused, the last valid one kept */
     double before_x[TAV_N_STATES], before_v[TAV_N_VR];
+    fill_geographic(L); /* the values put back on a refusal are then complete */
     memcpy(before_x, d->x, sizeof before_x);
     memcpy(before_v, d->value, sizeof before_v);
     const TavFlight before_f = d->flight;
     memcpy(d->x, x, sizeof d->x);
     me_outputs(L);
+    fill_geographic(L); /* checked below with every output */
     for (int vr = 0; vr < TAV_N_TABLE; vr++) {
         const TavCausality k = TAV_VARIABLES[vr].causality;
         if ((k == TAV_OUTPUT || k == TAV_CALCULATED) && !isfinite(d->value[vr])) {
@@ -886,7 +968,7 @@ TavStatus tav_me_completed_step(TavLogic* L, int* terminate)
 /* -- FMU state ------------------------------------------------------------------------------------------ */
 
 #define STATE_MAGIC "TAVN"
-#define STATE_VERSION 1u
+#define STATE_VERSION 2u /* 2: dynamics 5 (a 7-component state) */
 
 typedef struct {
     char magic[4];
@@ -933,8 +1015,10 @@ static int plausible(const TavData* d)
     if (!d->has_flight) {
         return 1;
     }
-    return (f->dynamics >= 1 && f->dynamics <= TAV_DYNAMICS_SPHERICAL) && (f->n == 3 || f->n == 5)
-           && (f->n == 5) == (f->dynamics >= TAV_DYNAMICS_POINT_MASS)
+    return (f->dynamics >= 1 && f->dynamics <= TAV_DYNAMICS_SPHERICAL_3D)
+           && f->n == (f->dynamics < TAV_DYNAMICS_POINT_MASS        ? 3
+                       : f->dynamics == TAV_DYNAMICS_SPHERICAL_3D ? 7
+                                                                  : 5)
            && f->reason >= 0 && f->reason < TAV_N_EVENT_NAMES && f->solver.n == f->n
            && f->solver.event >= -1 && f->solver.event < tav_flight_n_events(f)
            && memchr(d->failure, '\0', sizeof d->failure) != NULL;
@@ -970,7 +1054,7 @@ int tav_deserialize(const unsigned char* in, size_t size, TavData* d, char* err,
                  "wrong: a corrupted state)");
         return -1;
     }
-    if (tmp.has_flight && tmp.flight.dynamics == TAV_DYNAMICS_SPHERICAL) {
+    if (tmp.has_flight && tmp.flight.dynamics >= TAV_DYNAMICS_SPHERICAL) {
         /* the sphere is rebuilt from the state's parameters, not taken from its bytes: its
          * indices into the atmosphere tables must stay inside them (a state is input from
          * outside), and it is a function of those parameters anyway */

@@ -41,6 +41,7 @@ typedef struct {
     int stop_unreported; /* a stop reached outside a step (initialisation, input change): the
                           * next step reports it (TAV_DISCARD, nothing moved) */
     double time;      /* Model Exchange: the importer's time */
+    int geographic_pending; /* latitude, longitude, heading of the flight not yet in value[] */
     double x[TAV_N_STATES];
 } TavData;
 

@@ -65,7 +65,7 @@ static double value_for(unsigned vr)
     switch (vr) {
     case VR_eta: return below(3) ? span(0, 2) : span(-1, 120);
     case VR_Lambda: return pow(10.0, span(-7, 2.1));
-    case VR_dynamics: return 1 + below(4) + (below(12) == 0 ? 2 : 0);
+    case VR_dynamics: return 1 + below(5) + (below(12) == 0 ? 2 : 0);
     case VR_rotation: return below(3) + (below(12) == 0 ? 2 : 0);
     case VR_atmosphere: return below(2) + (below(12) == 0 ? 1 : 0);
     case VR_planet: return below(5) + (below(12) == 0 ? 3 : 0);
@@ -81,11 +81,15 @@ static double value_for(unsigned vr)
     case VR_ballistic_coefficient: return pow(10.0, span(0, 5));
     case VR_I_sp: return pow(10.0, span(0, 3.5));
     case VR_V_rest: return pow(10.0, span(0, 2.5));
+    case VR_gravity: return below(2) + (below(12) == 0 ? 2 : 0);
+    case VR_latitude_0: return span(-1.6, 1.6);
+    case VR_heading_0: return span(-0.1, 6.4);
+    case VR_sigma: return span(-4, 4);
     default: return span(-10, 10);
     }
 }
 
-static long calls, errors, failures, level4_flights;
+static long calls, errors, failures, level4_flights, level5_flights;
 static char first_failure[512];
 
 static void fail(const char* what, long k)
@@ -331,18 +335,24 @@ static void fuzz_case(void)
     if (!isfinite(t)) {
         t = 0.0;
     }
-    if (below(4) == 0) { /* a level-4 start (below every planet's circular speed), perturbed */
-        const unsigned vrs[] = {VR_planet,   VR_dynamics, VR_rotation,
-                                VR_atmosphere, VR_V_0,    VR_h_0};
-        double vals[6]; /* drawn in order: an initializer's order of evaluation is unspecified */
+    if (below(3) == 0) { /* a level-4 or -5 start (below every planet's circular speed),
+                            * perturbed */
+        const unsigned vrs[] = {VR_planet,     VR_dynamics, VR_rotation, VR_atmosphere,
+                                VR_V_0,        VR_h_0,      VR_latitude_0, VR_heading_0,
+                                VR_gravity,    VR_sigma};
+        double vals[10]; /* drawn in order: an initializer's order of evaluation is unspecified */
         vals[0] = 1 + below(4);
-        vals[1] = 4;
-        vals[2] = below(3);
+        vals[1] = 4 + below(2);
+        vals[2] = below(vals[1] == 5 ? 2 : 3);
         vals[3] = below(2);
         vals[4] = span(200, 1500);
         vals[5] = span(0, 120e3);
-        for (int i = 0; i < 6; i++) {
-            check_status(set_value(c, vrs[i], vals[i]), "level-4 set");
+        vals[6] = vals[1] == 5 ? span(-1.5707963267948966, 1.5707963267948966) : 0.0;
+        vals[7] = vals[1] == 5 ? span(0, 6.28) : 1.5707963267948966;
+        vals[8] = vals[1] == 5 ? below(2) : 0;
+        vals[9] = vals[1] == 5 ? span(-3, 3) : 0.0;
+        for (int i = 0; i < 10; i++) {
+            check_status(set_value(c, vrs[i], vals[i]), "level-4/5 set");
         }
     }
     for (int k = below(12); k > 0; k--) {
@@ -357,6 +367,9 @@ static void fuzz_case(void)
     double dynamics = 0.0;
     if (exit_status == 0 && get_int(c, VR_dynamics, &dynamics) == 0 && dynamics == 4.0) {
         level4_flights++; /* a level-4 flight started: the sphere and the (5, 5) kernel run */
+    }
+    if (exit_status == 0 && dynamics == 5.0) {
+        level5_flights++; /* a level-5 flight: the track frame and the (7, 7) kernel run */
     }
     State saved = NULL;
     double t_saved = 0;
@@ -483,7 +496,8 @@ int main(int argc, char** argv)
     }
     printf("{\"fmi\": %d, \"cases\": %ld, \"calls\": %ld, \"errors\": %ld, \"replays\": %ld, "
            "\"replay_mismatches\": %ld, \"corrupted_refused\": %ld, \"level4_flights\": %ld, "
-           "\"failures\": %ld, \"first_failure\": \"%s\"}\n", FUZZ_FMI, cases, calls, errors,
-           replays, replay_mismatches, corrupted_refused, level4_flights, failures, first_failure);
+           "\"level5_flights\": %ld, \"failures\": %ld, \"first_failure\": \"%s\"}\n", FUZZ_FMI,
+           cases, calls, errors, replays, replay_mismatches, corrupted_refused, level4_flights,
+           level5_flights, failures, first_failure);
     return failures == 0 ? 0 : 1;
 }

@@ -66,6 +66,7 @@ TN_API int tn_reason(TestInstance* T) { return T->L.d.flight.reason; }
 
 TN_API void tn_values(TestInstance* T, double* out)
 {
+    fill_geographic(&T->L);
     memcpy(out, T->L.d.value, sizeof T->L.d.value);
 }
 
@@ -96,6 +97,7 @@ TN_API void tn_outputs(TestInstance* T, int count, const double* y, const double
     TavFlight* f = &T->L.d.flight;
     const TavFlight saved = *f;
     double values[TAV_N_VR];
+    fill_geographic(&T->L); /* the values put back at the end are then complete */
     memcpy(values, T->L.d.value, sizeof values);
     char err[TAV_MESSAGE];
     for (int k = 0; k < count; k++) {
@@ -103,6 +105,7 @@ TN_API void tn_outputs(TestInstance* T, int count, const double* y, const double
         f->tau = tau[k];
         tav_flight_set_outputs(f);
         ok[k] = copy_outputs(&T->L, err, sizeof err) == 0;
+        fill_geographic(&T->L);
         memcpy(out + TAV_N_VR * k, T->L.d.value, sizeof T->L.d.value);
     }
     *f = saved;
