@@ -69,6 +69,7 @@ nav:
       - Validity limits: model/validity.md
       - Planets: model/planets.md
       - Model fidelity: fidelity.md
+      - "Level 5: three dimensions": fidelity-3d.md
       - Corrections to the paper: model/paper-corrections.md
   - The FMU:
       - FMU reference: fmu-reference.md
@@ -93,6 +94,7 @@ nav:
       - tavmodel.atmosphere: api/atmosphere.md
       - tavmodel.equations: api/equations.md
       - tavmodel.spherical: api/spherical.md
+      - tavmodel.spherical3d: api/spherical3d.md
       - tavmodel.closed_forms: api/closed_forms.md
       - tavmodel.integrator: api/integrator.md
       - tavmodel.flight: api/flight.md

@@ -103,8 +103,9 @@ def _mission_arguments(p: argparse.ArgumentParser) -> None:
         "--dynamics",
         # a literal: the ssp run path must not import tavmodel (an FMU's bundled copy would
         # meet this one in the shared module cache); tests/test_cli.py checks it against codes
-        help="1, 2, 3 or 4 (the FMU's dynamics parameter; 4 in planet mode only, with "
-        "--start-values rotation R atmosphere A)",
+        help="1, 2, 3, 4 or 5 (the FMU's dynamics parameter; 4 and 5 in planet mode only, "
+        "with --start-values rotation R atmosphere A; 5 also latitude_0, longitude_0, "
+        "heading_0, gravity and the bank angle input sigma)",
     )
     p.add_argument("--stop-time", help="stop time (s in planet mode, tau when planet = 0)")
     p.add_argument("--output-interval", help="communication step and output interval")
@@ -117,6 +118,9 @@ def _mission_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--eta", help="hold the thrust-to-weight input eta over the whole flight")
     p.add_argument("--Lambda", help="hold the lift-to-drag input Lambda over the whole flight")
+    p.add_argument(
+        "--sigma", help="hold the bank angle input sigma [rad] over the whole flight (dynamics 5)"
+    )
 
 
 def _build_parser(sub) -> None:

@@ -93,8 +93,9 @@ def _mission(
         ("output_interval", "output_interval"),
         ("eta", "eta"),
         ("Lambda", "Lambda"),
+        ("sigma", "sigma"),
     ):
-        value = getattr(args, flag)
+        value = getattr(args, flag, None)
         if value is not None:
             _set(mission, name, value, md, f"--{flag.replace('_', '-')}")
     for name, value in pairs:
@@ -214,8 +215,8 @@ def _report(log: Sequence[str], result: Any, mission: Any) -> None:
 def tav_simulate(args: Namespace) -> None:
     """tav simulate: one mission (file and/or flags) through the FMU; a CSV, a figure."""
     from .model_description import read_model_description, table_units
-    from .plots import save, trajectory_figure
-    from .tables import write_csv
+    from .plots import ground_track_figure, is_three_dimensional, save, trajectory_figure
+    from .tables import columns, write_csv
 
     lim = _limits.of(args)
     fmu = _fmu(args)
@@ -255,11 +256,16 @@ def tav_simulate(args: Namespace) -> None:
     if stopped is not None:
         raise stopped
     if png:
-        fig = trajectory_figure(
-            [(mission.title or Path(out).stem, result)],
-            x=args.x,
-            title=mission.title or f"tav simulate: {mission.source}",
-        )
+        title = mission.title or f"tav simulate: {mission.source}"
+        if is_three_dimensional(columns(result)):  # dynamics 5: the ground track
+            from tavmodel import planets
+
+            radius = planets.get(mission.planet).R
+            fig = ground_track_figure(result, title=title, radius=radius)
+        else:
+            fig = trajectory_figure(
+                [(mission.title or Path(out).stem, result)], x=args.x, title=title
+            )
         print(f"wrote {save(fig, png)}")
 
 

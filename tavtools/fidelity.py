@@ -3,11 +3,15 @@ what each level's assumptions cost against the highest (docs/fidelity.md).
 
 The mission's vehicle, start and input schedule are flown with
 :class:`tavmodel.planet_flight.PlanetFlight` (no FMU: the library the FMU runs) at dynamics 1,
-2 and 3, and at dynamics 4 with each rotation (0 none, 1 due east, 2 due west) and each
-atmosphere (0 isothermal, and 1 standard where the planet has one). The reference, "the
-highest level", is dynamics 4 over the standard atmosphere (the isothermal one on a planet
-without one) with the mission's own `rotation` (default 0). A setting whose start PlanetFlight
-refuses (Mars 3.4 km/s due east: above the circular speed) is a row saying why.
+2 and 3, at dynamics 4 with each rotation (0 none, 1 due east, 2 due west) and each
+atmosphere (0 isothermal, and 1 standard where the planet has one), and at dynamics 5 (three
+dimensions: the mission's latitude_0, longitude_0 and heading_0, default the equator due east,
+and its bank schedule) over the rotating planet in the standard atmosphere, with
+inverse-square gravity and with J2. The reference is dynamics 4 over the standard atmosphere
+(the isothermal one on a planet without one) with the mission's own `rotation` (default 0):
+the level-5 rows read as what the three-dimensional geometry and J2 add to it. A setting
+whose start PlanetFlight refuses (Mars 3.4 km/s due east: above the circular speed) is a row
+saying why. Levels 1-4 fly lift up: a bank schedule acts at level 5 only.
 
 Per level: how the flight ended (orbit, rest, ground, or stop_time) and when, the range (the
 distance flown at levels 1-3, the ground range at level 4), the peak drag deceleration mu v^2
@@ -17,8 +21,9 @@ atmosphere, level 4 geometric), and the differences from the reference (percent;
 altitude in m).
 
 The mission is checked against the ranges of tavmodel.parameters (those the FMU declares); the
-mission's `dynamics` and `atmosphere` choose nothing here (every level and atmosphere is flown)
-and are reported as unused, as are the parameters of the non-dimensional mode. Schedule steps
+mission's `dynamics`, `atmosphere` and `gravity` choose nothing here (every level, atmosphere
+and gravity is flown) and are reported as unused, as are the parameters of the
+non-dimensional mode. Schedule steps
 act at their own times (between output points too).
 """
 
@@ -34,7 +39,7 @@ import numpy as np
 
 from tavmodel import parameters as P
 from tavmodel import planets
-from tavmodel.codes import ATMOSPHERE_NAMES, SPHERICAL
+from tavmodel.codes import ATMOSPHERE_NAMES, SPHERICAL, SPHERICAL_3D
 from tavmodel.planet_flight import PlanetFlight
 from tavmodel.scales import drag_deceleration
 
@@ -46,6 +51,8 @@ FLIGHT_ARGUMENTS = tuple(
     n for n in PlanetFlight.PARAMETERS if n not in ("dynamics", "eta", "Lambda")
 )
 INPUTS = ("eta", "Lambda")
+#: what levels 1-4 do not take: the level-5 settings (the bank is an input of level 5 only)
+LEVEL5_ONLY = tuple(P.LEVEL5_PARAMETERS)
 DIRECTIONS = {0: "", 1: ", east", 2: ", west"}
 #: the table's columns and their units (tavtools.tables); d_* are the differences from the
 #: reference (percent, the end altitude in m)
@@ -91,7 +98,8 @@ def model_description() -> Any:
             description="",
         )
 
-    vs = [var(p, "input" if name in INPUTS else "parameter") for name, p in P.PARAMETERS.items()]
+    inputs = INPUTS + ("sigma",)
+    vs = [var(p, "input" if name in inputs else "parameter") for name, p in P.PARAMETERS.items()]
     return SimpleNamespace(
         modelName="tavmodel.PlanetFlight", modelVariables=vs, defaultExperiment=None
     )
@@ -117,24 +125,33 @@ def load(path, limits: Optional[Limits] = None) -> Mission:
 
 @dataclass
 class Setting:
-    """One level of the comparison: dynamics and, at level 4, rotation and atmosphere."""
+    """One level of the comparison: dynamics and, at levels 4 and 5, rotation and atmosphere,
+    at level 5 gravity."""
 
     dynamics: int
     rotation: int = 0
     atmosphere: int = 0
+    gravity: int = 0
 
     @property
     def label(self) -> str:
+        if self.dynamics == SPHERICAL_3D:
+            rotating = ", rotating" if self.rotation else ""
+            field = "J2" if self.gravity else "inverse-square"
+            return f"5, {ATMOSPHERE_NAMES[self.atmosphere]}{rotating}, {field}"
         if self.dynamics != SPHERICAL:
             return f"level {self.dynamics}"
         return f"4, {ATMOSPHERE_NAMES[self.atmosphere]}{DIRECTIONS[self.rotation]}"
 
 
 def settings(planet: planets.Planet) -> List[Setting]:
-    """Levels 1, 2, 3, then 4 with each rotation over each atmosphere the planet has."""
+    """Levels 1, 2, 3, then 4 with each rotation over each atmosphere the planet has, then 5
+    rotating in the planet's best atmosphere without and with J2."""
     out = [Setting(d) for d in (1, 2, 3)]
     for atmosphere in (0, 1) if planet.standard else (0,):
         out += [Setting(SPHERICAL, rotation, atmosphere) for rotation in (0, 1, 2)]
+    best = 1 if planet.standard else 0
+    out += [Setting(SPHERICAL_3D, 1, best, gravity) for gravity in (0, 1)]
     return out
 
 
@@ -153,7 +170,7 @@ def unused(mission: Mission) -> List[str]:
     return [
         n
         for n in mission.parameters
-        if n == "atmosphere" or (n not in FLIGHT_ARGUMENTS and n != "planet")
+        if n in ("atmosphere", "gravity") or (n not in FLIGHT_ARGUMENTS and n != "planet")
     ]
 
 
@@ -175,27 +192,36 @@ class Row:
         return bool(self.values)
 
 
-def flight_arguments(mission: Mission) -> dict:
+def flight_arguments(mission: Mission, level5: bool = False) -> dict:
     """PlanetFlight's arguments from the mission: the parameters it takes and the inputs held
-    at the start (the start values, the constants, then a schedule step at t = 0)."""
-    kw = {n: v for n, v in mission.parameters.items() if n in FLIGHT_ARGUMENTS}
-    kw.pop("rotation", None)
-    kw.pop("atmosphere", None)
-    inputs = {n: P.PARAMETERS[n].default for n in INPUTS}
-    inputs.update({n: v for n, v in mission.constants.items() if n in INPUTS})
+    at the start (the start values, the constants, then a schedule step at t = 0); the
+    level-5 settings and the bank only for level 5 (level5)."""
+    inputs_ = INPUTS + (("sigma",) if level5 else ())
+    kw = {
+        n: v
+        for n, v in mission.parameters.items()
+        if n in FLIGHT_ARGUMENTS and (level5 or n not in LEVEL5_ONLY)
+    }
+    for n in ("rotation", "atmosphere", "gravity"):
+        kw.pop(n, None)
+    inputs = {n: P.PARAMETERS[n].default for n in inputs_}
+    inputs.update({n: v for n, v in mission.constants.items() if n in inputs_})
     if mission.schedule and mission.schedule[0]["t"] == 0.0:
-        inputs.update({n: v for n, v in mission.schedule[0].items() if n in INPUTS})
+        inputs.update({n: v for n, v in mission.schedule[0].items() if n in inputs_})
     return {**kw, **inputs}
 
 
 def start(planet: planets.Planet, mission: Mission, s: Setting) -> PlanetFlight:
     """The flight of one setting (ValueError if PlanetFlight refuses its start)."""
+    level5 = s.dynamics == SPHERICAL_3D
+    extra = {"gravity": s.gravity} if level5 else {}
     return PlanetFlight(
         planet,
         dynamics=s.dynamics,
         rotation=s.rotation,
         atmosphere=s.atmosphere,
-        **flight_arguments(mission),
+        **extra,
+        **flight_arguments(mission, level5),
     )
 
 
@@ -222,7 +248,8 @@ def fly(planet: planets.Planet, mission: Mission, s: Setting) -> Row:
     for T in times if f.reason is None else ():
         reason = f.advance(T)
         if step := (steps.get(T) if reason is None else None):
-            f.set_inputs(step.get("eta", f.eta), step.get("Lambda", f.Lambda))
+            sigma = step.get("sigma") if s.dynamics == SPHERICAL_3D else None
+            f.set_inputs(step.get("eta", f.eta), step.get("Lambda", f.Lambda), sigma)
             reason = f.reason
         if T in on_grid or reason is not None:
             sample()
@@ -344,7 +371,7 @@ def reference_line(
         else "its isothermal atmosphere (no standard one)"
     )
     text = (
-        f"reference (the highest level): dynamics 4 over {planet.name}'s sphere, {atm}, "
+        f"reference (the highest planar level): dynamics 4 over {planet.name}'s sphere, {atm}, "
         f"{way} (the mission's rotation = {ref.rotation})"
     )
     if ref_row is not None and not ref_row.flown:
@@ -355,8 +382,9 @@ def reference_line(
 def sampling_line(mission: Mission) -> str:
     return (
         f"peaks sampled every {mission.output_interval:g} s (the mission's output_interval) "
-        f"and at the stop; range: distance flown (levels 1-3), ground range (level 4); end "
-        f"altitude: pressure altitude (levels 1-3), geometric (level 4)"
+        f"and at the stop; range: distance flown (levels 1-3), ground range (level 4), "
+        f"downrange (level 5); end altitude: pressure altitude (levels 1-3), geometric "
+        f"(levels 4, 5)"
     )
 
 

@@ -55,7 +55,7 @@ def test_the_dynamics_help_names_every_level_of_tavmodel(capsys):
     out = " ".join(capsys.readouterr().out.split())
     *first, last = codes.LEVELS
     assert f"--dynamics DYNAMICS {', '.join(map(str, first))} or {last} (" in out
-    assert f"{codes.SPHERICAL} in planet mode only" in out
+    assert f"{codes.SPHERICAL} and {codes.SPHERICAL_3D} in planet mode only" in out
 
 
 def test_argument_errors_are_one_line(tmp_path):

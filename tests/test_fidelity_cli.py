@@ -45,6 +45,22 @@ eta = 0.0
 Lambda = 0.5
 """
 
+EARTH_LEVELS = """
+[mission]
+planet = "Earth"
+stop_time = 2000.0
+output_interval = 1.0
+[parameters]
+V_0 = 6000.0
+h_0 = 80000.0
+ballistic_coefficient = 300.0
+V_rest = 1000.0
+[[schedule]]
+t = 0.0
+eta = 0.0
+Lambda = 0.5
+"""
+
 # a boost then a glide: a schedule step between output points, and thrust (mass flow)
 EARTH_BOOST = """
 [mission]
@@ -156,7 +172,7 @@ def test_rows_are_planet_flight_flown_directly(earth_example, level, rotation, a
 
 def test_every_level_and_setting_is_a_row_with_differences_from_the_reference(earth_example):
     proc, t, d = earth_example
-    assert list(t["level"]) == [1, 2, 3] + [4] * 6
+    assert list(t["level"]) == [1, 2, 3] + [4] * 6 + [5] * 2
     assert [(r, a) for r, a in zip(t["rotation"][3:], t["atmosphere"][3:])] == [
         (0, 0),
         (1, 0),
@@ -164,10 +180,13 @@ def test_every_level_and_setting_is_a_row_with_differences_from_the_reference(ea
         (0, 1),
         (1, 1),
         (2, 1),
+        (1, 1),
+        (1, 1),
     ]
+    assert [s.split(", ")[-1] for s in t["setting"][-2:]] == ["inverse-square", "J2"]
     ref = row_of(t, 4, 0, 1)  # the highest: standard atmosphere, the mission's rotation 0
     assert "(reference)" in t["setting"][ref]
-    assert "reference (the highest level): dynamics 4" in proc.stdout
+    assert "reference (the highest planar level): dynamics 4" in proc.stdout
     assert "standard atmosphere, non-rotating" in proc.stdout
     assert "peaks sampled every 0.5 s" in proc.stdout
     for i in range(len(t["level"])):
@@ -185,6 +204,36 @@ def test_every_level_and_setting_is_a_row_with_differences_from_the_reference(ea
     assert (d / "f.png").read_bytes()[:8] == PNG
 
 
+def test_level_5_rows_along_the_equator_are_level_4_east_and_j2_moves_them(earth_example):
+    """The mission starts on the equator due east (latitude_0, heading_0 at their defaults):
+    level 5 without J2 flies level 4's rotating standard case, to 1e-9 (7 states against 5 at
+    rtol 1e-12); with J2 the Earth's oblateness (a stronger pull on the equator, 1 + 1.5 J2)
+    shortens the glide by some 0.1 to 1 %."""
+    _, t, _ = earth_example
+    four, five, j2 = row_of(t, 4, 1, 1), len(t["level"]) - 2, len(t["level"]) - 1
+    for name in ("time", "range", "peak_deceleration", "peak_q", "end_altitude"):
+        assert t[name][five] == pytest.approx(t[name][four], rel=1e-9), name
+    assert -0.01 < t["range"][j2] / t["range"][five] - 1 < -0.001
+
+
+def test_a_bank_schedule_acts_at_level_5_only(tmp_path):
+    """A mission that banks: levels 1-4 fly lift up (as the same mission without the bank),
+    level 5 turns off its track, so its downrange is shorter."""
+    rows = {}
+    for name, extra in (("flat", ""), ("banked", "sigma = 0.8\n")):
+        m = write_mission(
+            tmp_path,
+            EARTH_LEVELS.replace("Lambda = 0.5\n", "Lambda = 0.5\n" + extra),
+            name=f"{name}.toml",
+        )
+        ok(tav("fidelity", m, "-o", f"{name}.csv", cwd=tmp_path))
+        rows[name] = read_csv(tmp_path / f"{name}.csv")
+    flat, banked = rows["flat"], rows["banked"]
+    n = len(flat["level"])
+    assert list(flat["range"][: n - 2]) == list(banked["range"][: n - 2])
+    assert banked["range"][-1] < 0.99 * flat["range"][-1]
+
+
 def test_levels_differ_beyond_the_sampling(earth_example):
     # the comparison can fail: level 3 and level 4 over the same isothermal air differ by more
     # than the 0.5 s sampling can explain (docs/fidelity.md: 2.2 % in time)
@@ -198,7 +247,13 @@ def test_a_refused_setting_is_a_row_saying_why(tmp_path):
     proc = ok(tav("fidelity", m, "-o", "t.csv", cwd=tmp_path))
     t = read_csv(tmp_path / "t.csv")
     refused = [i for i in range(len(t["end"])) if t["end"][i] == "refused"]
-    assert [(t["rotation"][i], t["atmosphere"][i]) for i in refused] == [(1, 0), (1, 1)]
+    # due east at level 4, and level 5 on the equator due east (its default start), rotating
+    assert [(t["level"][i], t["rotation"][i], t["atmosphere"][i]) for i in refused] == [
+        (4, 1, 0),
+        (4, 1, 1),
+        (5, 1, 1),
+        (5, 1, 1),
+    ]
     for i in refused:
         assert "V_0 = 3400.0" in t["note"][i] and "circular speed" in t["note"][i]
         assert math.isnan(t["time"][i]) and math.isnan(t["d_time"][i])
@@ -306,7 +361,8 @@ def test_ctrl_c_keeps_the_levels_flown(tmp_path):
     meta = comments(tmp_path / "t.csv")
     t = read_csv(tmp_path / "t.csv")
     n = len(t["level"])
-    assert 2 <= n < 9 and meta["status"] == f"partial: interrupted (SIGINT) after {n} of 9 levels"
+    assert 2 <= n < 11
+    assert meta["status"] == f"partial: interrupted (SIGINT) after {n} of 11 levels"
     assert list(t["level"][:2]) == [1, 2] and all(e == "rest" for e in t["end"])
     assert sorted(os.listdir(tmp_path)) == ["mission.toml", "t.csv"]
 
@@ -364,7 +420,7 @@ def test_the_docs_tables_are_the_commands_output(tmp_path, example):
     run = [x for x in proc.stdout.splitlines() if x.startswith("|")]
     page = (ROOT / "docs" / "fidelity.md").read_text().splitlines()
     doc = _table_after(page, f"<!-- tav fidelity examples/{example}.toml -->")
-    assert len(doc) == len(run) == 11
+    assert len(doc) == len(run) == 13
     for d, r in zip(doc, run):
         _cells_agree(d, r)
 
@@ -376,7 +432,9 @@ def test_a_planet_without_a_standard_atmosphere_is_compared_over_its_isothermal_
 
     flatland = dataclasses.replace(planets.EARTH, name="Flatland", standard="")
     got = [(s.dynamics, s.rotation, s.atmosphere) for s in fd.settings(flatland)]
-    assert got == [(1, 0, 0), (2, 0, 0), (3, 0, 0), (4, 0, 0), (4, 1, 0), (4, 2, 0)]
+    assert (
+        got == [(1, 0, 0), (2, 0, 0), (3, 0, 0), (4, 0, 0), (4, 1, 0), (4, 2, 0)] + [(5, 1, 0)] * 2
+    )
     mission = fd.load(EXAMPLES / "earth_glide_fidelity.toml")
     assert fd.reference(flatland, mission) == fd.Setting(4, 0, 0)
     assert fd.reference(planets.EARTH, mission) == fd.Setting(4, 0, 1)

@@ -235,7 +235,9 @@ def test_fmu_refusal_is_one_line_through_the_real_command(tav_fmu, tmp_path):
 # --- the examples --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["earth_boost_glide", "mars_glide", "vehicle_across_planets"])
+@pytest.mark.parametrize(
+    "name", ["earth_boost_glide", "mars_glide", "vehicle_across_planets", "earth_bank_reversal"]
+)
 def test_examples_validate_and_have_modest_figures(tav_fmu, name):
     md = read_model_description(tav_fmu)
     mission, sweep = mission_.load_mission(EXAMPLES / f"{name}.toml", md, allow_sweep=True)

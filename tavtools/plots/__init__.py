@@ -11,12 +11,14 @@ or gids, so tests can check what is drawn; `save` writes it.
     ssp         ssp_figure: an SSP run (tav ssp run)
     trade_space trade_space_figure: a summary column over a sweep's axes (tav sweep)
     dispersions dispersion_figure: histograms and the footprint of a Monte Carlo set
+    ground_track ground_track_figure: a three-dimensional flight (tav simulate, dynamics 5)
 """
 
 from .common import TITLE_CHARACTERS, pyplot, save, shade_thrust, short_title, time_axis
 from .corridor import corridor_figure
 from .dispersions import dispersion_figure
 from .fidelity import fidelity_figure
+from .ground_track import ground_track_figure, is_three_dimensional, track_segments
 from .maps import contour_figure
 from .ssp import ssp_figure
 from .trade_space import trade_space_figure
@@ -29,6 +31,8 @@ __all__ = [
     "corridor_figure",
     "dispersion_figure",
     "fidelity_figure",
+    "ground_track_figure",
+    "is_three_dimensional",
     "mission_figure",
     "pyplot",
     "save",
@@ -39,6 +43,7 @@ __all__ = [
     "start_state",
     "time_axis",
     "trade_space_figure",
+    "track_segments",
     "trajectory_figure",
     "vh_figure",
 ]
