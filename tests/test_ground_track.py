@@ -71,3 +71,52 @@ def test_the_track_is_cut_where_the_longitude_wraps():
 def test_a_great_circle_along_the_equator_stays_on_it():
     lon, lat = great_circle(0.0, 0.0, math.pi / 2, math.pi / 2, n=5)
     assert np.allclose(lat, 0.0) and np.allclose(lon, [0.0, 22.5, 45.0, 67.5, 90.0])
+
+
+BANKED_SWEEP = """
+[mission]
+planet = "Mars"
+dynamics = 5
+stop_time = 2000.0
+output_interval = 2.0
+[parameters]
+V_0 = 3300.0
+h_0 = 60000.0
+latitude_0 = 0.4
+heading_0 = 0.8
+rotation = 1
+gravity = 1
+V_rest = 500.0
+[[schedule]]
+t = 0.0
+eta = 0.0
+Lambda = 0.6
+[sweep]
+sigma = [-0.5, 0.0, 0.5]
+"""
+
+
+def test_a_sweep_over_the_bank_reports_the_end_crossrange(native_fmu, tmp_path):
+    """The summary's level-5 columns: each point's crossrange, latitude, longitude and heading
+    at its end are the library flight's (PlanetFlight flown directly: the native FMU is its
+    twin bit for bit, 1e-12 leaves the CSV's round trip); banked right the end lies further
+    right of the track, banked left further left (unbanked, the Coriolis acceleration alone
+    moves it some 150 km)."""
+    from tavmodel import PlanetFlight
+
+    m = tmp_path / "banked.toml"
+    m.write_text(BANKED_SWEEP)
+    out = tmp_path / "s.csv"
+    assert tav_main("sweep", m, "--fmu", native_fmu, "--serial", "-o", out) == 0
+    s = read_csv(out)
+    assert list(s["sigma"]) == [-0.5, 0.0, 0.5] and all(s["stop"] == "rest")
+    for i, sigma in enumerate(s["sigma"]):
+        f = PlanetFlight(
+            "Mars", dynamics=5, V_0=3300.0, h_0=60e3, latitude_0=0.4, heading_0=0.8,
+            rotation=1, gravity=1, V_rest=500.0, Lambda=0.6, sigma=float(sigma),
+        )  # fmt: skip
+        assert f.advance(2000.0) == "rest"
+        for name in ("crossrange", "latitude", "longitude", "heading", "D"):
+            assert s[f"{name}_end"][i] == pytest.approx(getattr(f, name), rel=1e-12), name
+    x = s["crossrange_end"]
+    assert x[1] - x[0] > 1e5 and x[2] - x[1] > 1e5

@@ -80,7 +80,7 @@ def tav_montecarlo(args: Namespace) -> None:
     )
     pending = deque(sorted(kept))
     summary = CsvStream(out)
-    # what the statistics need, kept as the samples finish (88 bytes a sample, not the table)
+    # what the statistics need, kept as the samples finish (129 bytes a sample, not the table)
     cols = {"sample": np.arange(n), "ok": np.zeros(n, bool), "event": np.full(n, -1.0)}
     cols.update({c: np.full(n, math.nan) for c in _stats.COLUMNS})
     where = {c: names.index(c) for c in ("status", "event", *_stats.COLUMNS)}

@@ -36,6 +36,10 @@ COLUMNS = (
     "upsilon_end",
     "mu_end",
     "mass_ratio_end",
+    "crossrange_end",
+    "latitude_end",
+    "longitude_end",
+    "heading_end",
 )
 #: how a flight can end, as the counts name them (event 0 with status ok: the stop time)
 ENDS = tuple(EVENTS[k] for k in sorted(EVENTS) if k) + ("stop_time",)

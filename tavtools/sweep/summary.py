@@ -19,10 +19,13 @@ from ..model_description import table_units
 from .grid import Grid, point_label
 
 END_STATE = ("tau", "upsilon", "mu", "Delta", "mass_ratio", "V", "h", "D")
+#: dynamics 5's end state (0 at the other levels; NaN from an FMU without these outputs)
+END_STATE_3D = ("latitude", "longitude", "heading", "crossrange")
 SUMMARY_KEYS = (
     ["status", "event", "stop", "t_end", "time_unit"]
     + [f"{k}_end" for k in END_STATE]
     + ["max_load_factor", "max_abs_theta", "max_q", "rows", "seconds"]
+    + [f"{k}_end" for k in END_STATE_3D]
 )
 _TEXT = ("status", "stop", "time_unit")
 _INTEGER = ("event", "rows")
@@ -44,6 +47,10 @@ UNITS = {
     "V_end": "m/s",
     "h_end": "m",
     "D_end": "m",
+    "latitude_end": "rad",
+    "longitude_end": "rad",
+    "heading_end": "rad",
+    "crossrange_end": "m",
     "max_load_factor": "1",
     "max_abs_theta": "rad",
     "max_q": "Pa",
@@ -71,6 +78,10 @@ def summary_row(unit: str, flown: Any, error: Optional[str], seconds: float) -> 
             t_end=float(last["event_time"]) if ev else float(last["time"]),
             time_unit=unit,
             **{f"{k}_end": float(last[k]) for k in END_STATE},
+            **{
+                f"{k}_end": float(last[k]) if k in last.dtype.names else math.nan
+                for k in END_STATE_3D
+            },
             max_load_factor=float(flown.maximum["load_factor"]),
             max_abs_theta=float(flown.max_abs["theta"]),
             max_q=float(flown.maximum["q"]),
