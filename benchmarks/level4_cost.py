@@ -89,8 +89,8 @@ def schedule(n, h, Lambda0, eta0):
     ]
 
 
-def run(flight, level, h, master):
-    """(seconds, integrator steps, stop reason) of one flight."""
+def run(flight, level, h, master, make=make):
+    """(seconds, integrator steps, stop reason) of one flight (made by make(flight, level))."""
     *_, Lam, eta, _, span = FLIGHTS[flight]
     n = int(round(span / h))
     values = schedule(n, h, Lam, eta) if master == "changing" else None

@@ -19,12 +19,11 @@ step within 1.5x a level-4 step, in Flight and in the native FMU), measured side
 import argparse
 import math
 import subprocess
-import time
 import zipfile
 from pathlib import Path
 
 from common import machine
-from level4_cost import EARTH, FLIGHTS, MASTERS, STEPS, schedule
+from level4_cost import EARTH, FLIGHTS, MASTERS, STEPS, run
 from native_step_cost import MARS_ENTRY, c_master
 
 HERE = Path(__file__).resolve().parent
@@ -64,24 +63,6 @@ def make(flight, level):
     return Flight(dynamics, sphere=sphere, **kw, **(extra or {}))
 
 
-def run(flight, level, h, master):
-    """(seconds, integrator steps, stop reason) of one flight."""
-    *_, Lam, eta, _, span = FLIGHTS[flight]
-    n = int(round(span / h))
-    values = schedule(n, h, Lam, eta) if master == "changing" else None
-    f = make(flight, level)
-    t0 = time.perf_counter()
-    if values is None:
-        for k in range(n):
-            f.advance(k * h + h)
-    else:
-        for k in range(n):
-            lam, e = values[k]
-            f.set_inputs(e, lam)
-            f.advance(k * h + h)
-    return time.perf_counter() - t0, f.solver.n_steps, f.reason
-
-
 def library(repeats):
     print("1. Flight in-process: us per communication step, and the ratio to level 4 due east")
     print(
@@ -97,7 +78,7 @@ def library(repeats):
                 best, steps = {lv: math.inf for lv in LEVELS}, {}
                 for _ in range(repeats):
                     for lv in LEVELS:
-                        t, s, reason = run(flight, lv, h, master)
+                        t, s, reason = run(flight, lv, h, master, make)
                         assert reason is None, (flight, lv, reason)
                         best[lv] = min(best[lv], t)
                         steps[lv] = s

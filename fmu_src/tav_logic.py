@@ -33,6 +33,9 @@ from tavmodel.planet_flight import (
 from tavmodel.scales import mach_from_upsilon
 
 PARAMETERS = names(VARIABLES, "parameter")
+#: the outputs read from the flight when asked, not copied at every step (dynamics 5's
+#: geographic position costs more than every other output together; most steps nobody reads it)
+GEOGRAPHIC = ("latitude", "longitude", "heading")
 #: logged (once an instance, until a reset) at the first step after a stop, which answers
 #: Discard with the state held: a clean stop stays clean in an importer that steps on
 STOPPED_ALREADY = (
@@ -68,7 +71,10 @@ class TavLogic:
 
     def __init__(self, log_error, log_warning, log_event):
         self.log_error, self.log_warning, self.log_event = log_error, log_warning, log_event
+        self._geographic_source = None  # the PlanetFlight that GEOGRAPHIC are read from
         for v in VARIABLES:
+            if v.name in GEOGRAPHIC:
+                continue  # properties
             if v.causality in ("parameter", "input"):
                 setattr(self, v.name, v.start)
             elif v.type == "Integer":
@@ -273,10 +279,28 @@ class TavLogic:
         self.event = EVENT_CODES[f.reason] if f.reason is not None else 0
         if self.planet_mode:  # PlanetFlight's dimensional outputs
             self.Mach, self.V, self.h, self.D, self.q = f.Mach, f.V, f.h, f.D, f.q
-            self.latitude, self.longitude, self.heading = f.latitude, f.longitude, f.heading
             self.crossrange = f.crossrange
+            self._geographic_source = f
         else:
             self.Mach = f.upsilon * self._mach_per_upsilon
+            self._geographic_source = None
+
+    # the flight of the last _copy_outputs (the preview's in initialisation mode, as the values
+    # copied there would be); 0 outside planet mode and at dynamics 1-4
+    @property
+    def latitude(self):
+        f = self._geographic_source
+        return 0.0 if f is None else f.latitude
+
+    @property
+    def longitude(self):
+        f = self._geographic_source
+        return 0.0 if f is None else f.longitude
+
+    @property
+    def heading(self):
+        f = self._geographic_source
+        return 0.0 if f is None else f.heading
 
     # -- rollback ------------------------------------------------------------------------------
     def state(self):

@@ -51,6 +51,13 @@ LN_MASS_RATIO_MIN = -eq.EXPONENT_CAP
 MU_REPORTED_MAX = math.exp(eq.EXPONENT_CAP)
 
 
+def _level5_only(name: str, value: float, dynamics: int, default: float) -> ValueError:
+    return ValueError(
+        f"{name} = {value!r} is valid only at dynamics 5; the valid value at dynamics "
+        f"{dynamics} is {default!r}"
+    )
+
+
 class Flight:
     """A flight from v(0) = upsilon_0 with inputs eta, Lambda held between set_inputs calls.
 
@@ -166,10 +173,7 @@ class Flight:
                 ("j2", j2, 0.0),
             ):
                 if value != default:
-                    raise ValueError(
-                        f"{name} = {value!r} is valid only at dynamics 5; the valid value at "
-                        f"dynamics {dynamics} is {default!r}"
-                    )
+                    raise _level5_only(name, value, dynamics, default)
         if dynamics >= SPHERICAL:
             if sphere is None and mu_ground is not None:
                 sphere = spherical.Sphere.isothermal(mu_ground)
@@ -375,10 +379,7 @@ class Flight:
         elif sigma != self.sigma:
             checks.finite("sigma", sigma)
             if self.dynamics != SPHERICAL_3D:
-                raise ValueError(
-                    f"sigma = {sigma!r} is valid only at dynamics 5; the valid value at "
-                    f"dynamics {self.dynamics} is 0.0"
-                )
+                raise _level5_only("sigma", sigma, self.dynamics, 0.0)
         if eta == self.eta and Lambda == self.Lambda and sigma == self.sigma:
             return
         self.eta, self.Lambda, self.sigma = eta, Lambda, sigma

@@ -271,8 +271,7 @@ def flight_rhs_3d(
     def set_inputs(eta_new, Lambda_new, sigma_new):
         nonlocal eta, lift_up, lift_right, dlnm
         eta = eta_new
-        # sigma = 0 gives Lambda itself: level 4's lift to the last bit
-        lift_up = Lambda_new if sigma_new == 0.0 else Lambda_new * cos(sigma_new)
+        lift_up = Lambda_new * cos(sigma_new)  # cos(0) = 1 exactly: level 4's lift at sigma = 0
         lift_right = Lambda_new * sin(sigma_new)
         dlnm = dlnm_dtau_IV8(eta, i_sp, g_ratio)
 

@@ -178,8 +178,7 @@ static TavProblem problem(const TavFlight* fl)
 static void bind_inputs(TavFlight* fl)
 {
     if (fl->dynamics == TAV_DYNAMICS_SPHERICAL_3D) { /* flight_rhs_3d's set_inputs */
-        /* sigma = 0 gives Lambda itself: level 4's lift to the last bit */
-        fl->lift_up = fl->sigma == 0.0 ? fl->Lambda : fl->Lambda * cos(fl->sigma);
+        fl->lift_up = fl->Lambda * cos(fl->sigma); /* cos(0) = 1: level 4's lift at 0 */
         fl->lift_right = fl->Lambda * sin(fl->sigma);
     }
     fl->dlnm = eq_dlnm_dtau_IV8(fl->eta, fl->i_sp, fl->g_ratio);
