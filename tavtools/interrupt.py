@@ -15,6 +15,7 @@ rename of a written file): a first signal arriving there is raised at its end.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 from typing import Iterator, Optional
@@ -96,14 +97,28 @@ def ignored_by_children() -> Iterator[None]:
     """SIGINT ignored while child processes start: a child started by spawn (exec) keeps an
     ignored signal ignored, and Python then installs no KeyboardInterrupt handler of its own, so
     a Ctrl-C at the terminal (sent to the whole process group) reaches only this process, which
-    stops the children itself. A SIGINT that arrives during the start is lost (the start takes a
-    second or two); SIGTERM is handled as usual."""
+    stops the children itself. A child forked meanwhile starts as a spawned one would: SIGINT
+    ignored, SIGTERM back to its default action (not this command's handler) and no stop
+    recorded. A SIGINT that arrives during the start is lost (the start takes a second or two);
+    SIGTERM is handled as usual."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    if not _state.get("at_fork") and hasattr(os, "register_at_fork"):
+        os.register_at_fork(after_in_child=_after_fork_in_child)
+        _state["at_fork"] = True
     old = signal.getsignal(signal.SIGINT)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _state["starting_children"] = True
     try:
         yield
     finally:
+        _state["starting_children"] = False
         signal.signal(signal.SIGINT, old)
+
+
+def _after_fork_in_child() -> None:
+    if _state.get("starting_children"):
+        _state.update(signum=None, defer=0, starting_children=False)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -193,8 +193,9 @@ def test_sweep_keeps_the_points_done(tav_fmu, place, sig, group, code, serial):
     wait_for(work, r"\b[1-9]\d*/12\b", proc)
     out, family = flood(proc, sig) if group == "flood" else interrupt(proc, sig, group)
     if not serial:
-        # the Dask cluster's processes are counted too (more with 2 workers than with 1)
-        assert len(family) >= (3 if group == "flood" else 4)
+        # the Dask cluster's processes are counted too: the command and a process per worker
+        # (and spawn's resource tracker where the workers are spawned)
+        assert len(family) >= 1 + (1 if group == "flood" else 2)
     assert_clean(proc, out, work, tmp, family, code, "sweep")
     s = read_csv(work / "s.csv")
     status = s["status"].tolist()
@@ -320,3 +321,33 @@ def test_a_signal_during_the_imports_is_one_line(place):
         os.kill(proc.pid, signal.SIGCONT)
     out, _ = proc.communicate(timeout=60)
     assert_clean(proc, out, work, tmp, [proc.pid], 130, "")
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="the platform cannot fork")
+def test_a_child_forked_while_children_start_has_the_signals_of_a_spawned_one():
+    """The local Dask cluster forks its workers on Linux (tavtools.sweep.engine.WORKER_START):
+    a worker must not inherit the command's SIGTERM handler (it would take the nanny's
+    terminate for the user's stop) nor a recorded stop, and must ignore a terminal's Ctrl-C
+    (the command stops its workers itself), as a spawned worker does."""
+    from tavtools import interrupt as it
+
+    def forked():
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: report and leave at once
+            os.write(w, repr((signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM),
+                              it.requested())).encode())  # fmt: skip
+            os._exit(0)
+        os.close(w)
+        with os.fdopen(r) as f:
+            text = f.read()
+        assert os.waitpid(pid, 0)[1] == 0
+        return text
+
+    with it.handling():
+        assert signal.getsignal(signal.SIGTERM) is it._handler
+        with it.ignored_by_children():
+            inside = forked()
+        after = forked()  # a fork of the command outside a start keeps its handlers
+    assert inside == repr((signal.SIG_IGN, signal.SIG_DFL, None))
+    assert after == repr((it._handler, it._handler, None))

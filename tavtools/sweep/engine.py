@@ -56,6 +56,11 @@ LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.tick.interval": "500ms",
 }
+#: How a local cluster's worker processes start: forked where forking is safe (Linux), a fresh
+#: interpreter elsewhere (macOS's system libraries are not fork-safe; Windows cannot fork). A
+#: forked worker has the command's modules already imported: measured here, a 2-worker cluster
+#: starts in 0.47 s and closes in 0.03 s forked, against 0.93 s and 0.26 s spawned.
+WORKER_START = "fork" if sys.platform.startswith("linux") else "spawn"
 
 
 # --- what each point flies ---------------------------------------------------------------------
@@ -416,10 +421,16 @@ class _Sink:
             self.next += 1
 
     def put(self, i, outcome):
+        self.put_many(((i, outcome),))
+
+    def put_many(self, outcomes):
+        """(index, outcome) pairs: a batch's points, taken in one deferred section."""
         with interrupt.deferred():  # a point is written and counted whole, or not at all
-            self.waiting[i] = outcome
-            while self.next in self.waiting:
-                o = self.waiting.pop(self.next)
+            waiting = self.waiting
+            for i, outcome in outcomes:
+                waiting[i] = outcome
+            while self.next in waiting:
+                o = waiting.pop(self.next)
                 if self.on_result is None:
                     self.out.append(o)
                 else:
@@ -497,10 +508,12 @@ def local_cluster(n_workers: int = 2, local_directory: Optional[PathLike] = None
     the GIL). Its HTTP server takes a free port (":0"), so clusters started side by side do not
     clash. local_directory: the workers' scratch space (default: Dask's, under the system's
     temporary folder). The workers start with SIGINT ignored: a Ctrl-C reaches the command,
-    which stops them."""
+    which stops them. The workers start by WORKER_START."""
+    import dask
     from dask.distributed import LocalCluster
 
-    with interrupt.ignored_by_children():
+    method = {"distributed.worker.multiprocessing-method": WORKER_START}
+    with interrupt.ignored_by_children(), dask.config.set(method):
         return LocalCluster(
             n_workers=n_workers,
             threads_per_worker=1,
@@ -662,10 +675,8 @@ def _run_on(
                         }
                         for _ in indices
                     ]
-                for i, o in zip(indices, outcomes):
-                    sink.put(i, o)
-                    if o["seconds"] == o["seconds"]:
-                        seconds.append(o["seconds"])
+                sink.put_many(zip(indices, outcomes))
+                seconds.extend(o["seconds"] for o in outcomes if o["seconds"] == o["seconds"])
                 if bar is not None:
                     bar.update(len(indices))
             if interrupt.requested() is not None:  # arrived while a point was written
