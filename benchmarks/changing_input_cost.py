@@ -187,10 +187,16 @@ def best_of(runs):
 
 def errors(rows, dyn, h):
     """Max relative error of upsilon (and theta absolute, dynamics 3) against the reference."""
-    sys.path.insert(0, str(ROOT / "tests"))
+    import importlib.util
+
     import numpy as np
 
-    import piecewise_refs as ref
+    # the tests' piecewise references (tests/piecewise_refs.py), loaded from their file
+    spec = importlib.util.spec_from_file_location(
+        "piecewise_refs", ROOT / "tests" / "piecewise_refs.py"
+    )
+    ref = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ref)
 
     p = CASES[dyn]
     inputs = schedule(len(rows), h, p["Lambda"], p["eta"])

@@ -1,13 +1,10 @@
 """Vectorised closed forms over 10^6 points against a bare numpy expression of the same formula."""
 
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from tavmodel import closed_forms as cf  # noqa: E402
+from tavmodel import closed_forms as cf
 
 
 def best(f, repeats=7):

@@ -16,7 +16,6 @@ BUILD = ROOT / "build" / "bench"
 
 def build_fmus():
     """(TAV.fmu, Floor.fmu), built the same way in this run."""
-    sys.path.insert(0, str(ROOT))
     from tavtools.build import build_fmu, build_tav
 
     BUILD.mkdir(parents=True, exist_ok=True)

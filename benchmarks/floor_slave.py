@@ -3,8 +3,8 @@
 It is TAV's FMI layer (same variables, getters, XML, shim: tav_slave.TAV on tavfmi.fmi2) with
 the physics taken out of its model."""
 
-from tav_logic import TavLogic
-from tav_slave import TAV
+from fmu_src.tav_logic import TavLogic
+from fmu_src.tav_slave import TAV
 
 
 class FloorModel(TavLogic):

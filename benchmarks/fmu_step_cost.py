@@ -63,9 +63,6 @@ def main():
     p.add_argument("--long", type=int, default=21000)
     p.add_argument("--repeats", type=int, default=3)
     a = p.parse_args()
-    import sys
-
-    sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
     from tavmodel import closed_forms as cf
 
     tav, floor = build_fmus()

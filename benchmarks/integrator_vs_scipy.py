@@ -5,16 +5,13 @@ it from DOP853's dense output (restarting only when an input changes); an FMU bu
 would call solve_ivp over each step. Both are timed over the same glide with the same rtol, and
 their errors against the closed form are printed next to the times."""
 
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from tavmodel import closed_forms as cf  # noqa: E402
-from tavmodel import equations as eq  # noqa: E402
-from tavmodel.flight import Flight  # noqa: E402
+from tavmodel import closed_forms as cf
+from tavmodel import equations as eq
+from tavmodel.flight import Flight
 
 
 def main(n=2000, h=0.01, rtol=1e-12):

@@ -24,16 +24,12 @@ Run pinned on a busy machine: taskset -c 0 .venv/bin/python benchmarks/level4_co
 
 import argparse
 import math
-import sys
 import time
-from pathlib import Path
 
 from common import machine
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from tavmodel import planets  # noqa: E402
-from tavmodel import spherical as sp  # noqa: E402
-from tavmodel.flight import Flight  # noqa: E402
+from tavmodel import planets
+from tavmodel import spherical as sp
+from tavmodel.flight import Flight
 
 EARTH = planets.EARTH
 BETA = 300.0

@@ -19,13 +19,10 @@ rotation. Prints Markdown tables (docs/fidelity.md quotes them).
 """
 
 import math
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from tavmodel import planets  # noqa: E402
-from tavmodel import spherical as sp  # noqa: E402
-from tavmodel.flight import Flight  # noqa: E402
+from tavmodel import planets
+from tavmodel import spherical as sp
+from tavmodel.flight import Flight
 
 BETA = 300.0
 V_END = 1000.0

@@ -31,15 +31,12 @@ import time
 import zipfile
 from pathlib import Path
 
+from common import machine
+from fmu_src import interface
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 BUILD = ROOT / "build" / "bench" / "native"
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "fmu_src"))
-
-import interface  # noqa: E402
-
-from common import machine  # noqa: E402
 
 VR = {v.name: i for i, v in enumerate(interface.VARIABLES)}
 INTEGERS = {v.name for v in interface.VARIABLES if v.type == "Integer"}
@@ -297,10 +294,9 @@ def level4(master, dirs, a, rounds=3):
 
 STEPS = r"""
 import json, sys
-sys.path.insert(0, sys.argv[1])
 from tavmodel import planets
 from tavmodel.planet_flight import PlanetFlight
-start, dt, short, long = json.loads(sys.argv[2])
+start, dt, short, long = json.loads(sys.argv[1])
 kw = {k: v for k, v in start.items() if k != "planet"}
 f = PlanetFlight(planets.BY_INDEX[start["planet"]], **kw)
 f.advance(short * dt)
@@ -317,10 +313,11 @@ def solver_steps(start, dt, short, long, root=ROOT):
     if root is None:
         return None
     out = subprocess.run(
-        [sys.executable, "-c", STEPS, str(root), json.dumps([start, dt, short, long])],
+        [sys.executable, "-c", STEPS, json.dumps([start, dt, short, long])],
         capture_output=True,
         text=True,
         check=True,
+        env=dict(os.environ, PYTHONPATH=str(root)),  # that tree's tavmodel, first
     )
     return tuple(json.loads(out.stdout))
 

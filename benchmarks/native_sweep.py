@@ -22,12 +22,12 @@ import sys
 import time
 from pathlib import Path
 
+from common import machine
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 BUILD = ROOT / "build" / "bench" / "sweep"
-sys.path.insert(0, str(ROOT))
 
-from common import machine  # noqa: E402
 
 TAV = Path(sys.executable).parent / "tav"
 MISSION = ROOT / "examples" / "earth_boost_glide.toml"

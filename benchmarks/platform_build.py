@@ -16,18 +16,16 @@ bytes as each other (the cold one has another define list, so other bytes).
 
 import argparse
 import os
-import sys
 import tempfile
 import time
 import uuid
 from pathlib import Path
 
+from common import machine
+from tavtools.build_native import build_native
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(ROOT))
-
-from common import machine  # noqa: E402
-from tavtools.build_native import build_native  # noqa: E402
 
 
 def one(dest, fmi3, defines):

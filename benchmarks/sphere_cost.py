@@ -15,23 +15,20 @@ Run pinned on a busy machine: taskset -c 0 .venv/bin/python benchmarks/sphere_co
 import argparse
 import random
 import subprocess
-import sys
 import timeit
 from pathlib import Path
 
 from common import machine
+from fmu_native import sphere_tables
+from fmu_native.generate import SRC, equations_header
+from tavmodel import codes, planets
+from tavmodel import spherical as sp
+from tavtools import compiler
+from tavtools.build_native import CFLAGS
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 BUILD = ROOT / "build" / "bench" / "sphere"
-sys.path.insert(0, str(ROOT))
-
-from fmu_native import sphere_tables  # noqa: E402
-from fmu_native.generate import SRC, equations_header  # noqa: E402
-from tavmodel import codes, planets  # noqa: E402
-from tavmodel import spherical as sp  # noqa: E402
-from tavtools import compiler  # noqa: E402
-from tavtools.build_native import CFLAGS  # noqa: E402
 
 
 def build():

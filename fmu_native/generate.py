@@ -219,10 +219,8 @@ SPHERICAL_3D_FUNCTIONS = ("point_mass_rates_3d", "upsilon_circular_3d")
 
 
 def _fmu_src_module(name):
-    """A module of fmu_src/ as the FMU bundles it (a top-level name: "interface")."""
-    if str(FMU_SRC) not in sys.path:
-        sys.path.insert(0, str(FMU_SRC))
-    return importlib.import_module(name)
+    """A module of the package fmu_src ("interface")."""
+    return importlib.import_module(f"fmu_src.{name}")
 
 
 def hexfloat(x):

@@ -3,8 +3,8 @@ instance) and named apart from TAV's (two FMUs from scripts of one name crash on
 they share one interpreter, https://github.com/NTNU-IHB/PythonFMU/issues/36 and
 https://github.com/NTNU-IHB/PythonFMU/issues/228)."""
 
-import propulsion_slave
-from propulsion_slave import Propulsion  # noqa: F401  (the wrapper looks the class up here)
+from fmu_src import propulsion_slave
+from fmu_src.propulsion_slave import Propulsion  # noqa: F401  (the wrapper looks the class up here)
 
 # The wrapper releases this script's globals once too often; an extra reference keeps
 # instance-heavy runs from crashing.

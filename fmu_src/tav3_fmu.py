@@ -5,8 +5,9 @@ pythonfmu3). pythonfmu3 finds the slave class by searching this file's text for 
 statement whose bases name Fmi3Slave (so never write one in a comment or docstring here; no
 upstream issue found); the slave itself lives in tav3_slave."""
 
-import tav3_slave
 from pythonfmu3 import Fmi3Slave
+
+from fmu_src import tav3_slave
 
 
 class TAV(tav3_slave.Tav3Slave, Fmi3Slave):

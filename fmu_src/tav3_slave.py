@@ -30,15 +30,6 @@ import ctypes
 import math
 from functools import partial
 
-from interface import (
-    DEFAULT_EXPERIMENT,
-    DESCRIPTION,
-    ENUMERATIONS,
-    FEEDTHROUGH,
-    UNITS,
-    VARIABLES,
-    WARNING_CATEGORY,
-)
 from pythonfmu3 import (
     DefaultExperiment,
     Enumeration,
@@ -53,8 +44,17 @@ from pythonfmu3 import (
     Int32,
     Unit,
 )
-from tav_logic import TavLogic
 
+from fmu_src.interface import (
+    DEFAULT_EXPERIMENT,
+    DESCRIPTION,
+    ENUMERATIONS,
+    FEEDTHROUGH,
+    UNITS,
+    VARIABLES,
+    WARNING_CATEGORY,
+)
+from fmu_src.tav_logic import TavLogic
 from tavfmi import metadata, model_description, snapshot, states
 
 INDEPENDENT = "time"  # FMI 3.0's independent variable (no unit: tau or s, as the mode says)

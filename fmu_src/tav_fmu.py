@@ -1,8 +1,8 @@
 """pythonfmu entry script of TAV.fmu: kept tiny, since the wrapper re-reads and runs it for
 every instance. The slave lives in tav_slave."""
 
-import tav_slave
-from tav_slave import TAV  # noqa: F401  (the wrapper looks the class up in this module)
+from fmu_src import tav_slave
+from fmu_src.tav_slave import TAV  # noqa: F401  (the wrapper looks the class up in this module)
 
 # The wrapper releases this script's globals once too often; an extra reference keeps
 # instance-heavy runs (sweeps, many instantiate/free cycles) from crashing.

@@ -14,8 +14,7 @@ Standard library only: this file is bundled into the FMU.
 
 import math
 
-from interface import VARIABLES
-
+from fmu_src.interface import VARIABLES
 from tavfmi import snapshot
 from tavfmi.table import names
 from tavmodel import parameters as P

@@ -3,7 +3,9 @@ tav_logic.TavLogic, through the project's FMI 2.0 base (tavfmi.fmi2: the FMI sta
 get/set, the XML pythonfmu does not write, logging, FMU state). Standard library only (and the
 bundled pythonfmu): this file is bundled into the FMU."""
 
-from interface import (
+from pythonfmu import Fmi2Slave
+
+from fmu_src.interface import (
     DEFAULT_EXPERIMENT,
     DESCRIPTION,
     FEEDTHROUGH,
@@ -11,9 +13,7 @@ from interface import (
     VARIABLES,
     WARNING_CATEGORY,
 )
-from pythonfmu import Fmi2Slave
-from tav_logic import TavLogic
-
+from fmu_src.tav_logic import TavLogic
 from tavfmi import fmi2
 
 

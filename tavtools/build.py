@@ -27,12 +27,24 @@ PYTHONFMU_OPTIONS = dict(
 )
 
 
+#: The modules of fmu_src that every Python FMU bundles, as the package fmu_src beside tavmodel
+#: and tavfmi: all of them in each, since FMUs run in one process share one interpreter and its
+#: module cache, so the first FMU's fmu_src serves every later one (TAV.fmu's FMI 2.0 and 3.0
+#: and Propulsion.fmu in one master). The entry scripts stay top-level files, as the builders
+#: require.
+FMU_SRC_MODULES = (
+    "__init__.py",
+    "interface.py",
+    "tav_logic.py",
+    "tav_slave.py",
+    "tav3_slave.py",
+    "propulsion_slave.py",
+)
+
+
 def _interface():
-    sys.path.insert(0, str(FMU_SRC))
-    try:
-        import interface
-    finally:
-        sys.path.remove(str(FMU_SRC))
+    from fmu_src import interface
+
     return interface
 
 
@@ -90,14 +102,7 @@ def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
         FmuBuilder,
         entry_script,
         dest,
-        project_files=[
-            TAVMODEL,
-            TAVFMI,
-            FMU_SRC / "tav_slave.py",
-            FMU_SRC / "tav_logic.py",
-            FMU_SRC / "interface.py",
-            *map(Path, extra_files),
-        ],
+        project_files=[TAVMODEL, TAVFMI, *map(Path, extra_files)],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, model_identifier, **TAV_SHIM_OPTIONS))
         if shim
@@ -112,11 +117,17 @@ def run_fmu_builder(
     """Build an FMU with ``builder`` (pythonfmu's or pythonfmu3's FmuBuilder) from
     ``entry_script`` and ``project_files``, with the text ``documentation`` as
     documentation/index.html and the builder's ``options``; on Linux ``install(fmu_path)`` (if
-    given) then installs the status shim. Writes the FMU to ``dest`` and returns ``dest``."""
+    given) then installs the status shim. The package fmu_src (FMU_SRC_MODULES) is bundled
+    beside ``project_files``. Writes the FMU to ``dest`` and returns ``dest``."""
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="tav_build_") as tmp:
         tmp = Path(tmp)
+        package = tmp / "package" / "fmu_src"
+        package.mkdir(parents=True)
+        for name in FMU_SRC_MODULES:
+            shutil.copy2(FMU_SRC / name, package / name)
+        project_files = [*project_files, package]
         doc = tmp / "documentation"
         doc.mkdir()
         (doc / "index.html").write_text(documentation)

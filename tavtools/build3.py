@@ -62,9 +62,6 @@ def build_tav3(dest=DEFAULT_FMU3, shim=True):
         project_files=[
             TAVMODEL,
             TAVFMI,
-            FMU_SRC / "tav3_slave.py",
-            FMU_SRC / "tav_logic.py",
-            FMU_SRC / "interface.py",
         ],
         documentation=documentation_html3(),
         install=(lambda fmu: install_shim3(fmu, MODEL_IDENTIFIER, **TAV_SHIM_OPTIONS))

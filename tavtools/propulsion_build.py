@@ -1,7 +1,6 @@
 """Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
 on TAV.fmu's FMI layer (tavfmi) and with the same status shim."""
 
-import sys
 from pathlib import Path
 
 import fmu_src
@@ -49,11 +48,8 @@ value yet" (masters that start connections at 0) and ignored with a warning.</p>
 
 
 def _slave_module():
-    sys.path.insert(0, str(FMU_SRC))
-    try:
-        import propulsion_slave
-    finally:
-        sys.path.remove(str(FMU_SRC))
+    from fmu_src import propulsion_slave
+
     return propulsion_slave
 
 
@@ -76,7 +72,7 @@ def build_propulsion(dest=DEFAULT_FMU, shim=True):
         FMU_SRC / "propulsion_fmu.py",
         dest,
         # tavmodel for its parameters' ranges (the eta of TAV.fmu) and the version
-        project_files=[FMU_SRC / "propulsion_slave.py", TAVFMI, TAVMODEL],
+        project_files=[TAVFMI, TAVMODEL],
         documentation=documentation_html(),
         install=(lambda fmu: install_shim(fmu, "Propulsion")) if shim else None,
         **PYTHONFMU_OPTIONS,

@@ -22,6 +22,7 @@ from __future__ import annotations
 import ctypes
 import itertools
 import json
+import os
 import subprocess
 import sys
 import zipfile
@@ -333,17 +334,25 @@ def extracted(fmu, tmp_path_factory, name="fmu"):
 # -- the test programs --------------------------------------------------------------------------
 
 
-def run_program(name, *args, cwd=None, timeout=300, env=None) -> dict:
+def program_env(base=None) -> dict:
+    """The environment of a test program (tests/programs, tests/reliability): base (default
+    this process's), with PYTHONPATH tests/ alone, so that the programs import the harnesses by
+    name and nothing of the caller's PYTHONPATH reaches them."""
+    return dict(os.environ if base is None else base, PYTHONPATH=str(TESTS))
+
+
+def run_program(name, *args, cwd=None, timeout=300, env=None, python=()) -> dict:
     """Run tests/programs/NAME.py ARGS in a child process (an FMU's Python must not meet this
     process's tavmodel, and a crash must not end the session); returns the JSON of its last
-    `RESULT ` line, asserting it exited 0."""
+    `RESULT ` line, asserting it exited 0. env: the program's environment (program_env's by
+    default); python: the interpreter's options."""
     proc = subprocess.run(
-        [sys.executable, str(PROGRAMS / f"{name}.py"), *map(str, args)],
+        [sys.executable, *python, str(PROGRAMS / f"{name}.py"), *map(str, args)],
         capture_output=True,
         text=True,
         timeout=timeout,
         cwd=cwd,
-        env=env,
+        env=program_env() if env is None else env,
     )
     assert proc.returncode == 0, (
         f"{name}: rc = {proc.returncode}\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"

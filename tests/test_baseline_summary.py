@@ -2,12 +2,7 @@
 and each side's best round is chosen on the first column that differs (the first timing), so a
 figure in the summary is one a round printed for that row."""
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-
-import baseline  # noqa: E402
+import baseline
 
 ROUND = """case  h  none us  changing us
 d1  0.01  {a}  {b}

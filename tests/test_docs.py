@@ -181,11 +181,8 @@ def _cells(page):
 def test_fmu_reference_shows_the_interface_table(site):
     """Every variable of fmu_src/interface.py, with its type, unit and range, under its
     causality, in the order of the table; a variable added to the table appears unedited."""
-    sys.path.insert(0, str(ROOT))
-    try:
-        from fmu_src import interface
-    finally:
-        sys.path.remove(str(ROOT))
+    from fmu_src import interface
+
     page = site / "fmu-reference" / "index.html"
     rows = _cells(page)
     assert list(rows) == [

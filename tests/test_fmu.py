@@ -10,6 +10,7 @@ oracle cases are fmu_oracles.py's: closed forms, exact quadrature, scipy, the at
 """
 
 import math
+import os
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
@@ -86,13 +87,15 @@ def test_runtime_imports_only_the_standard_library(
     fmu = {"tav2": tav_fmu, "tav3": tav3_fmu, "propulsion": propulsion_fmu}[kind]
     with zipfile.ZipFile(fmu) as z:
         z.extractall(tmp_path)
-    r = run_program("fmu_imports", tmp_path / "resources", kind)
+    resources = str(tmp_path / "resources")
+    env = dict(os.environ, PYTHONPATH=resources)
+    r = run_program("fmu_imports", resources, kind, env=env, python=("-S",))
     expected = {
-        "tav2": ["interface", "pythonfmu", "tav_fmu", "tav_logic", "tav_slave"],
-        "tav3": ["interface", "pythonfmu3", "tav3_fmu", "tav3_slave", "tav_logic"],
-        "propulsion": ["propulsion_fmu", "propulsion_slave", "pythonfmu"],
+        "tav2": ["pythonfmu", "tav_fmu"],
+        "tav3": ["pythonfmu3", "tav3_fmu"],
+        "propulsion": ["propulsion_fmu", "pythonfmu"],
     }[kind]
-    assert r["modules"] == sorted(expected + ["tavfmi", "tavmodel"])
+    assert r["modules"] == sorted(expected + ["fmu_src", "tavfmi", "tavmodel"])
     assert all(r["steps"]) and len(r["steps"]) >= 5
 
 

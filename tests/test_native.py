@@ -24,14 +24,13 @@ import numpy as np
 import pytest
 
 import fmu_oracles as oracles
+from fmu_src import interface
 from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_close, status_of
 from tavmodel import closed_forms as cf
 from tavmodel import codes, planets
 
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
-sys.path.insert(0, str(ROOT / "fmu_src"))
-import interface  # noqa: E402
 
 OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
 # native against pythonfmu, every column of every oracle case: exactly equal, because the C does

@@ -16,7 +16,6 @@ import ctypes
 import json
 import math
 import random
-import sys
 import time
 import types
 from pathlib import Path
@@ -24,13 +23,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fmu_src import interface
+from fmu_src.tav_logic import TavLogic
 from tavmodel import atmosphere, equations, scales, spherical, spherical3d
 from tavmodel.codes import SPHERICAL, SPHERICAL_3D
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "fmu_src"))
-import interface  # noqa: E402
-from tav_logic import TavLogic  # noqa: E402
 
 ULPS = 2
 NMAX, EVMAX = 7, 5

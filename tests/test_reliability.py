@@ -62,7 +62,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from fmu_harness import DISCARD, ERROR, FATAL, OK, WARNING
+from fmu_harness import DISCARD, ERROR, FATAL, OK, WARNING, program_env
 from fmu_src import interface
 from tavmodel import closed_forms, planets
 
@@ -202,7 +202,7 @@ def run_script(name, *args, timeout=600, cwd=None, env=None):
         text=True,
         timeout=timeout,
         cwd=cwd,
-        env=env,
+        env=program_env(env),
     )
     seconds = time.perf_counter() - t0
     assert proc.returncode == 0, (
@@ -241,7 +241,7 @@ class FuzzWorker:
             stderr=self.stderr,
             text=True,
             bufsize=1,
-            env=self.env,
+            env=program_env(self.env),
         )
 
     def _stop(self, kill=False):

@@ -88,6 +88,7 @@ def run_program(name: str, *args, cwd, timeout=300) -> dict:
         text=True,
         timeout=timeout,
         cwd=cwd,
+        env=dict(os.environ, PYTHONPATH=str(PROGRAMS.parent)),  # the harnesses by name
     )
     assert proc.returncode == 0, (
         f"{name}: rc = {proc.returncode}\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"

@@ -20,12 +20,11 @@ Run at development time after tools/gen_dop853_tableau.py; tests/test_dop853_ker
 checks that both files are what this writes.
 """
 
-import sys
 from pathlib import Path
 
+from tavmodel import _dop853_tableau as T
+
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-from tavmodel import _dop853_tableau as T  # noqa: E402
 
 #: (n, m): n equations whose right-hand side reads only y[:m]. The later components are
 #: quadratures (distance and ln m are integrals of the others), so their stage values are

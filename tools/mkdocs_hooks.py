@@ -20,18 +20,17 @@ of mkdocs.yml. Any other nav entry without its page stays a build error.
 
 import importlib
 import re
-import sys
 from pathlib import Path
 
 from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File
 
+from fmu_src import interface
+from tavmodel import planets
+
 ROOT = Path(__file__).resolve().parent.parent
 # document the checkout's modules, not some other installed copy of them
-sys.path.insert(0, str(ROOT))
 
-from fmu_src import interface  # noqa: E402
-from tavmodel import planets  # noqa: E402
 
 PLANNED_PAGES = ("native.md",)
 

@@ -10,10 +10,8 @@ RESULT {index: rows [status, outputs...]}.
 
 import json
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from fmu_harness import OK, Instance, result  # noqa: E402
+from fmu_harness import OK, Instance, result
 
 fmu_dir, cfgs, hs, which = (
     sys.argv[1],

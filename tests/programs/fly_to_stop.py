@@ -10,10 +10,8 @@ value}, "terminated": fmi2Terminated (FMI 2.0) or terminateSimulation (FMI 3.0),
 
 import json
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from fmu_harness import OK, TERMINATED, Instance, result  # noqa: E402
+from fmu_harness import OK, TERMINATED, Instance, result
 
 fmu_dir, params, h = sys.argv[1], json.loads(sys.argv[2]), float(sys.argv[3])
 s = Instance(fmu_dir, **params)

@@ -1,9 +1,9 @@
 """Run an FMU's Python as the FMU ships it, in this fresh interpreter without site-packages, and
 list what it imported that is not the standard library.
 
-    python fmu_imports.py RESOURCES KIND
+    PYTHONPATH=RESOURCES python -S fmu_imports.py RESOURCES KIND
 
-RESOURCES: the FMU's extracted resources/ folder; KIND: tav2 (build/TAV.fmu), tav3
+RESOURCES: the FMU's extracted resources/ folder (also PYTHONPATH); KIND: tav2 (build/TAV.fmu), tav3
 (build/fmi3/TAV.fmu) or propulsion (build/Propulsion.fmu). The slave is made, initialised and
 stepped (TAV: a point-mass flight, 50 steps) through its Python methods, as the wrapper calls
 them. Prints RESULT {"modules": [sorted top-level names], "steps": [...]}.
@@ -13,7 +13,10 @@ import json
 import sys
 
 resources, kind = sys.argv[1], sys.argv[2]
-sys.path[:] = [resources] + [p for p in sys.path if "site-packages" not in p]
+# the interpreter the FMU meets: its resources/ on the path (-S: no site-packages, and so no
+# installed copy of tavmodel or pythonfmu to fall back on)
+if "site" in sys.modules or resources not in sys.path:
+    raise SystemExit(f"run me as PYTHONPATH={resources} python -S {sys.argv[0]} ...")
 
 steps = []
 if kind == "tav2":

@@ -11,14 +11,12 @@ one process. Prints one line `RESULT {json}`.
 
 import json
 import sys
-from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from fmu_harness import LOGS, fmi2_callbacks  # noqa: E402
+from fmu_harness import LOGS, fmi2_callbacks
 
 fmu_path = sys.argv[1]
 with open(sys.argv[2]) as f:

@@ -15,10 +15,8 @@ rows}, "blob_size", "errors": the error messages logged}.
 
 import json
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from fmu_harness import OK, Instance, result  # noqa: E402
+from fmu_harness import OK, Instance, result
 
 fmu_dir, cfg = sys.argv[1], json.loads(sys.argv[2])
 hs, k = cfg["steps"], cfg["k"]

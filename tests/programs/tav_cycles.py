@@ -11,10 +11,8 @@ after each cycle}.
 
 import os
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from fmu_harness import Instance, result  # noqa: E402
+from fmu_harness import Instance, result
 
 fmu_dir, n = sys.argv[1], int(sys.argv[2])
 

@@ -12,15 +12,12 @@ seen too.
 
 import math
 import os
-import sys
-from pathlib import Path
 
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2False, fmi2Integer, fmi2Real, fmi2ValueReference
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # tests/: fmu_harness
-from fmu_harness import (  # noqa: E402, F401
+from fmu_harness import (  # noqa: F401
     DISCARD,
     ERROR,
     FATAL,

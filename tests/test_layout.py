@@ -1,0 +1,59 @@
+"""The tree's layout: every module is imported by its package's name, so no file puts a folder
+on sys.path (the FMUs' Python is bundled as the package fmu_src and found there by the
+interpreter the FMU starts; test programs get tests/ from the PYTHONPATH their harness sets;
+pytest gets tests/ and benchmarks/ from pyproject.toml)."""
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+FOLDERS = (
+    "tavmodel",
+    "tavfmi",
+    "tavtools",
+    "fmu_src",
+    "fmu_native",
+    "tests",
+    "benchmarks",
+    "tools",
+)
+#: a change of sys.path: insert/append/extend, +=, or an assignment to it or a slice of it
+CHANGE = re.compile(r"sys\.path\s*(\.(insert|append|extend|remove)\(|\+=|(\[[^\]]*\])?\s*=(?!=))")
+#: file: why its one change is not an insert. Restoring what an in-process pythonfmu FMU run
+#: put first on sys.path is undoing a change, not making one.
+ALLOWED = {"tests/test_shim.py": "sys.path[:] = saved"}
+
+
+def python_files():
+    for folder in FOLDERS:
+        yield from sorted((ROOT / folder).rglob("*.py"))
+
+
+def test_no_file_changes_sys_path():
+    found = []
+    for path in python_files():
+        if path == Path(__file__).resolve():  # the examples below
+            continue
+        rel = path.relative_to(ROOT).as_posix()
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if CHANGE.search(line) and not (rel in ALLOWED and ALLOWED[rel] in line):
+                found.append(f"{rel}:{n}: {line.strip()}")
+    assert not found, "\n".join(found)
+
+
+def test_the_check_finds_each_kind_of_change():
+    """The pattern the test above greps with catches every way of changing sys.path, and leaves
+    reading it alone."""
+    changes = [
+        "sys.path.insert(0, str(ROOT))",
+        "sys.path.append(x)",
+        "sys.path.extend([a])",
+        "sys.path.remove(p)",
+        "sys.path += [a]",
+        "sys.path[:] = [resources] + rest",
+        "sys.path = [a]",
+    ]
+    reads = ["if p not in sys.path:", "saved = list(sys.path)", "sys.path == old"]
+    assert all(CHANGE.search(c) for c in changes)
+    assert not any(CHANGE.search(r) for r in reads)
+
