@@ -115,3 +115,59 @@ def third_party():
     for exe in (tools.fmusim, tools.fmucheck):
         assert exe.is_file(), f"build.sh did not build {exe}"
     return tools
+
+
+# --- skips, counted by reason ------------------------------------------------------------------
+
+#: Skip reasons that may happen on CI (a regular expression each, and why). Where
+#: TAV_STRICT_SKIPS=1 (.ci/run sets it: CI has ../shared/third_party, Wine, qemu and every
+#: extra), a skip for any other reason fails the run: a test that stops running there is found,
+#: not counted as passed. Elsewhere (a clone without ../shared) skips are only counted.
+ALLOWED_SKIPS: dict = {}
+_SKIPS: list = []
+
+
+def _skip_reason(report) -> str:
+    longrepr = report.longrepr
+    if isinstance(longrepr, tuple) and len(longrepr) == 3:
+        reason = longrepr[2]
+    else:
+        reason = str(longrepr)
+    return reason[len("Skipped: ") :] if reason.startswith("Skipped: ") else reason
+
+
+def pytest_runtest_logreport(report):
+    if report.skipped and not hasattr(report, "wasxfail"):
+        _SKIPS.append((report.nodeid, _skip_reason(report)))
+
+
+def _disallowed():
+    import re
+
+    return [(n, r) for n, r in _SKIPS if not any(re.search(p, r) for p in ALLOWED_SKIPS)]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import os
+
+    if os.environ.get("TAV_STRICT_SKIPS") == "1" and _disallowed() and exitstatus == 0:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    import os
+    from collections import Counter
+
+    if not _SKIPS:
+        return
+    tr = terminalreporter
+    tr.section("skips by reason")
+    for reason, n in Counter(r for _, r in _SKIPS).most_common():
+        tr.write_line(f"{n:5d}  {reason}")
+    bad = _disallowed()
+    if os.environ.get("TAV_STRICT_SKIPS") == "1" and bad:
+        tr.write_line(
+            f"TAV_STRICT_SKIPS=1: {len(bad)} skips for reasons not in conftest.ALLOWED_SKIPS, "
+            f"first {bad[0][0]}: {bad[0][1]}",
+            red=True,
+        )

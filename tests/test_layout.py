@@ -57,3 +57,29 @@ def test_the_check_finds_each_kind_of_change():
     assert all(CHANGE.search(c) for c in changes)
     assert not any(CHANGE.search(r) for r in reads)
 
+
+def test_strict_skips_fail_a_run_that_skips_for_another_reason(tmp_path):
+    """conftest.py's skip accounting, on a copy of it: a skip whose reason is not allowed fails
+    the run where TAV_STRICT_SKIPS=1 (as .ci/run runs the suite), and is only counted elsewhere."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    shutil.copyfile(ROOT / "tests" / "conftest.py", tmp_path / "conftest.py")
+    (tmp_path / "test_one.py").write_text(
+        "import pytest\n\ndef test_skips():\n    pytest.skip('a tool is missing')\n\n"
+        "def test_passes():\n    pass\n"
+    )
+
+    def run(strict):
+        env = {k: v for k, v in os.environ.items() if k != "TAV_STRICT_SKIPS"}
+        if strict:
+            env["TAV_STRICT_SKIPS"] = "1"
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test_one.py"]
+        return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)
+
+    lax, strict = run(False), run(True)
+    assert lax.returncode == 0 and "1  a tool is missing" in lax.stdout, lax.stdout
+    assert strict.returncode == 1, strict.stdout
+    assert "test_one.py::test_skips: a tool is missing" in strict.stdout
