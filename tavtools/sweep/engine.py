@@ -508,7 +508,10 @@ def local_cluster(n_workers: int = 2, local_directory: Optional[PathLike] = None
     the GIL). Its HTTP server takes a free port (":0"), so clusters started side by side do not
     clash. local_directory: the workers' scratch space (default: Dask's, under the system's
     temporary folder). The workers start with SIGINT ignored: a Ctrl-C reaches the command,
-    which stops them. The workers start by WORKER_START."""
+    which stops them. The workers start by WORKER_START. Dask's own log lines stay out of the
+    command's output (CRITICAL only): what fails is in its point's row (a worker that died:
+    KilledWorker), and a stop's cancellations log connections closed mid-transfer ("Couldn't
+    gather keys", "Broken pipe") that say nothing to the user."""
     import dask
     from dask.distributed import LocalCluster
 
@@ -519,7 +522,7 @@ def local_cluster(n_workers: int = 2, local_directory: Optional[PathLike] = None
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,
             local_directory=local_directory,
         )
 
