@@ -31,7 +31,6 @@ into the FMU, whose binaries need only the C library (tavtools.platforms).
 import hashlib
 import html
 import importlib
-import math
 import re
 import shutil
 import sys
@@ -40,7 +39,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from . import sphere_tables
-from .translate import ListResult, Translator, c_string
+from .translate import ListResult, Translator, c_string, hexfloat
 
 HERE = Path(__file__).resolve().parent
 SRC = HERE / "src"
@@ -221,16 +220,6 @@ SPHERICAL_3D_FUNCTIONS = ("point_mass_rates_3d", "upsilon_circular_3d")
 def _fmu_src_module(name):
     """A module of the package fmu_src ("interface")."""
     return importlib.import_module(f"fmu_src.{name}")
-
-
-def hexfloat(x):
-    """An exact C double literal (hex float), +-INFINITY for the infinities."""
-    x = float(x)
-    if math.isinf(x):
-        return "INFINITY" if x > 0 else "(-INFINITY)"
-    if math.isnan(x):
-        raise ValueError("NaN constant")
-    return x.hex()
 
 
 # -- tav_equations.h ----------------------------------------------------------------------------

@@ -22,13 +22,12 @@ spherical.py performs, in its order, so that the doubles are the same.
 
 from typing import List
 
-from .translate import c_string
+from .translate import c_string, hexfloat
 
 GUARD = "TAV_SPHERE_TABLES_H"
 
 
 def _lit(x: float) -> str:
-    from .generate import hexfloat  # generate imports this module
 
     return hexfloat(x)
 

@@ -29,6 +29,7 @@ tav_flight.c).
 
 import ast
 import inspect
+import math
 import re
 import textwrap
 
@@ -74,6 +75,16 @@ def c_double(value):
     if text in ("inf", "-inf", "nan"):
         raise TranslationError(f"no C literal for {text}")
     return text if any(c in text for c in ".en") else text + ".0"
+
+
+def hexfloat(x):
+    """An exact C double literal (hex float), +-INFINITY for the infinities."""
+    x = float(x)
+    if math.isinf(x):
+        return "INFINITY" if x > 0 else "(-INFINITY)"
+    if math.isnan(x):
+        raise ValueError("NaN constant")
+    return x.hex()
 
 
 def c_string(text):

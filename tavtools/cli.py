@@ -531,14 +531,7 @@ def _fidelity_parser(sub) -> None:
     f.add_argument("--plot", metavar="PNG", help="also write the figure")
     f.add_argument("--title")
     _limit_flag(f, ["rows", "title", "input_mb"])
-    f.set_defaults(func=_fidelity)
-
-
-def _fidelity(args) -> None:
-    """tav fidelity: tavtools.fidelity (no FMU: tavmodel.PlanetFlight)."""
-    from .fidelity import tav_fidelity
-
-    return tav_fidelity(args)
+    f.set_defaults(func=commands.tav_fidelity)
 
 
 def _load() -> None:

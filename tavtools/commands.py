@@ -1,10 +1,11 @@
 """What each `tav` command does, given its parsed command line (tavtools.cli builds the parsers
 and prints what a command raises as one line on stderr, with a non-zero exit).
 
-One function per command: tav_build, tav_run, tav_simulate, tav_plot, tav_sweep, tav_info,
-tav_map, tav_vh, tav_ssp_build, tav_ssp_run. Each checks its inputs, bounds and outputs before
-any work (tavtools.limits, tavtools.tables.plan). The heavy modules are imported inside them,
-so that `tav --help` is quick and `tav ssp run` never imports tavmodel (tavtools.ssp).
+One function per command: tav_build, tav_run, tav_simulate, tav_plot, tav_sweep,
+tav_montecarlo, tav_fidelity, tav_info, tav_map, tav_vh, tav_ssp_build, tav_ssp_run; the bigger
+ones delegate to a module of their own. Each checks its inputs, bounds and outputs before any
+work (tavtools.limits, tavtools.tables.plan). The heavy modules are imported inside them, so
+that `tav --help` is quick and `tav ssp run` never imports tavmodel (tavtools.ssp).
 """
 
 from __future__ import annotations
@@ -14,111 +15,21 @@ import sys
 import tempfile
 from argparse import Namespace
 from pathlib import Path
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Optional, Sequence
 
 from . import interrupt, paths
 from . import limits as _limits
+from .command_inputs import (
+    DEFAULT_FMU,
+    build_native_fmu,
+    build_python_fmu,
+    built,
+    check_title,
+    default_output,
+    fmu_of,
+    mission_of,
+)
 from .tables import FIGURE, TABLE, TABLE_OR_PARQUET, plan, plan_folder
-
-DEFAULT_FMU = paths.TAV_FMU
-
-
-def _built(fmu: Path, builder: Callable[[Path], Any], stream=sys.stdout) -> None:
-    """Build the FMU at fmu, saying so on stream."""
-    builder(fmu)
-    print(f"built {fmu}", file=stream)
-
-
-def _build_tav(fmu: Path) -> Path:
-    from .build import build_tav
-
-    return build_tav(fmu)
-
-
-def _build_native_tav(fmu: Path) -> Path:
-    from .build_native import build_native
-
-    return build_native(fmu)
-
-
-def _fmu(args: Namespace) -> Path:
-    """The FMU to run: --fmu, built first when it is the default path and missing."""
-    fmu = Path(args.fmu)
-    if not fmu.exists():
-        if fmu == DEFAULT_FMU:
-            _built(fmu, _build_tav, stream=sys.stderr)
-        else:
-            raise FileNotFoundError(
-                f"--fmu {str(fmu)!r} not found (build it with `tav build -o {fmu}`)"
-            )
-    return fmu
-
-
-def _title(text: Optional[str], lim: _limits.Limits, what: str) -> None:
-    if text is not None:
-        lim.check("title", len(text), f"characters of the {what}")
-
-
-def _mission(
-    args: Namespace,
-    md: Any,
-    allow_sweep: bool = False,
-    lim: Optional[_limits.Limits] = None,
-    allow: Optional[str] = None,
-) -> tuple:
-    """(Mission, sweep table) from the file and the flags, validated against the FMU."""
-    from .mission import Mission, MissionError, finish, load_mission
-    from .model_description import variables
-
-    lim = lim or _limits.of(args)
-    if args.mission:
-        mission, sweep = load_mission(
-            args.mission, md, allow_sweep=allow_sweep, limits=lim, allow=allow
-        )
-    else:
-        mission, sweep = Mission(source="the command line"), None
-    if len(args.start_values) % 2:
-        raise MissionError(
-            f"--start-values needs name value pairs; {args.start_values[-1]!r} has no value"
-        )
-    pairs = list(zip(args.start_values[::2], args.start_values[1::2]))
-    for name, _value in pairs:
-        if variables(md).get(name) is not None and variables(md)[name].causality == "input":
-            raise MissionError(f"--start-values {name}: {name} is an input; use --{name}")
-    mission.source = args.mission or "the command line"
-    for flag, name in (
-        ("planet", "planet"),
-        ("dynamics", "dynamics"),
-        ("stop_time", "stop_time"),
-        ("output_interval", "output_interval"),
-        ("eta", "eta"),
-        ("Lambda", "Lambda"),
-        ("sigma", "sigma"),
-    ):
-        value = getattr(args, flag, None)
-        if value is not None:
-            _set(mission, name, value, md, f"--{flag.replace('_', '-')}")
-    for name, value in pairs:
-        _set(mission, name, value, md, "--start-values")
-    _title(mission.title, lim, f"title in {mission.source}")
-    _title(getattr(args, "title", None), lim, "--title")
-    if not allow_sweep:
-        finish(mission, md, lim)
-    return mission, sweep
-
-
-def _set(mission: Any, name: str, value: Any, md: Any, flag: str) -> None:
-    from .mission import MissionError
-
-    try:
-        mission.set(name, value, md)
-    except MissionError as e:
-        raise MissionError(f"{flag}: {e}".replace(f" in {mission.source}", "")) from None
-
-
-def _default_output(args: Namespace, suffix: str) -> Path:
-    stem = Path(args.mission).stem if getattr(args, "mission", None) else "simulation"
-    return Path("results") / f"{stem}{suffix}"
 
 
 def _notes(command: str, mission: Any, fmu: Path) -> list:
@@ -156,7 +67,7 @@ def tav_build(args: Namespace) -> None:
         from .build3 import DEFAULT_FMU3 as default
         from .build3 import build_tav3 as builder
     else:
-        default, builder = DEFAULT_FMU, _build_tav
+        default, builder = DEFAULT_FMU, build_python_fmu
     (out,) = plan([("--output", args.output or default, (".fmu",), "an FMU")])
     print(f"wrote {builder(out)}")
 
@@ -173,7 +84,7 @@ def tav_run(args: Namespace) -> None:
     fmu = Path(args.fmu)
     out = plan_folder("--output-dir", args.output_dir)
     if args.rebuild or not fmu.exists():
-        _built(fmu, _build_tav)
+        built(fmu, build_python_fmu)
     md = read_model_description(fmu, lim)
     mission = default_mission(md, lim)
     csv_path, png_path = out / "default_mission.csv", out / "default_mission.png"
@@ -219,10 +130,10 @@ def tav_simulate(args: Namespace) -> None:
     from .tables import columns, write_csv
 
     lim = _limits.of(args)
-    fmu = _fmu(args)
+    fmu = fmu_of(args)
     md = read_model_description(fmu, lim)
-    mission, _ = _mission(args, md, lim=lim)
-    out = Path(args.output_file) if args.output_file else _default_output(args, ".csv")
+    mission, _ = mission_of(args, md, lim=lim)
+    out = Path(args.output_file) if args.output_file else default_output(args, ".csv")
     out, png = plan(
         [("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
         [args.mission, fmu],
@@ -278,7 +189,7 @@ def tav_plot(args: Namespace) -> None:
     from .tables import read_table
 
     lim = _limits.of(args)
-    _title(args.title, lim, "--title")
+    check_title(args.title, lim, "--title")
     if args.kind == "trajectory":
         if not args.tables:
             raise ValueError("a trajectory plot needs at least one CSV table (from tav simulate)")
@@ -319,6 +230,14 @@ def tav_montecarlo(args: Namespace) -> None:
     run(args)
 
 
+def tav_fidelity(args: Namespace) -> None:
+    """tav fidelity: a mission at every level with tavmodel.PlanetFlight, no FMU; the table and
+    the figure (tavtools.fidelity_command)."""
+    from .fidelity_command import tav_fidelity as run
+
+    run(args)
+
+
 # --- info --------------------------------------------------------------------------------------
 
 
@@ -349,7 +268,7 @@ def tav_map(args: Namespace) -> None:
     from .tables import write
 
     lim = _limits.of(args)
-    _title(args.title, lim, "--title")
+    check_title(args.title, lim, "--title")
     bodies = list(args.planet or [])
     bodies += [float(x) for x in args.upsilon_o or []]
     if not bodies:
@@ -415,19 +334,19 @@ def tav_vh(args: Namespace) -> None:
     from .tables import write_csv
 
     lim = _limits.of(args)
-    fmu = _fmu(args)
+    fmu = fmu_of(args)
     md = read_model_description(fmu, lim)
     if args.mission is None:
         raise ValueError(
             "give a mission file in Earth planet mode, e.g. examples/earth_boost_glide.toml"
         )
-    mission, _ = _mission(args, md, lim=lim)
+    mission, _ = mission_of(args, md, lim=lim)
     if mission.planet != 1:
         raise MissionError(
             f"planet = {PLANET_NAME[mission.planet]} in {mission.source}: "
             f'the V_H study needs planet = "Earth" (US 1976)'
         )
-    out = Path(args.output_file) if args.output_file else _default_output(args, "_vh.csv")
+    out = Path(args.output_file) if args.output_file else default_output(args, "_vh.csv")
     out, png = plan(
         [("-o", out, TABLE, "a CSV table"), ("--plot", args.plot, FIGURE, "a figure")],
         [args.mission, fmu],
@@ -481,11 +400,11 @@ def tav_ssp_build(args: Namespace) -> None:
     output = args.output or (paths.NATIVE_SSP if native else paths.SSP)
     (out,) = plan([("--output", output, (".ssp",), "an SSP package")], [tav, prop])
     if args.rebuild or not tav.exists():
-        _built(tav, _build_native_tav if native else _build_tav)
+        built(tav, build_native_fmu if native else build_python_fmu)
     if args.rebuild or not prop.exists():
         from .propulsion_build import build_propulsion
 
-        _built(prop, build_propulsion)
+        built(prop, build_propulsion)
     experiment = {
         k: v
         for k, v in (("stopTime", args.stop_time), ("stepSize", args.step_size))

@@ -83,3 +83,92 @@ def test_strict_skips_fail_a_run_that_skips_for_another_reason(tmp_path):
     assert lax.returncode == 0 and "1  a tool is missing" in lax.stdout, lax.stdout
     assert strict.returncode == 1, strict.stdout
     assert "test_one.py::test_skips: a tool is missing" in strict.stdout
+
+
+# --- the import graph --------------------------------------------------------------------------
+
+PACKAGES = ("tavmodel", "tavfmi", "tavtools", "fmu_src", "fmu_native")
+
+
+def _modules():
+    """{dotted name: (file, is a package's __init__)} of the packages."""
+    out = {}
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            parts = list(path.relative_to(ROOT).with_suffix("").parts)
+            init = parts[-1] == "__init__"
+            out[".".join(parts[:-1] if init else parts)] = (path, init)
+    return out
+
+
+def import_graph():
+    """{module: the modules of the packages it imports}, from every import statement, at the
+    top or inside a function (an import inside a function hides a circle; it does not remove
+    it). `from package import name` counts as importing package.name where that is a module."""
+    import ast
+
+    mods = _modules()
+    graph = {m: set() for m in mods}
+    for m, (path, init) in mods.items():
+        package = m if init else m.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                    base = ".".join(up + ([node.module] if node.module else []))
+                targets = [
+                    f"{base}.{a.name}" if f"{base}.{a.name}" in mods else base for a in node.names
+                ]
+            else:
+                continue
+            for t in targets:
+                while t and t not in mods:  # a name inside a module: the module
+                    t = t.rpartition(".")[0]
+                if t and t != m:
+                    graph[m].add(t)
+    return graph
+
+
+def circles(graph):
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circle():
+    assert circles(import_graph()) == []
+
+
+def test_the_circle_finder_finds_a_circle_through_a_function_level_import():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()}
+    assert circles(graph) == [["a", "b", "c"]]
+    g = import_graph()  # and reads the tree: commands delegates to the sweep's command module
+    assert "tavtools.sweep.command" in g["tavtools.commands"]

@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import interrupt
 from .. import limits as _limits
+from ..command_inputs import default_output, fmu_of, mission_of
 from ..sweep import engine
 from ..sweep import resume as _resume
 from ..sweep import summary as _summary
@@ -30,17 +31,16 @@ from . import stats as _stats
 
 
 def tav_montecarlo(args: Namespace) -> None:
-    from ..commands import _default_output, _fmu, _mission
     from ..mission import MissionError
     from ..model_description import read_model_description
     from ..tables import CsvStream
 
     lim = _limits.of(args)
-    fmu = _fmu(args)
+    fmu = fmu_of(args)
     md = read_model_description(fmu, lim)
     if not args.mission:
         raise MissionError("tav montecarlo needs a mission file with a [dispersions] table")
-    base, table = _mission(args, md, lim=lim, allow="dispersions")
+    base, table = mission_of(args, md, lim=lim, allow="dispersions")
     if table is None:
         raise MissionError(f"{args.mission} has no [dispersions] table: nothing to disperse")
     dispersions = _disp.parse(table, base, md, args.mission)
@@ -63,7 +63,7 @@ def tav_montecarlo(args: Namespace) -> None:
     n = len(samples)
     digest = _disp.digest(base, dispersions, args.seed, args.samples)
     names = _disp.columns(samples)
-    out = Path(args.output_file) if args.output_file else _default_output(args, "_montecarlo.csv")
+    out = Path(args.output_file) if args.output_file else default_output(args, "_montecarlo.csv")
     kept = {}
     if args.resume:
         kept = _resume.finished_rows(Path(args.resume), digest, n, names, lim)

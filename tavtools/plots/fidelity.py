@@ -7,6 +7,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from ..fidelity import differences
 from .common import pyplot, short_title
 
 #: the differences shown, as the table names them
@@ -22,7 +23,6 @@ def fidelity_figure(rows: Sequence[Any], ref: Optional[Any], title: Optional[str
     """Three panels: h against V and h against D for every level flown (the reference drawn
     black and thick; level 4 solid, levels 1-3 dashed); the percent differences of time,
     range, peak deceleration and peak q from the reference, one group of bars per level."""
-    from ..fidelity import differences
 
     plt = pyplot()
     fig = plt.figure(figsize=(11, 8))

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import interrupt
 from .. import limits as _limits
+from ..command_inputs import default_output, fmu_of, mission_of
 from ..tables import FIGURE, TABLE, plan
 from . import engine
 from . import grid as _grid
@@ -35,15 +36,14 @@ def _corridor_path(png: Path) -> Path:
 
 
 def tav_sweep(args: Namespace) -> None:
-    from ..commands import _default_output, _fmu, _mission
     from ..mission import PLANET_NAME
     from ..model_description import read_model_description, variables
     from ..tables import CsvStream
 
     lim = _limits.of(args)
-    fmu = _fmu(args)
+    fmu = fmu_of(args)
     md = read_model_description(fmu, lim)
-    base, table = _mission(args, md, allow_sweep=True, lim=lim)
+    base, table = mission_of(args, md, allow_sweep=True, lim=lim)
     spec, mode = _grid.spec_from_table(table, args.mission) if table else ({}, "product")
     spec.update(_grid.parse_grid(args.grid))  # a name the file sweeps keeps its place
     if args.mode:
@@ -71,7 +71,7 @@ def tav_sweep(args: Namespace) -> None:
         lim.check("rows", rows, "rows of --trajectories (all points)")
     digest = _grid.digest(base, g)
     names = _summary.columns(g)
-    out = Path(args.output_file) if args.output_file else _default_output(args, "_sweep.csv")
+    out = Path(args.output_file) if args.output_file else default_output(args, "_sweep.csv")
     kept = {}
     if args.resume:
         kept = _resume.finished_rows(Path(args.resume), digest, n, names, lim)
