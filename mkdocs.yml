@@ -37,7 +37,8 @@ extra_css:
 
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  # MathJax 3 served from the site (tools/mkdocs_hooks.py: MATHJAX_FILES), no CDN
+  - javascripts/mathjax/tex-chtml.js
 
 plugins:
   - search

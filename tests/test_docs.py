@@ -8,6 +8,7 @@ import html.parser
 import importlib.util
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -279,3 +280,39 @@ def test_nothing_shipped_points_outside_the_repository():
         if OUTSIDE.search(line)
     ]
     assert not offenders, "\n".join(offenders)
+
+
+# --- the equations, typeset in a real browser ---------------------------------------------------
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+#: pages whose equations are TeX (pymdownx.arithmatex marks each for MathJax)
+MATH_PAGES = ("model/scales", "model/equations", "model/closed-forms", "fidelity", "fidelity-3d")
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="chromium is not installed (apt-get install chromium): the typeset equations are "
+    "checked in a real browser",
+)
+@pytest.mark.parametrize("page", MATH_PAGES)
+def test_the_equations_are_typeset_by_the_sites_own_mathjax(site, page):
+    """Every formula arithmatex marked is a MathJax element once a headless Chromium has run the
+    page's scripts from the built files (no server, no network), none of them a TeX error, and
+    the renderer is the site's own file, no CDN's."""
+    path = site / page / "index.html"
+    text = path.read_text(encoding="utf-8")
+    scripts = re.findall(r'<script[^>]*\ssrc="([^"]+)"', text)
+    assert not [s for s in scripts if s.startswith(("http:", "https:", "//"))], scripts
+    assert any(s.endswith("javascripts/mathjax/tex-chtml.js") for s in scripts), scripts
+    assert (site / "javascripts" / "mathjax" / "tex-chtml.js").is_file()
+    marked = text.count('class="arithmatex"')
+    assert marked > 0, f"{page} has no TeX formula"
+    dom = subprocess.run(
+        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--virtual-time-budget=20000",
+         "--dump-dom", path.as_uri()],
+        capture_output=True, text=True, timeout=180,
+    ).stdout  # fmt: skip
+    assert dom.count("<mjx-container") == marked, (
+        f"{page}: {dom.count('<mjx-container')} of {marked}"
+    )
+    assert "<mjx-merror" not in dom

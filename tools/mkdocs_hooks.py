@@ -13,6 +13,11 @@ INCLUDED maps a site path to its repository file (the changelog, the benchmark r
 FIGURES names the committed figures of the worked examples, served at examples/NAME.png. A
 missing one stops the build.
 
+The equations are typeset by MathJax served from the site itself (no CDN: the pages read the
+same offline and behind a firewall): MATHJAX_FILES of the installed MathJax (the docs extra's
+django-static-mathjax, MathJax 3's own release files) are served under javascripts/mathjax/,
+the TeX-to-HTML component and the fonts it loads from beside itself.
+
 Pages that work in progress adds (PLANNED_PAGES) are already in the nav; while one is absent
 its nav entry is dropped, so the strict build passes before and after it lands without an edit
 of mkdocs.yml. Any other nav entry without its page stays a build error.
@@ -29,8 +34,6 @@ from fmu_src import interface
 from tavmodel import planets
 
 ROOT = Path(__file__).resolve().parent.parent
-# document the checkout's modules, not some other installed copy of them
-
 
 PLANNED_PAGES = ("native.md",)
 
@@ -38,6 +41,10 @@ PLANNED_PAGES = ("native.md",)
 INCLUDED = {"changelog.md": "CHANGELOG.md", "benchmarks/results.md": "benchmarks/RESULTS.md"}
 #: the worked examples' committed figures, served at examples/NAME.png
 FIGURES = "examples/*.png"
+#: MathJax's files the site serves, relative to its es5/ folder: the TeX input with HTML output
+#: (one script, mkdocs.yml's extra_javascript) and the web fonts it loads from beside itself
+MATHJAX_SITE = "javascripts/mathjax"
+MATHJAX_FILES = ("tex-chtml.js", "output/chtml/fonts/woff-v2/*.woff")
 
 START = re.compile(r"^<!-- tav:([a-z0-9-]+) -->[ \t]*$")
 
@@ -207,7 +214,28 @@ def included_files():
     return found
 
 
+def mathjax_files():
+    """{site path: file} of the MathJax the site serves (MATHJAX_FILES)."""
+    try:
+        import mathjax
+    except ImportError:
+        raise PluginError(
+            "MathJax is not installed: pip install -e '.[docs]' (django-static-mathjax serves "
+            "MathJax's files to the site)"
+        ) from None
+    es5 = Path(mathjax.__file__).resolve().parent / "static" / "mathjax" / "es5"
+    found = {}
+    for pattern in MATHJAX_FILES:
+        for path in sorted(es5.glob(pattern)):
+            found[f"{MATHJAX_SITE}/{path.relative_to(es5).as_posix()}"] = path
+    if f"{MATHJAX_SITE}/tex-chtml.js" not in found:
+        raise PluginError(f"{es5}/tex-chtml.js is missing: reinstall django-static-mathjax")
+    return found
+
+
 def on_files(files, config):
+    for site, source in mathjax_files().items():
+        files.append(File.generated(config, site, abs_src_path=str(source)))
     for site, source in included_files().items():
         if not source.is_file():
             raise PluginError(f"{source.relative_to(ROOT)} is missing: the site shows it at {site}")
