@@ -47,7 +47,15 @@ FMU_SRC = HERE.parent / "fmu_src"
 MODEL_IDENTIFIER = "TAV"
 
 #: Hand-written C sources of the FMU (in sources/, compiled in this order), per FMI version.
-COMMON_SOURCES = ["tav_checks.c", "tav_dop853.c", "tav_flight.c", "tav_logic.c", "tav_layer.c"]
+COMMON_SOURCES = [
+    "tav_checks.c",
+    "tav_dop853.c",
+    "tav_flight.c",
+    "tav_logic.c",
+    "tav_me.c",
+    "tav_state.c",
+    "tav_layer.c",
+]
 FMI_SOURCES = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 #: tav_dop853_kernels.h is generated too, at development time, with tavmodel/_dop853_kernels.py
 #: (tools/gen_dop853_kernels.py; tests/test_dop853_kernels.py checks both are up to date)
@@ -57,6 +65,7 @@ HEADERS = [
     "tav_dop853_kernels.h",
     "tav_flight.h",
     "tav_logic.h",
+    "tav_logic_parts.h",
     "tav_layer.h",
     "tav_fp.h",
 ]

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "tav_checks.h"
+#include "tav_logic_parts.h"
 #include "tav_equations.h"
 #include "tav_levels.h"
 
@@ -33,54 +34,6 @@ void tav_log(TavLogic* L, TavStatus status, const char* category, const char* fm
 #define LOG_ERROR(...) tav_log(L, TAV_ERROR, "logStatusError", __VA_ARGS__)
 
 static double py_max(double a, double b) { return b > a ? b : a; }
-
-/* -- the state layout of Model Exchange: x = [v, theta, ln mu, Delta, ln m, psi, phi] (dynamics 4:
- * zeta in the place of ln mu, the flight's own state; dynamics 5: x = [v, theta, zeta, lam,
- * ln m, psi, phi] of y = [v, theta, psi, zeta, lam, phi, ln m]; psi and phi 0 below it) ------- */
-
-static void x_to_y(const TavFlight* f, const double* x, double* y)
-{
-    if (f->n == 7) {
-        y[0] = x[0];
-        y[1] = x[1];
-        y[2] = x[5];
-        y[3] = x[2];
-        y[4] = x[3];
-        y[5] = x[6];
-        y[6] = x[4];
-    } else if (f->n == 5) {
-        memcpy(y, x, 5 * sizeof(double));
-    } else {
-        y[0] = x[0];
-        y[1] = x[3];
-        y[2] = x[4];
-    }
-}
-
-static void y_to_x(const TavFlight* f, const double* y, double* x)
-{
-    if (f->n == 7) {
-        x[0] = y[0];
-        x[1] = y[1];
-        x[2] = y[3];
-        x[3] = y[4];
-        x[4] = y[6];
-        x[5] = y[2];
-        x[6] = y[5];
-        return;
-    }
-    if (f->n == 5) {
-        memcpy(x, y, 5 * sizeof(double));
-    } else {
-        x[0] = y[0];
-        x[1] = 0.0;
-        x[2] = 0.0;
-        x[3] = y[1];
-        x[4] = y[2];
-    }
-    x[5] = 0.0;
-    x[6] = 0.0;
-}
 
 /* -- setup ------------------------------------------------------------------------------------------- */
 
@@ -282,7 +235,7 @@ static int new_flight(TavLogic* L, TavFlight* fl, char* err, size_t size, int* v
 }
 
 /* TavLogic._copy_outputs: 0, or -1 with the ValueError of Scales.to_dimensional */
-static int copy_outputs(TavLogic* L, char* err, size_t size)
+int tav_copy_outputs(TavLogic* L, char* err, size_t size)
 {
     TavData* d = &L->d;
     const TavFlight* f = &d->flight;
@@ -338,7 +291,7 @@ static int copy_outputs(TavLogic* L, char* err, size_t size)
 
 /* the flight's latitude, longitude and heading into the values, where copy_outputs left them
  * to be computed when read */
-static void fill_geographic(TavLogic* L)
+void tav_fill_geographic(TavLogic* L)
 {
     TavData* d = &L->d;
     if (d->geographic_pending) {
@@ -350,7 +303,7 @@ static void fill_geographic(TavLogic* L)
     }
 }
 
-static void log_stop_or_warning(TavLogic* L)
+void tav_log_stop_or_warning(TavLogic* L)
 {
     TavData* d = &L->d;
     TavFlight* f = &d->flight;
@@ -369,22 +322,6 @@ static void log_stop_or_warning(TavLogic* L)
     }
 }
 
-/* -- Model Exchange: the flight at the importer's state and time ------------------------------------- */
-
-static void me_outputs(TavLogic* L)
-{
-    TavData* d = &L->d;
-    TavFlight* f = &d->flight;
-    if (!d->has_flight || !L->model_exchange || f->reason != 0) {
-        return;
-    }
-    f->tau = (d->time - d->t_start) / d->t_scale;
-    x_to_y(f, d->x, f->y);
-    tav_flight_set_outputs(f);
-    char err[TAV_MESSAGE];
-    copy_outputs(L, err, sizeof err); /* only mass_ratio = 0 fails: V, h, D, q then keep theirs */
-}
-
 /* -- initialisation ---------------------------------------------------------------------------------- */
 
 static void preview_outputs(TavLogic* L)
@@ -398,8 +335,8 @@ static void preview_outputs(TavLogic* L)
     const TavFlight saved = d->flight;
     L->has_preview = 0;
     if (new_flight(L, &d->flight, err, sizeof err, &value_error) == 0) {
-        copy_outputs(L, err, sizeof err);
-        fill_geographic(L); /* of the preview's flight, before the flight is put back */
+        tav_copy_outputs(L, err, sizeof err);
+        tav_fill_geographic(L); /* of the preview's flight, before the flight is put back */
         L->preview = d->flight;
         L->has_preview = 1;
     }
@@ -431,7 +368,7 @@ TavStatus tav_initialize(TavLogic* L)
     d->terminated = 0;
     d->time = d->t_start;
     if (new_flight(L, &d->flight, err, sizeof err, &value_error) != 0
-        || (value_error = 1, copy_outputs(L, err, sizeof err) != 0)) {
+        || (value_error = 1, tav_copy_outputs(L, err, sizeof err) != 0)) {
         d->has_flight = 0;
         d->has_failure = 1;
         snprintf(d->failure, sizeof d->failure, "initialisation failed: %s%s",
@@ -442,8 +379,8 @@ TavStatus tav_initialize(TavLogic* L)
     d->has_flight = 1;
     d->has_failure = 0;
     d->failure[0] = '\0';
-    y_to_x(&d->flight, d->flight.y, d->x);
-    log_stop_or_warning(L);
+    tav_y_to_x(&d->flight, d->flight.y, d->x);
+    tav_log_stop_or_warning(L);
     d->stop_unreported = d->flight.reason != 0;
     return TAV_OK;
 }
@@ -487,15 +424,15 @@ static TavStatus set_input(TavLogic* L, unsigned vr, double value)
         } else {
             const TavFlight before = d->flight;
             tav_flight_set_inputs(&d->flight, eta, Lam, sigma);
-            if (copy_outputs(L, err, sizeof err) != 0) {
+            if (tav_copy_outputs(L, err, sizeof err) != 0) {
                 d->flight = before;
-                copy_outputs(L, err, sizeof err);
+                tav_copy_outputs(L, err, sizeof err);
                 LOG_ERROR("input refused, keeping %s = %s: ValueError: %s", name,
                           R(old, d->value[vr]), err);
                 return TAV_ERROR;
             }
             if (d->flight.reason != 0 && before.reason == 0) {
-                log_stop_or_warning(L); /* e.g. less lift put an equilibrium glide below ground */
+                tav_log_stop_or_warning(L); /* e.g. less lift put an equilibrium glide below ground */
                 d->stop_unreported = 1;
             }
         }
@@ -576,7 +513,7 @@ double tav_time(const TavLogic* L)
 }
 
 /* the Model Exchange variables (and, in Co-Simulation, the same values of the flight) */
-static double extension_value(TavLogic* L, unsigned vr)
+double tav_extension_value(TavLogic* L, unsigned vr)
 {
     TavData* d = &L->d;
     TavFlight* f = &d->flight;
@@ -590,12 +527,12 @@ static double extension_value(TavLogic* L, unsigned vr)
     if (L->model_exchange && d->has_flight) {
         memcpy(x, d->x, sizeof x);
     } else {
-        y_to_x(f, f->y, x);
+        tav_y_to_x(f, f->y, x);
     }
     if (vr >= TAV_VR_FIRST_STATE && vr < TAV_VR_FIRST_STATE + TAV_N_STATES) {
         return x[vr - TAV_VR_FIRST_STATE];
     }
-    x_to_y(f, x, y);
+    tav_x_to_y(f, x, y);
     if (vr >= TAV_VR_FIRST_DERIVATIVE && vr < TAV_VR_FIRST_DERIVATIVE + TAV_N_STATES) {
         if (f->reason != 0) {
             return 0.0;
@@ -604,7 +541,7 @@ static double extension_value(TavLogic* L, unsigned vr)
         if (!cached || !L->rhs_valid) {
             double dy[TAV_NMAX], dx[TAV_N_STATES];
             tav_flight_rhs(f, y, dy);
-            y_to_x(f, dy, dx);
+            tav_y_to_x(f, dy, dx);
             for (int i = 0; i < TAV_N_STATES; i++) {
                 L->rhs[i] = dx[i] / d->t_scale;
             }
@@ -633,12 +570,12 @@ TavStatus tav_get(TavLogic* L, const char* call, const char* kind, TavType type,
         }
     }
     if (L->model_exchange) {
-        me_outputs(L);
+        tav_me_outputs(L);
     }
     if (L->d.geographic_pending) {
         for (size_t i = 0; i < n; i++) {
             if (vr[i] == VR_latitude || vr[i] == VR_longitude || vr[i] == VR_heading) {
-                fill_geographic(L);
+                tav_fill_geographic(L);
                 break;
             }
         }
@@ -646,7 +583,7 @@ TavStatus tav_get(TavLogic* L, const char* call, const char* kind, TavType type,
     for (size_t i = 0; i < n; i++) {
         const unsigned r = vr[i];
         if (TAV_VARIABLES[r].causality == TAV_LOCAL) {
-            out[i] = extension_value(L, r);
+            out[i] = tav_extension_value(L, r);
         } else if (TAV_VARIABLES[r].causality == TAV_INDEPENDENT) {
             out[i] = tav_current_time(L);
         } else {
@@ -766,7 +703,7 @@ TavStatus tav_step(TavLogic* L, double t, double h)
         return TAV_ERROR;
     }
     char why[TAV_MESSAGE / 2];
-    if (copy_outputs(L, why, sizeof why) != 0) { /* cannot happen (above): never go on from it */
+    if (tav_copy_outputs(L, why, sizeof why) != 0) { /* cannot happen (above): never go on from it */
         d->has_flight = 0;
         d->has_failure = 1;
         snprintf(d->failure, sizeof d->failure, "doStep at t = %s failed: ValueError: %s",
@@ -775,7 +712,7 @@ TavStatus tav_step(TavLogic* L, double t, double h)
         return TAV_ERROR;
     }
     if (f->reason != 0 || (!f->theta_warned && tav_flight_theta_is_large(f))) {
-        log_stop_or_warning(L);
+        tav_log_stop_or_warning(L);
     }
     if (f->reason != 0) {
         d->terminated = 1;
@@ -785,293 +722,3 @@ TavStatus tav_step(TavLogic* L, double t, double h)
 #endif
 }
 
-/* -- Model Exchange ------------------------------------------------------------------------------------ */
-
-/* a master's array of the wrong length: refused (the FMU has TAV_N_STATES states and
- * TAV_N_INDICATORS indicators, fixed in the modelDescription) */
-static int wrong_count(TavLogic* L, size_t n, int expected, const char* what)
-{
-    if (n == (size_t)expected) {
-        return 0;
-    }
-    LOG_ERROR("%zu %s given or asked for, the FMU has %d", n, what, expected);
-    return 1;
-}
-
-TavStatus tav_me_set_time(TavLogic* L, double time)
-{
-    const double tau = (time - L->d.t_start) / L->d.t_scale;
-    if (!isfinite(tau)) { /* a NaN or infinite time, or one whose tau overflows */
-        char a[40], b[40], c[40];
-        LOG_ERROR("time = %s is not a finite number or too far from the start time %s; the "
-                  "valid range is (-inf, inf); keeping time = %s", R(a, time), R(b, L->d.t_start),
-                  R(c, L->d.time));
-        return TAV_ERROR;
-    }
-    L->d.time = time;
-    L->rhs_valid = 0;
-    return TAV_OK;
-}
-
-TavStatus tav_me_set_states(TavLogic* L, const double* x, size_t n)
-{
-    if (wrong_count(L, n, TAV_N_STATES, "continuous states")) {
-        return TAV_ERROR;
-    }
-    TavData* d = &L->d;
-    if (!d->has_flight || d->flight.reason != 0) {
-        return TAV_OK; /* no flight, or stopped: the state stays where the stop put it */
-    }
-    L->rhs_valid = 0;
-    /* the outputs must stay finite (the FMU's promise): a state where they are not (a NaN, an
-     * infinity, v <= 0 in the equilibrium dynamics, m/m0 or mu beyond exp(709)) is outside the
-     * model's domain and refused, the last valid one kept */
-    double before_x[TAV_N_STATES], before_v[TAV_N_VR];
-    fill_geographic(L); /* the values put back on a refusal are then complete */
-    memcpy(before_x, d->x, sizeof before_x);
-    memcpy(before_v, d->value, sizeof before_v);
-    const TavFlight before_f = d->flight;
-    memcpy(d->x, x, sizeof d->x);
-    me_outputs(L);
-    fill_geographic(L); /* checked below with every output */
-    for (int vr = 0; vr < TAV_N_TABLE; vr++) {
-        const TavCausality k = TAV_VARIABLES[vr].causality;
-        if ((k == TAV_OUTPUT || k == TAV_CALCULATED) && !isfinite(d->value[vr])) {
-            char a[40], b[40];
-            tav_repr(b, sizeof b, d->value[vr]);
-            int i = 0;
-            while (i < TAV_N_STATES - 1 && isfinite(x[i])) {
-                i++;
-            }
-            LOG_ERROR("the continuous states are outside the model's domain (%s = %s, %s = %s); "
-                      "state kept", TAV_VARIABLES[TAV_VR_FIRST_STATE + i].name, R(a, x[i]),
-                      TAV_VARIABLES[vr].name, b);
-            memcpy(d->x, before_x, sizeof before_x);
-            memcpy(d->value, before_v, sizeof before_v);
-            d->flight = before_f;
-            return TAV_ERROR;
-        }
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_get_states(TavLogic* L, double* x, size_t n)
-{
-    if (wrong_count(L, n, TAV_N_STATES, "continuous states")) {
-        return TAV_ERROR;
-    }
-    for (size_t i = 0; i < n; i++) {
-        x[i] = extension_value(L, (unsigned)(TAV_VR_FIRST_STATE + i));
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_get_nominals(TavLogic* L, double* x, size_t n)
-{
-    if (wrong_count(L, n, TAV_N_STATES, "nominals")) {
-        return TAV_ERROR;
-    }
-    for (size_t i = 0; i < n; i++) {
-        x[i] = TAV_NOMINAL;
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_get_derivatives(TavLogic* L, double* dx, size_t n)
-{
-    if (wrong_count(L, n, TAV_N_STATES, "derivatives")) {
-        return TAV_ERROR;
-    }
-    for (size_t i = 0; i < n; i++) {
-        const unsigned vr = (unsigned)(TAV_VR_FIRST_DERIVATIVE + i);
-        dx[i] = extension_value(L, vr);
-    }
-    for (size_t i = 0; i < n; i++) {
-        if (!isfinite(dx[i])) {
-            char a[40];
-            LOG_ERROR("the derivatives are not finite at t = %s: the state is outside the "
-                      "model's domain", R(a, L->d.time));
-            return TAV_ERROR;
-        }
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_get_indicators(TavLogic* L, double* z, size_t n)
-{
-    if (wrong_count(L, n, TAV_N_INDICATORS, "event indicators")) {
-        return TAV_ERROR;
-    }
-    for (size_t i = 0; i < n; i++) {
-        z[i] = extension_value(L, (unsigned)(TAV_VR_FIRST_INDICATOR + i));
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_event_update(TavLogic* L, int* terminate, int* states_changed)
-{
-    TavData* d = &L->d;
-    TavFlight* f = &d->flight;
-    *terminate = 0;
-    *states_changed = 0;
-    if (!d->has_flight) {
-        return TAV_OK;
-    }
-    if (f->reason != 0) {
-        *terminate = 1;
-        return TAV_OK;
-    }
-    double y[TAV_NMAX];
-    x_to_y(f, d->x, y);
-    for (int e = 0; e < tav_flight_n_events(f); e++) {
-        if (TAV_EVENT_DIRECTIONS[e] * tav_flight_event(f, e, y) >= 0.0) {
-            /* the importer located the crossing; put the state exactly on the limit */
-            me_outputs(L);
-            tav_flight_on_limit(f, e, y);
-            for (int i = 0; i < f->n; i++) {
-                *states_changed |= y[i] != f->y[i];
-            }
-            L->rhs_valid = 0;
-            memcpy(f->y, y, sizeof y);
-            y_to_x(f, f->y, d->x);
-            f->tau = (d->time - d->t_start) / d->t_scale;
-            f->reason = TAV_EVENT_CODES[e];
-            tav_flight_set_outputs(f);
-            char err[TAV_MESSAGE];
-            copy_outputs(L, err, sizeof err);
-            log_stop_or_warning(L);
-            *terminate = 1;
-            return TAV_OK;
-        }
-    }
-    return TAV_OK;
-}
-
-TavStatus tav_me_completed_step(TavLogic* L, int* terminate)
-{
-    TavData* d = &L->d;
-    *terminate = 0;
-    if (!d->has_flight) {
-        return TAV_OK;
-    }
-    if (d->flight.reason != 0) {
-        *terminate = 1;
-        return TAV_OK;
-    }
-    me_outputs(L);
-    if (!d->flight.theta_warned && tav_flight_theta_is_large(&d->flight)) {
-        log_stop_or_warning(L);
-    }
-    return TAV_OK;
-}
-
-/* -- FMU state ------------------------------------------------------------------------------------------ */
-
-#define STATE_MAGIC "TAVN"
-#define STATE_VERSION 2u /* 2: dynamics 5 (a 7-component state) */
-
-typedef struct {
-    char magic[4];
-    uint32_t version;
-    uint32_t size;
-    uint32_t fmi;
-    char token[40];
-    uint64_t checksum;
-} StateHeader;
-
-static uint64_t fnv1a(const unsigned char* p, size_t n)
-{
-    uint64_t h = 1469598103934665603ull;
-    for (size_t i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= 1099511628211ull;
-    }
-    return h;
-}
-
-size_t tav_serialized_size(void)
-{
-    return sizeof(StateHeader) + sizeof(TavData);
-}
-
-void tav_serialize(const TavData* d, unsigned char* out)
-{
-    StateHeader h;
-    memset(&h, 0, sizeof h);
-    memcpy(h.magic, STATE_MAGIC, 4);
-    h.version = STATE_VERSION;
-    h.size = (uint32_t)sizeof(TavData);
-    h.fmi = TAV_FMI_VERSION;
-    strncpy(h.token, TAV_TOKEN, sizeof h.token - 1);
-    h.checksum = fnv1a((const unsigned char*)d, sizeof *d);
-    memcpy(out, &h, sizeof h);
-    memcpy(out + sizeof h, d, sizeof *d);
-}
-
-/* the indices a state carries must stay inside the arrays they index */
-static int plausible(const TavData* d)
-{
-    const TavFlight* f = &d->flight;
-    if (!d->has_flight) {
-        return 1;
-    }
-    return (f->dynamics >= 1 && f->dynamics <= TAV_DYNAMICS_SPHERICAL_3D)
-           && f->n == (f->dynamics < TAV_DYNAMICS_POINT_MASS        ? 3
-                       : f->dynamics == TAV_DYNAMICS_SPHERICAL_3D ? 7
-                                                                  : 5)
-           && f->reason >= 0 && f->reason < TAV_N_EVENT_NAMES && f->solver.n == f->n
-           && f->solver.event >= -1 && f->solver.event < tav_flight_n_events(f)
-           && memchr(d->failure, '\0', sizeof d->failure) != NULL;
-}
-
-int tav_deserialize(const unsigned char* in, size_t size, TavData* d, char* err, size_t errsize)
-{
-    StateHeader h;
-    const size_t want = tav_serialized_size();
-    if (in == NULL || size != want) {
-        snprintf(err, errsize, "the serialized state does not decode (%zu bytes, a state of this "
-                 "FMU has %zu)", size, want);
-        return -1;
-    }
-    memcpy(&h, in, sizeof h);
-    if (memcmp(h.magic, STATE_MAGIC, 4) != 0 || h.version != STATE_VERSION
-        || h.size != sizeof(TavData) || h.fmi != TAV_FMI_VERSION) {
-        snprintf(err, errsize, "the serialized state does not decode (not a state of a native "
-                 "TAV.fmu, format %u)", STATE_VERSION);
-        return -1;
-    }
-    char token[sizeof h.token] = {0}; /* the whole field: a stray byte after the NUL counts */
-    strncpy(token, TAV_TOKEN, sizeof token - 1);
-    if (memcmp(h.token, token, sizeof token) != 0) {
-        snprintf(err, errsize, "the serialized state belongs to another build of TAV.fmu (%.39s, "
-                 "this one is %s)", h.token, TAV_TOKEN);
-        return -1;
-    }
-    TavData tmp;
-    memcpy(&tmp, in + sizeof h, sizeof tmp);
-    if (fnv1a((const unsigned char*)&tmp, sizeof tmp) != h.checksum || !plausible(&tmp)) {
-        snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
-                 "wrong: a corrupted state)");
-        return -1;
-    }
-    if (tmp.has_flight && tmp.flight.dynamics >= TAV_DYNAMICS_SPHERICAL) {
-        /* the sphere is rebuilt from the state's parameters, not taken from its bytes: its
-         * indices into the atmosphere tables must stay inside them (a state is input from
-         * outside), and it is a function of those parameters anyway */
-        /* compared as doubles before any cast: a crafted value beyond int's range would make
-         * the cast undefined */
-        const double planet = tmp.value[VR_planet], atmosphere = tmp.value[VR_atmosphere];
-        char why[TAV_MESSAGE];
-        if (!(planet >= 1.0 && planet <= TAV_N_PLANETS && planet == floor(planet))
-            || !(fabs(atmosphere) <= 1e9 && atmosphere == floor(atmosphere))
-            || !tav_sphere_of_planet(&tmp.flight.sphere, (int)planet - 1, (int)atmosphere,
-                                     tmp.ballistic_coefficient, tmp.value[VR_density_scale], why,
-                                     sizeof why)) {
-            snprintf(err, errsize, "the serialized state does not decode (checksum or contents "
-                     "wrong: a corrupted state)");
-            return -1;
-        }
-    }
-    *d = tmp;
-    return 0;
-}

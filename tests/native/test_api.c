@@ -4,9 +4,9 @@
  * flight's right-hand sides, events and outputs at given states, the initialisation and the
  * communication steps, with the log captured. Not part of the FMU.
  *
- * It includes tav_logic.c itself, so that the composition's static functions (new_flight,
- * copy_outputs) are the ones tested; build it with the FMU's other sources but without
- * tav_logic.c.
+ * It includes tav_logic.c itself, so that the composition's static functions (new_flight) are
+ * reached beside what tav_logic_parts.h shares (tav_copy_outputs); build it with the FMU's
+ * other sources but without tav_logic.c.
  */
 #define TAV_EQUATIONS_TABLE
 #include "tav_equations.h"
@@ -66,7 +66,7 @@ TN_API int tn_reason(TestInstance* T) { return T->L.d.flight.reason; }
 
 TN_API void tn_values(TestInstance* T, double* out)
 {
-    fill_geographic(&T->L);
+    tav_fill_geographic(&T->L);
     memcpy(out, T->L.d.value, sizeof T->L.d.value);
 }
 
@@ -97,15 +97,15 @@ TN_API void tn_outputs(TestInstance* T, int count, const double* y, const double
     TavFlight* f = &T->L.d.flight;
     const TavFlight saved = *f;
     double values[TAV_N_VR];
-    fill_geographic(&T->L); /* the values put back at the end are then complete */
+    tav_fill_geographic(&T->L); /* the values put back at the end are then complete */
     memcpy(values, T->L.d.value, sizeof values);
     char err[TAV_MESSAGE];
     for (int k = 0; k < count; k++) {
         memcpy(f->y, y + TAV_NMAX * k, sizeof f->y);
         f->tau = tau[k];
         tav_flight_set_outputs(f);
-        ok[k] = copy_outputs(&T->L, err, sizeof err) == 0;
-        fill_geographic(&T->L);
+        ok[k] = tav_copy_outputs(&T->L, err, sizeof err) == 0;
+        tav_fill_geographic(&T->L);
         memcpy(out + TAV_N_VR * k, T->L.d.value, sizeof T->L.d.value);
     }
     *f = saved;
