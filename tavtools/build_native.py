@@ -1,6 +1,6 @@
 """`tav build --native`: the native TAV.fmu (C, Co-Simulation and Model Exchange), FMI 2.0 or 3.0.
 
-The C sources are generated from the model's Python (fmu_native/generate.py) into the FMU's
+The C sources are generated from the model's Python (the package fmu_native.generate) into the FMU's
 sources/ folder, and cross-compiled from there by zig cc (tavtools.zig) for every platform of
 tavtools.platforms: Linux on x86-64 and ARM (glibc 2.17), Windows, macOS on Intel and Apple
 silicon. The archive is written reproducibly (tavtools.reproducible). The sanitized variant of the

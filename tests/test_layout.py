@@ -172,3 +172,20 @@ def test_the_circle_finder_finds_a_circle_through_a_function_level_import():
     assert circles(graph) == [["a", "b", "c"]]
     g = import_graph()  # and reads the tree: commands delegates to the sweep's command module
     assert "tavtools.sweep.command" in g["tavtools.commands"]
+
+
+def test_every_package_of_the_tree_is_in_the_wheel():
+    """pyproject.toml lists the packages the wheel carries by name: a package of the tree left
+    out of the list (a new sub-package) would be missing from every install but the editable
+    one, which finds it in the checkout."""
+    import tomllib
+
+    listed = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        ".".join(p.parent.relative_to(ROOT).parts)
+        for package in PACKAGES
+        for p in (ROOT / package).rglob("__init__.py")
+    }
+    assert found == listed
