@@ -55,7 +55,7 @@ from fmu_src.interface import (
     WARNING_CATEGORY,
 )
 from fmu_src.tav_logic import TavLogic
-from tavfmi import metadata, model_description, snapshot, states
+from tavfmi import metadata, snapshot, states, xml_additions
 
 INDEPENDENT = "time"  # FMI 3.0's independent variable (no unit: tau or s, as the mode says)
 
@@ -199,8 +199,8 @@ class Tav3Slave(Fmi3Slave):
         # pythonfmu3 0.3.4 writes this flag from the wrong option; the build sets it again (no
         # upstream issue found)
         cs.set("canHandleVariableCommunicationStepSize", "true")
-        model_description.add_ranges3(root, VARIABLES)
-        model_description.add_dependencies3(root, FEEDTHROUGH)
+        xml_additions.add_ranges3(root, VARIABLES)
+        xml_additions.add_dependencies3(root, FEEDTHROUGH)
         return root
 
     # -- the FMI calls (the FMI states: tavfmi.states) -----------------------------------------

@@ -9,6 +9,8 @@ decoded without an exception):
   Reference-FMUs' masks), read by the FMI 2.0 and FMI 3.0 bindings
 - ``snapshot``: FMU states as JSON-friendly values, their decoding and a restore that refuses
 - ``metadata``: author, licence and version of the FMUs
+- ``xml_additions``: what pythonfmu and pythonfmu3 leave out of a modelDescription.xml (units,
+  ranges, InitialUnknowns, dependencies), added from the table
 - ``fmi2``: the pythonfmu (FMI 2.0) base class: variables from a table onto a composed model
   object, checked get/set, the XML pythonfmu does not write, logging, FMU state
 

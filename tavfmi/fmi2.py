@@ -33,7 +33,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
-from . import metadata, model_description, snapshot, states
+from . import metadata, snapshot, states, xml_additions
 from .table import CALCULATED
 
 _TYPES = {"Real": Real, "Integer": Integer}
@@ -222,11 +222,11 @@ class Slave(Fmi2Slave):
     # -- the XML pythonfmu does not write ------------------------------------------------------
     def to_xml(self, model_options=None):
         root = super().to_xml({} if model_options is None else model_options)
-        model_description.add_unit_definitions(root, self.UNITS)
-        model_description.add_units_and_ranges(root, self.VARIABLES)
-        model_description.add_initial_unknowns(root)
+        xml_additions.add_unit_definitions(root, self.UNITS)
+        xml_additions.add_units_and_ranges(root, self.VARIABLES)
+        xml_additions.add_initial_unknowns(root)
         if self.FEEDTHROUGH is not None:
-            model_description.add_dependencies(root, self.VARIABLES, self.FEEDTHROUGH)
+            xml_additions.add_dependencies(root, self.VARIABLES, self.FEEDTHROUGH)
         return root
 
     # -- FMU state: the whole model, not only the registered variables ----------------------

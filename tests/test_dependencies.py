@@ -7,7 +7,7 @@ The witness: each input perturbed, on flights of every dynamics level in both mo
 input change that stops a glide on the ground; the outputs that move, united over the flights,
 must be the declared ones, no more and no fewer (FMI 2.0). FMI 3.0 lists value references,
 which OMSimulator misreads, so there an output an input moves declares every known (no
-attribute) and the others none (tavfmi.model_description.knowns3).
+attribute) and the others none (tavfmi.xml_additions.knowns3).
 """
 
 import xml.etree.ElementTree as ET

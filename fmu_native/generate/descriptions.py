@@ -22,7 +22,7 @@ def model_description(fmi_version, token, sources, generation_date=None):
     """modelDescription.xml; generation_date (ISO 8601) is written only when given, so that
     the bytes of a build do not depend on when it ran (tavtools.reproducible)."""
     from tavfmi import metadata
-    from tavfmi.model_description import knowns, knowns3
+    from tavfmi.xml_additions import knowns, knowns3
 
     itf = _fmu_src_module("interface")
     vs = variables(fmi_version)
@@ -153,7 +153,7 @@ def model_description(fmi_version, token, sources, generation_date=None):
             or v.derivative_of is not None
         )
     ]
-    # dependencies (tavfmi.model_description.knowns, knowns3 for FMI 3.0): an output names the
+    # dependencies (tavfmi.xml_additions.knowns, knowns3 for FMI 3.0): an output names the
     # inputs it moves at once (interface.FEEDTHROUGH) and the continuous states; an output or
     # calculated parameter at initialisation its inputs and the parameters; the other initial
     # unknowns (states, derivatives) and the derivatives name none (they may depend on every
