@@ -105,6 +105,7 @@ nav:
       - tavmodel.checks: api/checks.md
       - fmu_src (the FMUs' Python code): api/fmu_src.md
       - tavfmi (the FMUs' FMI layer): api/tavfmi.md
+  - Developer guide: developer-guide.md
   - Design decisions: design-decisions.md
   - Changelog: changelog.md
   - References: references.md
