@@ -11,7 +11,7 @@ cannot carry stops the build instead of diverging.
 What each construct becomes:
   * the expression: fully parenthesised C in Python's evaluation order; ``**`` is pow(),
     math.sin is sin(), ... the operations CPython performs on floats, so the C returns the same
-    doubles (tests/test_native_composition.py checks it on random arguments);
+    doubles (tests/native/test_native_composition.py checks it on random arguments);
   * a method: a function of the fields it reads (``self.planet.g`` is the parameter
     ``self_planet_g``) and of its arguments; a call of another translated method
     (``self.pressure(...)``, ``self.atmosphere.altitude_from_pressure(...)``) passes the

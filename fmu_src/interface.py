@@ -4,7 +4,7 @@ modelDescription extension, the native FMU's generator and the generated documen
 The names are a contract (parameter files, SSP packages and users' scripts use them): change a
 name only with a deprecation, never silently. The start values, min and max of the inputs and
 parameters are tavmodel.parameters' defaults and ranges, the codes tavmodel.codes'
-(tests/test_fmu_facts.py compares the modelDescription of every build with them). Standard
+(tests/fmu/test_fmu_facts.py compares the modelDescription of every build with them). Standard
 library only: this file is bundled into the FMU.
 """
 
@@ -522,7 +522,7 @@ WARNING_CATEGORY = (
 #: through mu the altitude h and the dynamic pressure q; the load factor is the lift over the
 #: weight (Lambda times the drag) at every level; and a lower Lambda can put an equilibrium glide
 #: below the ground, which stops it at the input change (event, event_time). Every other output
-#: is a function of the state alone. tests/test_dependencies.py perturbs each input on flights
+#: is a function of the state alone. tests/fmu/test_dependencies.py perturbs each input on flights
 #: of every level and holds this map to what moves.
 FEEDTHROUGH = {
     "theta": ("eta", "Lambda"),

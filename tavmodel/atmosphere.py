@@ -43,7 +43,7 @@ densities are printed to 7 digits), so all tabulated p and rho are scaled by one
 densities scaled, T kept) to join the layers below; and the standard switches atomic hydrogen on
 at 150 km, a 7e-6 step up in pressure, which the table folds into the interval 149-150 km.
 
-Accuracy (measured in tests/test_atmosphere.py):
+Accuracy (measured in tests/model/test_atmosphere.py):
   * interpolation against the generator: ln p within 2.7e-7 and ln rho within 6.7e-7 from 86 to
     1000 km, except ln p within 7.3e-6 in 149-150 km (the hydrogen step); scale_height within
     5e-6 of the generator's -1/(d ln p/dZ), 2.5e-4 in 149-150 km;

@@ -41,7 +41,7 @@ def documentation_html3():
     for old, new in _DOC_FMI3:
         text = text.replace(old, new)  # a sentence edited since is left as it is
     # the type column: FMI 3.0 names (every Integer of the table is a coded one, an
-    # Enumeration in tav3_slave.py; tests/test_fmi3.py checks the column against the XML)
+    # Enumeration in tav3_slave.py; tests/fmu/test_fmi3.py checks the column against the XML)
     for old, new in (("Real", "Float64"), ("Integer", "Enumeration")):
         text = re.sub(
             rf"(<tr><td>[^<]*</td><td>[^<]*</td><td>){old}(</td>)", rf"\g<1>{new}\2", text

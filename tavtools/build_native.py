@@ -22,8 +22,8 @@ from . import compiler, macho, paths, platforms, reproducible, zig
 DEFAULT_NATIVE = paths.NATIVE_FMU
 DEFAULT_NATIVE3 = paths.NATIVE_FMU3
 CFLAGS = list(compiler.NATIVE_CFLAGS)
-# tests/test_reliability.py's sanitized variant (as tests/test_native_sanitize.py's C fuzz): a
-# report ends the process
+# tests/fmu/test_reliability.py's sanitized variant (as tests/native/test_native_sanitize.py's
+# C fuzz): a report ends the process
 SANITIZE = [
     "-O1",
     "-g",

@@ -102,7 +102,7 @@ def _mission_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--dynamics",
         # a literal: the ssp run path must not import tavmodel (an FMU's bundled copy would
-        # meet this one in the shared module cache); tests/test_cli.py checks it against codes
+        # meet this one in the shared module cache); tests/tools/test_cli.py checks it against codes
         help="1, 2, 3, 4 or 5 (the FMU's dynamics parameter; 4 and 5 in planet mode only, "
         "with --start-values rotation R atmosphere A; 5 also latitude_0, longitude_0, "
         "heading_0, gravity and the bank angle input sigma)",

@@ -4,7 +4,7 @@ FMI 2.0 has one ``darwin64`` folder for Intel and Apple-silicon Macs, so its bin
 architectures. zig builds thin Mach-O files and has no lipo; the format is small (a big-endian
 header, one record per architecture, each slice at an aligned offset), so it is written here
 rather than taking a platform tool that a Linux or Windows machine lacks. Checked against
-LLVM's llvm-lipo and LIEF in tests/test_platforms.py.
+LLVM's llvm-lipo and LIEF in tests/native/test_platforms.py.
 """
 
 import struct

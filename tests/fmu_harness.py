@@ -38,7 +38,7 @@ BIN = Path(sys.executable).parent
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 TERMINATED = 3  # fmi2Terminated, the fmi2StatusKind of fmi2GetBooleanStatus
 
-#: the FMU's default upsilon_o (tavmodel.parameters; tests/test_fmu_facts.py ties the XML to
+#: the FMU's default upsilon_o (tavmodel.parameters; tests/fmu/test_fmu_facts.py ties the XML to
 #: it), the v_o of the closed forms
 V_O = 19.4
 #: TAV integrates with DOP853 at rtol 1e-12: 1e-8 relative against the closed forms leaves four

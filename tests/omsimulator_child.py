@@ -1,5 +1,5 @@
 """One run in OpenModelica's OMSimulator through its Python API, in a child process of
-tests/test_omsimulator.py (PYTHONPATH and LD_LIBRARY_PATH name OMSimulator's lib folder; a crash
+tests/fmu/test_omsimulator.py (PYTHONPATH and LD_LIBRARY_PATH name OMSimulator's lib folder; a crash
 there must not take the test session with it).
 
     python omsimulator_child.py JOB.json

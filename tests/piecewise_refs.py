@@ -1,8 +1,8 @@
 """References for flights whose inputs change at every communication point (held constant over
 each step, as an FMU holds them): the closed forms chained step by step (dynamics 1) and a tight
 scipy integration restarted at every step (dynamics 2 and 3, right-hand sides written out here
-from EQUATIONS.md, not taken from tavmodel). Used by tests/test_changing_inputs.py,
-tests/test_flight.py and benchmarks/changing_input_cost.py.
+from EQUATIONS.md, not taken from tavmodel). Used by tests/fmu/test_changing_inputs.py,
+tests/model/test_flight.py and benchmarks/changing_input_cost.py.
 """
 
 import math

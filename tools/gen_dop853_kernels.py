@@ -16,7 +16,7 @@ and norm, dense coefficients) is built once, by the same functions, and only spe
 or C syntax (a coefficient is Python's repr or C's exact hex float; k_j[i] is k{j}_{i} or
 k{j}[i]); C evaluates + - * / left to right with the grouping written, as Python does, and the
 FMU is compiled without contraction into fused multiply-adds (fmu_native/src/tav_fp.h).
-Run at development time after tools/gen_dop853_tableau.py; tests/test_dop853_kernels.py
+Run at development time after tools/gen_dop853_tableau.py; tests/model/test_dop853_kernels.py
 checks that both files are what this writes.
 """
 

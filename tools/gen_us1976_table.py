@@ -12,7 +12,7 @@ corrections that make it reproduce the standard's Table VIII:
     O2 does; ussa1976 0.3.4 uses M(N2) throughout for O, which leaves its n(O) 7 % above
     Table VIII from 100 km up;
   * Ar and He mix with the N2+O+O2 mean molar mass above 100 km.
-tests/test_atmosphere.py imports standard_above_86km from here, checks it against Table VIII
+tests/model/test_atmosphere.py imports standard_above_86km from here, checks it against Table VIII
 and checks that table_rows() reproduces the committed module.
 """
 

@@ -4,7 +4,7 @@ Tables whose facts live in the code are generated, never typed: between a line
 `<!-- tav:NAME -->` and a line `<!-- /tav:NAME -->` a page holds the table NAME of GENERATORS
 below, so the FMU's variable table comes from fmu_src/interface.py and the planets' from
 tavmodel.planets. The tables are written into the markdown (`python tools/mkdocs_hooks.py`),
-so a page reads whole on GitHub too; tests/test_docs.py holds every committed table to its
+so a page reads whole on GitHub too; tests/docs/test_docs.py holds every committed table to its
 generator, and the build regenerates them (a lone start marker is filled in). An unknown NAME
 stops the build.
 

@@ -124,7 +124,7 @@ def equations_header():
         scales.Scales.to_dimensional, "scales_to_dimensional"
     ).values():
         table[c_name] = params
-    # for tests/test_native_composition.py: every translated function by name, called on an
+    # for tests/native/test_native_composition.py: every translated function by name, called on an
     # array of arguments (compiled only with -DTAV_EQUATIONS_TABLE)
     rows, wrappers = [], []
     for c_name, params in table.items():

@@ -22,7 +22,7 @@ COMMON_SOURCES = [
 ]
 FMI_SOURCES = {2: "fmi2Functions.c", 3: "fmi3Functions.c"}
 #: tav_dop853_kernels.h is generated too, at development time, with tavmodel/_dop853_kernels.py
-#: (tools/gen_dop853_kernels.py; tests/test_dop853_kernels.py checks both are up to date)
+#: (tools/gen_dop853_kernels.py; tests/model/test_dop853_kernels.py checks both are up to date)
 HEADERS = [
     "tav_checks.h",
     "tav_dop853.h",

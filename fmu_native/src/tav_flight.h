@@ -3,7 +3,7 @@
  *
  * The dynamics (right-hand sides), the terminal events (orbit, rest, ground) and the outputs
  * are compositions of the generated tavmodel equations (tav_equations.h); which equations each
- * dynamics uses is written once more here, in C, and tests/test_native_composition.py proves
+ * dynamics uses is written once more here, in C, and tests/native/test_native_composition.py proves
  * it equal to the Python composition on random states.
  */
 #ifndef TAV_FLIGHT_H

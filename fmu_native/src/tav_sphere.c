@@ -6,7 +6,7 @@
  *
  * The numbers are tavmodel's, written by fmu_native/sphere_tables.py into tav_sphere_tables.h;
  * each expression here is the Python's, operation for operation in Python's order, so that the
- * doubles are the same (tests/test_native_sphere.py compares them bit for bit). What holds the
+ * doubles are the same (tests/native/test_native_sphere.py compares them bit for bit). What holds the
  * ballistic coefficient (ln k, US 1976's layer constants) is computed by tav_sphere_of_planet
  * as spherical.py computes it when it builds the closure; the tables hold the numbers without
  * it, so that Python's c0 + ln k (added once, when the closure is built) is here

@@ -1,6 +1,6 @@
 /* The C kernel (5, 5) of the native FMU's DOP853 on a fixed right-hand side: one step, its error
  * norm and the dense-output interpolant printed as hex doubles, for
- * tests/test_level4_flight.py to compare bit for bit with the Python kernel. */
+ * tests/model/test_level4_flight.py to compare bit for bit with the Python kernel. */
 #include "tav_dop853.c"
 #include <stdio.h>
 

@@ -2,7 +2,7 @@
  * platform_master.c - an FMI 2.0 and 3.0 master (Co-Simulation, and Model Exchange with a
  * fixed-step explicit Euler solver) in portable C, cross-compiled by zig cc for each platform of
  * the native TAV.fmu and run there (Wine for Windows, qemu-user for ARM Linux) by
- * tests/test_platforms.py, which compares its rows with the same master's on x86-64 Linux.
+ * tests/native/test_platforms.py, which compares its rows with the same master's on x86-64 Linux.
  *
  *   platform_master FMI LIBRARY RESOURCE_URI TOKEN MISSION
  *

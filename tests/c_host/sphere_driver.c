@@ -1,5 +1,5 @@
 /* The native FMU's level-4 atmospheres (fmu_native/src/tav_sphere.c) driven line by line from
- * stdin, for tests/test_native_sphere.py to compare with tavmodel.spherical.Sphere bit for bit.
+ * stdin, for tests/native/test_native_sphere.py to compare with tavmodel.spherical.Sphere bit for bit.
  *
  *   iso MU_GROUND               tav_sphere_isothermal        -> "ok" or "err MESSAGE"
  *   planet INDEX ATMOSPHERE B K tav_sphere_of_planet (K the density_scale) -> "ok" or "err MESSAGE"

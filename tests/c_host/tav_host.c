@@ -1,6 +1,6 @@
 /*
  * tav_host.c - a minimal FMI 2.0 Co-Simulation master in C for TAV.fmu, used by
- * tests/test_c_host.py and shown in docs/hosts.md.
+ * tests/fmu/test_c_host.py and shown in docs/hosts.md.
  *
  * It does what any C/C++ master does: dlopen binaries/linux64/<id>.so, resolve the
  * fmi2 functions with dlsym, instantiate with the resource location URI

@@ -1,6 +1,6 @@
 /*
  * fuzz_native.c - random FMI call sequences against the native TAV.fmu, for a build with
- * -fsanitize=address,undefined (tests/test_native_sanitize.py). Linked with the FMU's own
+ * -fsanitize=address,undefined (tests/native/test_native_sanitize.py). Linked with the FMU's own
  * sources (FMI 2.0 with -DFUZZ_FMI=2, FMI 3.0 with -DFUZZ_FMI=3), so that the sanitizers see
  * every line of it.
  *

@@ -1,6 +1,6 @@
 /*
  * test_api.c - the native FMU's model and slave logic as a small library for
- * tests/test_native_composition.py (loaded with ctypes): the generated equations by name, the
+ * tests/native/test_native_composition.py (loaded with ctypes): the generated equations by name, the
  * flight's right-hand sides, events and outputs at given states, the initialisation and the
  * communication steps, with the log captured. Not part of the FMU.
  *

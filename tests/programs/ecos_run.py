@@ -1,4 +1,4 @@
-"""The BoostGlide package in Ecos (ecospy), for tests/test_ssp.py.
+"""The BoostGlide package in Ecos (ecospy), for tests/tools/test_ssp.py.
 
     python ecos_run.py BoostGlide.ssp PARAMETER_SET STEPS NAMES_JSON
 

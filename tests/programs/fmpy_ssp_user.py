@@ -1,4 +1,4 @@
-"""A user of fmpy's SSP module, for tests/test_ssp.py: the package's system-level parameter
+"""A user of fmpy's SSP module, for tests/tools/test_ssp.py: the package's system-level parameter
 set as the one parameter_set fmpy applies to the whole system.
 
     python fmpy_ssp_user.py BoostGlide.ssp

@@ -1,4 +1,4 @@
-"""A minimal master of Propulsion.fmu on fmpy's FMU2Slave, for tests/test_propulsion.py.
+"""A minimal master of Propulsion.fmu on fmpy's FMU2Slave, for tests/fmu/test_propulsion.py.
 
     python propulsion_master.py Propulsion.fmu SCENARIOS.json
 

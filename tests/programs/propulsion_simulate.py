@@ -1,4 +1,4 @@
-"""Propulsion.fmu through fmpy's own loop (fmpy.simulate_fmu), for tests/test_propulsion.py:
+"""Propulsion.fmu through fmpy's own loop (fmpy.simulate_fmu), for tests/fmu/test_propulsion.py:
 mass_ratio falls as 1 - 0.2 t, the cut-off at t_cutoff = 1.5 on the output grid of 0.25.
 
     python propulsion_simulate.py Propulsion.fmu

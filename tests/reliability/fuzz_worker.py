@@ -3,7 +3,7 @@
     python fuzz_worker.py FMU_DIR
 
 stdin: one JSON case per line (NaN and +-Infinity as Python's json writes them). stdout: one
-JSON line per case, flushed as soon as the case is done. The parent (tests/test_reliability.py)
+JSON line per case, flushed as soon as the case is done. The parent (tests/fmu/test_reliability.py)
 sends a case, waits for its line and sends the next, so one worker process serves a whole batch
 cheaply while a crash of this process loses only the case it was running: the parent sees EOF
 instead of a line, counts a crash and starts a new worker. The FMU may print to fd 1 (pythonfmu

@@ -1,5 +1,5 @@
 """Instantiate a probe FMU whose script does not compile: fmi2Instantiate returns NULL (three
-times), for tests/test_shim.py.
+times), for tests/fmu/test_shim.py.
 
     python broken_master.py FMU_DIR MODEL_ID
 """

@@ -1,4 +1,4 @@
-/* A minimal C master of the shimmed probe FMU, for tests/test_shim.py: dlopen the binary, run
+/* A minimal C master of the shimmed probe FMU, for tests/fmu/test_shim.py: dlopen the binary, run
  * one instance (a refused input, a step), print each call's status and every log message.
  *
  *     c_master FMU_DIR MODEL_ID GUID

@@ -1,4 +1,4 @@
-"""The shimmed probe FMU in libcosim, for tests/test_shim.py.
+"""The shimmed probe FMU in libcosim, for tests/fmu/test_shim.py.
 
 python cosim_master.py FMU
 """

@@ -1,4 +1,4 @@
-"""N instantiate/free cycles of the shimmed probe FMU in one process, for tests/test_shim.py.
+"""N instantiate/free cycles of the shimmed probe FMU in one process, for tests/fmu/test_shim.py.
 
 python cycles_master.py FMU_DIR MODEL_ID N
 """

@@ -1,6 +1,6 @@
 """A Python exception in the probe slave (u = 13 raises in doStep): fmi2Fatal, then every call on
 that instance refused (fmi2Error; fmi2Fatal for fmi2DoStep), a healthy instance beside it; five
-rounds, for tests/test_shim.py.
+rounds, for tests/fmu/test_shim.py.
 
     python fatal_master.py FMU_DIR MODEL_ID
 """

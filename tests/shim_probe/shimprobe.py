@@ -1,4 +1,4 @@
-"""Probe slave for tests/test_shim.py (built into an FMU by the tests).
+"""Probe slave for tests/fmu/test_shim.py (built into an FMU by the tests).
 
 It exercises the status contract of the C shim (fmu_src/shim/fmi2_shim.c):
 refusals are reported with ``self.log(..., Fmi2Status.error)`` and never by

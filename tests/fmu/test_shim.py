@@ -44,8 +44,8 @@ from fmpy.validation import validate_fmu
 from fmu_harness import DISCARD, ERROR, LOGS, OK, fmi2_callbacks, status_of
 from tavtools.shim import INNER_LIBRARY, LIBPYTHON_TXT, compile_shim, find_libpython, install_shim
 
-ROOT = Path(__file__).resolve().parent.parent
-PROBE = Path(__file__).resolve().parent / "shim_probe"  # the probe slave and its masters
+ROOT = Path(__file__).resolve().parents[2]
+PROBE = Path(__file__).resolve().parents[1] / "shim_probe"  # the probe slave and its masters
 PROBE_SCRIPT = PROBE / "shimprobe.py"
 MODEL_ID = "ShimProbe"
 VR_P, VR_U, VR_X = 0, 1, 2

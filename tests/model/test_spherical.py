@@ -466,7 +466,7 @@ def test_runtime_imports_only_the_standard_library():
     import sys
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     code = ("import sys; import tavmodel.spherical, tavmodel.planets as p; "
             "[b.standard_atmosphere().density(1e4) for b in p.BY_INDEX.values()]; "
             "bad = [m for m in ('numpy', 'scipy') if m in sys.modules]; "

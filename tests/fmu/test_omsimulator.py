@@ -26,10 +26,10 @@ import fmu_oracles as oracles
 from fmu_src import interface
 from tavtools.ssp import reader
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SHARED = ROOT.parent / "shared" / "third_party"
 DEST = ROOT / "build" / "third_party"
-CHILD = Path(__file__).resolve().parent / "omsimulator_child.py"
+CHILD = Path(__file__).resolve().parents[1] / "omsimulator_child.py"
 TAV = str(Path(sys.executable).parent / "tav")
 #: OMSimulator against fmpy on the same FMU and communication points: its CSV's 12 digits
 REL = 1e-10

@@ -6,7 +6,7 @@ pytest gets tests/ and benchmarks/ from pyproject.toml)."""
 import re
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 FOLDERS = (
     "tavmodel",
     "tavfmi",
@@ -21,7 +21,7 @@ FOLDERS = (
 CHANGE = re.compile(r"sys\.path\s*(\.(insert|append|extend|remove)\(|\+=|(\[[^\]]*\])?\s*=(?!=))")
 #: file: why its one change is not an insert. Restoring what an in-process pythonfmu FMU run
 #: put first on sys.path is undoing a change, not making one.
-ALLOWED = {"tests/test_shim.py": "sys.path[:] = saved"}
+ALLOWED = {"tests/fmu/test_shim.py": "sys.path[:] = saved"}
 
 
 def python_files():

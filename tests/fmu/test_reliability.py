@@ -66,7 +66,7 @@ from fmu_harness import DISCARD, ERROR, FATAL, OK, WARNING, program_env
 from fmu_src import interface
 from tavmodel import closed_forms, planets
 
-HERE = Path(__file__).resolve().parent / "reliability"
+HERE = Path(__file__).resolve().parents[1] / "reliability"
 CORRUPTIONS = ["truncate", "onebyte", "garbage", "flip", "zeros", "extended"]  # fuzz_worker.py
 EVENTS = {1: "orbit", 2: "rest", 3: "ground"}
 # s for one fuzz case; beyond it the case counts as a hang (the slowest CI case takes ~1 s)
@@ -74,8 +74,8 @@ CASE_TIMEOUT = float(os.environ.get("TAV_FUZZ_CASE_TIMEOUT", "120"))
 
 RUN_EXAMPLES = int(os.environ.get("TAV_FUZZ_EXAMPLES", "1000"))
 ROLLBACK_EXAMPLES = max(1, RUN_EXAMPLES * 2 // 5)
-# the sanitized build gets half the cases (each costs ~20% more; tests/test_native_sanitize.py
-# fuzzes the same C with 6000 more call sequences)
+# the sanitized build gets half the cases (each costs ~20% more;
+# tests/native/test_native_sanitize.py fuzzes the same C with 6000 more call sequences)
 SANITIZED_SHARE = 2
 
 
@@ -113,7 +113,7 @@ def _report(key, value):
 # The FMUs held to the promises: the pythonfmu TAV.fmu, the native one (tav build --native), and
 # the native one built with -fsanitize=address,undefined (its children run with the sanitizer
 # runtime preloaded: Python itself is not instrumented, so leak checking is off there; the C
-# fuzz of tests/test_native_sanitize.py runs LeakSanitizer on the same sources).
+# fuzz of tests/native/test_native_sanitize.py runs LeakSanitizer on the same sources).
 VARIANTS = ["pythonfmu", "native", "native-sanitized"]
 # a sanitizer's report in a child's stderr (each also ends the child: halt_on_error)
 SANITIZER_REPORT = re.compile(

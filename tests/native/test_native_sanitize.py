@@ -5,7 +5,7 @@ Error, 0 non-finite outputs, inputs or calculated parameters, corrupted serialis
 refused, replays from an FMU state bit-identical.
 
 Deterministic seeds by default; TAV_FUZZ_RANDOM=1 draws new ones (printed), as
-tests/test_reliability.py does. A sanitizer report ends the process with a non-zero code and
+tests/fmu/test_reliability.py does. A sanitizer report ends the process with a non-zero code and
 its text on stderr.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 CASES = 2000  # per seed; ~0.3 s each under the sanitizers here
 SEEDS = [1, 2, 3]
 FLAGS = [

@@ -44,7 +44,7 @@ from importers import plain_env, python_home
 from tavmodel import closed_forms
 from tavtools.shim import LIBPYTHON_TXT, compile_shim, find_libpython
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parents[1]
 HOST_SOURCE = HERE / "c_host" / "tav_host.c"
 V0, LAMBDA, ETA, V_O = 3.0, 4.0, 0.5, 19.4  # the host's mission; upsilon_o default
 H = 0.1  # the host's communication step

@@ -22,7 +22,7 @@ from tavtools.mission import finish, load_mission, mission_from_dict
 from tavtools.model_description import read_model_description
 from tavtools.simulate import SimulationError, fly, fmpy_arguments, run_fmpy
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((ROOT / "examples").glob("*.toml")) + [
     ROOT / "tavtools" / "missions" / "earth_boost_glide.toml"
 ]

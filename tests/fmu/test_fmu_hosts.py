@@ -314,7 +314,7 @@ def test_eight_alternating_instances_equal_their_solo_runs(fmu_dir, fmi):
 
 
 CYCLES = 100
-CYCLE_RSS = 4 * 2**20  # bytes, cycles 10 -> 100 (tests/test_reliability.py's bound)
+CYCLE_RSS = 4 * 2**20  # bytes, cycles 10 -> 100 (tests/fmu/test_reliability.py's bound)
 
 
 @pytest.mark.parametrize("build", ["fmi2", "fmi3", "native-fmi2", "native-fmi3"])
@@ -322,7 +322,7 @@ def test_hundred_instantiate_free_cycles(build, request, tmp_path_factory):
     """100 cycles of instantiate, initialise (dynamics 1, 2, 3 in turn), three steps, free, in one
     process through fmpy: no crash, every status OK, the same outputs in every cycle of one
     dynamics (three distinct results), dynamics 1 on its closed form, RSS from cycle 10 to 100
-    within the bound of tests/test_reliability.py (fmpy's own objects add ~20 KB a cycle)."""
+    within the bound of tests/fmu/test_reliability.py (fmpy's own objects add ~20 KB a cycle)."""
     fixture = {
         "fmi2": "tav_fmu",
         "fmi3": "tav3_fmu",

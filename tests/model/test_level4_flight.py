@@ -2,8 +2,8 @@
 on the level-4 equations, against an independent integration of the spherical equations of
 motion.
 
-The oracle is the inertial Cartesian flight of tests/test_spherical.py (Newton's law in SI units
-in an inertial frame, the atmosphere turning with the planet; nothing of tavmodel in it but
+The oracle is the inertial Cartesian flight of tests/model/test_spherical.py (Newton's law in SI
+units in an inertial frame, the atmosphere turning with the planet; nothing of tavmodel in it but
 the atmosphere's density), imported from there, integrated here by scipy's DOP853 with its own
 events. The Flight runs in reference scale heights, tau and upsilon over a Sphere made the way
 planet mode makes it (Sphere.of_planet: the FMU's `rotation` and `atmosphere`), and is mapped
@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from test_spherical import G0, cartesian_rhs, cartesian_start, planet_relative
 
 from piecewise_refs import schedule
 from tavmodel import atmosphere as atm
 from tavmodel import planets
 from tavmodel import spherical as sp
 from tavmodel.flight import Flight
-from test_spherical import G0, cartesian_rhs, cartesian_start, planet_relative
 
 EARTH, MARS, VENUS, TITAN = planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN
 DIRECTION = {0: 0, 1: +1, 2: -1}  # rotation 1 flies due east: the oracle's counterclockwise
@@ -214,7 +214,7 @@ def test_R_to_infinity_is_dynamics_3():
 
 def test_small_h_over_R_departs_at_the_first_order_rates():
     # At Earth's size, over a short time the two levels part at the rate difference of the
-    # first-order terms in eps = h/R (tests/test_spherical.py derives them): gravity 2 eps
+    # first-order terms in eps = h/R (tests/model/test_spherical.py derives them): gravity 2 eps
     # sin(theta) in dv/dtau, eps (2 - v^2/v_o^2) cos(theta)/v in dtheta/dtau. Here eps =
     # 0.014: the second order (gravity (1 + eps)^-2 = 1 - 2 eps + 3 eps^2) departs by 1.5 eps
     # = 2.1 % (measured 2.0 and 2.4 %), the second order in time by 1e-3.
@@ -591,12 +591,12 @@ def test_the_tabulated_speed_of_sound_on_cells_is_the_atmospheres(planet):
 
 # ---- the C twin of the level-4 kernel ------------------------------------------------------------
 
-C_DRIVER = Path(__file__).resolve().parent / "c_host" / "level4_kernel_driver.c"
+C_DRIVER = Path(__file__).resolve().parents[1] / "c_host" / "level4_kernel_driver.c"
 
 
 def test_the_c_kernel_of_dynamics_4_returns_the_python_kernels_doubles(tmp_path):
     # the kernel (5, 5) the native FMU flies dynamics 4 with: the same step, error norm and
-    # interpolant, bit for bit (tests/test_native_level4.py compares whole flights)
+    # interpolant, bit for bit (tests/native/test_native_level4.py compares whole flights)
     import shutil
     import subprocess
 

@@ -28,7 +28,7 @@ from tavmodel import codes, planets
 from tavmodel import parameters as P
 from tavmodel import spherical as sp
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DRIVER = ROOT / "tests" / "c_host" / "sphere_driver.c"
 SEED = 20261216
 N_RANDOM = 3000

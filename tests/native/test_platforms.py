@@ -34,7 +34,7 @@ from tavtools import macho, platforms, reproducible, zig
 lief = pytest.importorskip("lief")
 lief.logging.disable()
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 TAV = str(Path(sys.executable).parent / "tav")
 #: another platform's rows against x86-64 Linux's: Windows' C runtime computes exp/pow by
 #: other code (MinGW's exp, the UCRT's pow), a few ulps apart, amplified along a flight (the

@@ -18,7 +18,7 @@ from urllib.parse import unquote, urlsplit
 import mkdocs.config
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 
 

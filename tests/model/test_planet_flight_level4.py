@@ -2,9 +2,9 @@
 and `atmosphere`.
 
 Three oracles: Flight(4) built by hand from the planet's numbers (PlanetFlight must fly exactly
-that flight: the same floats); the inertial Cartesian flight of tests/test_spherical.py (Newton's
-law in SI units, written separately, integrated by scipy); and the definitions of the outputs,
-evaluated from the atmosphere tables directly (q = rho(h) V^2/2, Mach = V/a(h)).
+that flight: the same floats); the inertial Cartesian flight of tests/model/test_spherical.py
+(Newton's law in SI units, written separately, integrated by scipy); and the definitions of the
+outputs, evaluated from the atmosphere tables directly (q = rho(h) V^2/2, Mach = V/a(h)).
 """
 
 import dataclasses
@@ -13,13 +13,13 @@ import math
 
 import numpy as np
 import pytest
+from test_level4_flight import DIRECTION, assert_close, reference
+from test_spherical import G0, planet_relative
 
 from tavmodel import planets
 from tavmodel import spherical as sp
 from tavmodel.flight import Flight
 from tavmodel.planet_flight import PlanetFlight
-from test_level4_flight import DIRECTION, assert_close, reference
-from test_spherical import G0, planet_relative
 
 EARTH, MARS, VENUS, TITAN = planets.EARTH, planets.MARS, planets.VENUS, planets.TITAN
 SETTINGS = [(r, a) for a in (0, 1) for r in (0, 1, 2)]
@@ -119,7 +119,7 @@ def test_outputs_against_the_inertial_cartesian_oracle(planet, rotation, atmosph
 def test_q_and_mach_are_their_definitions_from_the_atmosphere(planet, rotation, atmosphere):
     # q = rho(h) V^2/2 and Mach = V/a(h), rho and a read from the atmosphere objects (the
     # tables' own evaluation, not the flight's cheap mu(zeta)); the cheap one matches the table
-    # to 1e-13 (tests/test_level4_flight.py), and h = zeta H carries rtol-sized error: 1e-10
+    # to 1e-13 (tests/model/test_level4_flight.py), and h = zeta H carries rtol-sized error: 1e-10
     V0, h0, theta0, Lam, beta, Isp, Vrest = GLIDES[planet]
     if rotation == 1 and planet is MARS and V0 >= 3285.0:
         pytest.skip("above the circular speed due east")

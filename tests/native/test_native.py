@@ -29,7 +29,7 @@ from native_helpers import DISCARD, ERROR, OK, WARNING, Instance, assert_tables_
 from tavmodel import closed_forms as cf
 from tavmodel import codes, planets
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
 
 OUTPUTS = [v.name for v in interface.VARIABLES if v.causality == "output"]
@@ -570,7 +570,7 @@ def test_dynamics_4_is_flown_natively_where_the_pythonfmu_fmu_flies_it(
     """Both FMUs fly dynamics 4 in planet mode and refuse it at planet = 0 with one message
     (fmi2Error/fmi3Error at initialisation, naming dynamics, its value and the valid choices
     there); the refused instance survives (a reset flies the defaults). The flights themselves
-    are compared in tests/test_native_level4.py."""
+    are compared in tests/native/test_native_level4.py."""
     params = dict(planet=planet, dynamics=4, V_0=5000.0, h_0=70000.0)
     msgs = []
     for fmu_dir in (native_dir, python_dir):
@@ -781,8 +781,8 @@ def test_a_state_taken_before_a_stop_makes_the_flight_go_on(native_dir, fmi):
 
 # --- instances ------------------------------------------------------------------------------
 
-# the 100 instantiate/free cycles: tests/test_fmu_hosts.py (through fmpy, every build) and
-# tests/test_reliability.py (the binary's own functions, RSS flat)
+# the 100 instantiate/free cycles: tests/fmu/test_fmu_hosts.py (through fmpy, every build) and
+# tests/fmu/test_reliability.py (the binary's own functions, RSS flat)
 
 
 # --- the FMU compiled from its own sources by fmpy ---------------------------------------------

@@ -20,7 +20,7 @@ import pytest
 import fmu_oracles as oracles
 from tavmodel import closed_forms as cf
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 V_O = oracles.V_O
 
 
@@ -115,7 +115,7 @@ def test_fmu_compliance_checker_reports_nothing(third_party, native_fmu, tmp_pat
 
 
 def _libcosim(fmu, tmp_path, start, until):
-    script = Path(__file__).resolve().parent / "programs" / "libcosim_last_values.py"
+    script = Path(__file__).resolve().parents[1] / "programs" / "libcosim_last_values.py"
     res = subprocess.run(
         [sys.executable, str(script), str(fmu), json.dumps(start), str(until)],
         capture_output=True,

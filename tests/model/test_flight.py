@@ -260,7 +260,7 @@ def test_a_point_below_the_least_mass_ratio_is_refused_with_the_state_kept():
     IntegrationError with the whole state (solver included) as before, whether the point lies
     inside the solver's last step or the solver had to step to it (after an input change); one
     short of it goes on, with ln m = -1000 tau (a quadrature of a constant). (Dynamics 1: in 2
-    and 3 such a mass flow ends at rest long before, see tests/test_native.py.)"""
+    and 3 such a mass flow ends at rest long before, see tests/native/test_native.py.)"""
     below = r"m/m0 = exp\(-7\d\d\.\d+\) there is below exp\(-700.0\)"
     f = Flight(1, 10.0, 19.4, i_sp=1e-3, eta=1.0, Lambda=5.0, mu_ground=1e3)
     f.advance(0.5)

@@ -46,7 +46,7 @@ def vec(f, z):
 
 
 def _load_tool(name):
-    path = Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
+    path = Path(__file__).resolve().parents[2] / "tools" / f"{name}.py"
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -251,7 +251,7 @@ def test_generator_reproduces_table_viii(standard_high):
 def test_generated_module_is_current(standard_high):
     # The committed table is what the generator writes today: nobody edited it by hand and the
     # generator still reproduces it digit for digit.
-    committed = (Path(__file__).resolve().parents[1] / "tavmodel" / "_us1976_table.py").read_text()
+    committed = (Path(__file__).resolve().parents[2] / "tavmodel" / "_us1976_table.py").read_text()
     assert gen_us1976.module_text(gen_us1976.table_rows(standard_high)) == committed
 
 
@@ -471,7 +471,7 @@ def test_isothermal_bad_parameters(name, args):
 
 
 def test_imports_no_numpy():
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     code = ("import sys; import tavmodel.atmosphere as a; a.US1976().pressure(1e5); "
             "bad = [m for m in ('numpy', 'scipy') if m in sys.modules]; "
             "sys.exit('imported: %s' % bad if bad else 0)")  # fmt: skip

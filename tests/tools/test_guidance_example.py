@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "guidance_loop.py"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "guidance_loop.py"
 
 
 @pytest.fixture(scope="module")

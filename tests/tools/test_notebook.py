@@ -9,7 +9,7 @@ from pathlib import Path
 import nbclient
 import nbformat
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 NOTEBOOK = ROOT / "examples" / "tour.ipynb"
 # one cell builds the FMU, the others fly a few thousand steps: seconds each on 2 shared cores
 CELL_TIMEOUT_S = 180

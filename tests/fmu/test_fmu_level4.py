@@ -4,8 +4,8 @@ parameters `rotation` and `atmosphere`.
 The FMU runs tavmodel's PlanetFlight: flown to the same communication points with the same
 input changes, the library in this process and the FMU give the same outputs bit for bit (a
 communication step is an advance to its end, an input change a restart there, on both sides).
-The physics of level 4 itself is tested in tests/test_level4_flight.py and
-tests/test_planet_flight_level4.py; here, what the FMU adds: each setting reaches the model
+The physics of level 4 itself is tested in tests/model/test_level4_flight.py and
+tests/model/test_planet_flight_level4.py; here, what the FMU adds: each setting reaches the model
 (the start's dynamic pressure and Mach number are US 1976's at 80 km, or the isothermal
 atmosphere's; east lengthens an Earth glide, west shortens it), the stops (ground, rest) by
 each FMI version's rules with the exact event time, the refusals (fmi2Error/fmi3Error, the log
@@ -251,7 +251,7 @@ def test_a_level4_state_replays_bit_for_bit(fmu_dir):
 def test_the_fmpy_simulate_command_of_the_docs_flies_planetflight_s_flight(fmu, tmp_path):
     """The `fmpy simulate` command that docs/fidelity.md shows, run as printed (on this
     version's TAV.fmu): every row of its table is PlanetFlight's at that time, bit for bit."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     page = (root / "docs" / "fidelity.md").read_text()
     block = re.search(r"```bash\n(fmpy simulate build/TAV\.fmu .*?)```", page, re.S).group(1)
     argv = shlex.split(block.replace("\\\n", " "))

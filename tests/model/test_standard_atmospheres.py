@@ -25,7 +25,7 @@ from tavmodel import planets
 from tavmodel.atmosphere import TABLES, TabulatedAtmosphere, pchip_slopes
 from tavmodel.scales import Scales
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BODIES = {"venus": planets.VENUS, "mars": planets.MARS, "titan": planets.TITAN}
 
 

@@ -12,7 +12,7 @@ import pytest
 from tavmodel._dop853_kernels import KERNELS
 from tavmodel.integrator import Solver
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_generated_modules_are_what_the_generator_writes():

@@ -61,7 +61,7 @@ def test_model_description_is_fmi3_with_units_enumerations_and_ranges(fmu3):
     ):
         assert cs.get(attr) == "true", attr
     assert cs.get("modelIdentifier") == "TAV"
-    # the documented default: a glide inside the validity of the model (tests/test_importers.py)
+    # the documented default: a glide inside the validity of the model (tests/fmu/test_importers.py)
     assert root.find("DefaultExperiment").get("stopTime") == "15.0"
     units = {
         u.get("name"): {k: int(v) for k, v in u.find("BaseUnit").attrib.items()}

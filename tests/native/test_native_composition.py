@@ -28,7 +28,7 @@ from fmu_src.tav_logic import TavLogic
 from tavmodel import atmosphere, equations, scales, spherical, spherical3d
 from tavmodel.codes import SPHERICAL, SPHERICAL_3D
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 ULPS = 2
 NMAX, EVMAX = 7, 5
