@@ -1,7 +1,6 @@
 """Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel and tavfmi as project
 files."""
 
-import html
 import shutil
 import sys
 import tempfile
@@ -10,6 +9,7 @@ from pathlib import Path
 import fmu_src
 import tavfmi
 import tavmodel
+from fmu_native.generate.documentation import variable_rows
 
 from . import paths
 
@@ -46,33 +46,6 @@ def _interface():
     from fmu_src import interface
 
     return interface
-
-
-def variable_rows(variables):
-    """The rows of documentation/index.html's variable table (name, causality, type, start,
-    unit, range, description), one per variable of a table (tavfmi.table.Var)."""
-    rows = []
-    for v in variables:
-        rng = ""
-        if v.min is not None or v.max is not None:
-            rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
-        rows.append(
-            "<tr>"
-            + "".join(
-                f"<td>{html.escape(str(x))}</td>"
-                for x in (
-                    v.name,
-                    v.causality,
-                    v.type,
-                    "" if v.start is None else v.start,
-                    v.unit or "",
-                    rng,
-                    v.description,
-                )
-            )
-            + "</tr>"
-        )
-    return "\n".join(rows)
 
 
 def documentation_html():

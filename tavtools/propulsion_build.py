@@ -55,7 +55,7 @@ def _slave_module():
 
 def documentation_html():
     """documentation/index.html, generated from the slave's variable table."""
-    from .build import variable_rows
+    from fmu_native.generate.documentation import variable_rows
 
     return _DOC.format(rows=variable_rows(_slave_module().VARIABLES))
 

@@ -70,25 +70,26 @@ def documentation(fmi_version):
         for old, new in (("SetReal", "SetFloat64"), ("GetFMUstate", "GetFMUState")):
             text = text.replace("fmi2" + old, "fmi3" + new)
         text = re.sub(r"fmi2(?=[A-Z])", "fmi3", text)
+    return text.replace("<!--VARIABLES-->", variable_rows(variables(fmi_version)))
+
+
+def variable_rows(table):
+    """The rows of a documentation/index.html's variable table (name, causality, type, start,
+    unit, range, description), one per variable (this FMU's Variable or tavfmi.table.Var: the
+    pythonfmu FMUs' pages use it too)."""
     rows = []
-    for var in variables(fmi_version):
+    for v in table:
         rng = ""
-        if var.min is not None or var.max is not None:
-            rng = f"[{'' if var.min is None else var.min}, {'' if var.max is None else var.max}]"
-        rows.append(
-            "<tr>"
-            + "".join(
-                f"<td>{html.escape(str(x))}</td>"
-                for x in (
-                    var.name,
-                    var.causality,
-                    var.type,
-                    "" if var.start is None else var.start,
-                    var.unit or "",
-                    rng,
-                    var.description,
-                )
-            )
-            + "</tr>"
+        if v.min is not None or v.max is not None:
+            rng = f"[{'' if v.min is None else v.min}, {'' if v.max is None else v.max}]"
+        cells = (
+            v.name,
+            v.causality,
+            v.type,
+            "" if v.start is None else v.start,
+            v.unit or "",
+            rng,
+            v.description,
         )
-    return text.replace("<!--VARIABLES-->", "\n".join(rows))
+        rows.append("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in cells) + "</tr>")
+    return "\n".join(rows)
