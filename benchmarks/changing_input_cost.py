@@ -162,7 +162,7 @@ def build_baseline(rev):
     src = baseline_tree(rev)
     fmu = BUILD / "baseline" / "TAV.fmu"
     code = (
-        "import tavmodel; from tavtools.build import build_tav; "
+        "import tavmodel; from tavtools.build_fmi2 import build_tav; "
         f"assert tavmodel.__file__.startswith({str(src)!r}), tavmodel.__file__; "
         f"build_tav({str(fmu)!r})"
     )

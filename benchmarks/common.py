@@ -16,7 +16,7 @@ BUILD = ROOT / "build" / "bench"
 
 def build_fmus():
     """(TAV.fmu, Floor.fmu), built the same way in this run."""
-    from tavtools.build import build_fmu, build_tav
+    from tavtools.build_fmi2 import build_fmu, build_tav
 
     BUILD.mkdir(parents=True, exist_ok=True)
     tav = build_tav(BUILD / "TAV.fmu")

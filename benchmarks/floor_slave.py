@@ -1,10 +1,10 @@
 """A do-nothing slave with TAV's interface: the per-step floor set by fmpy and pythonfmu.
 
-It is TAV's FMI layer (same variables, getters, XML, shim: tav_slave.TAV on tavfmi.fmi2) with
-the physics taken out of its model."""
+It is TAV's FMI layer (same variables, getters, XML, shim: tav_slave_fmi2.TAV on
+tavfmi.slave_fmi2) with the physics taken out of its model."""
 
 from fmu_src.tav_logic import TavLogic
-from fmu_src.tav_slave import TAV
+from fmu_src.tav_slave_fmi2 import TAV
 
 
 class FloorModel(TavLogic):

@@ -102,7 +102,7 @@ TARGET_US = {
 
 
 def build():
-    from tavtools.build import build_tav
+    from tavtools.build_fmi2 import build_tav
     from tavtools.build_native import build_native
 
     BUILD.mkdir(parents=True, exist_ok=True)

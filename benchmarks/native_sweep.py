@@ -86,7 +86,7 @@ def main(argv=None):
     ap.add_argument("--serial", action="store_true", help="also run the sweeps point by point")
     args = ap.parse_args(argv)
 
-    from tavtools.build import build_tav
+    from tavtools.build_fmi2 import build_tav
     from tavtools.build_native import build_native
 
     BUILD.mkdir(parents=True, exist_ok=True)

@@ -30,7 +30,7 @@ def main(argv=None):
     from dask.distributed import Client
 
     from tavtools import sweep as sw
-    from tavtools.build import build_tav
+    from tavtools.build_fmi2 import build_tav
     from tavtools.mission import load_mission
     from tavtools.model_description import read_model_description
     from tavtools.simulate import fmpy_arguments

@@ -2,8 +2,8 @@
 tavmodel.Flight (non-dimensional mode) or a tavmodel.PlanetFlight (planet mode), refusals as
 logged errors.
 
-:class:`TavLogic` knows no FMI version and no FMI state: the bindings (tav_slave.py on
-tavfmi.fmi2 for FMI 2.0, tav3_slave.py for FMI 3.0) hold one, check each call against
+:class:`TavLogic` knows no FMI version and no FMI state: the bindings (tav_slave_fmi2.py on
+tavfmi.slave_fmi2 for FMI 2.0, tav_slave_fmi3.py for FMI 3.0) hold one, check each call against
 tavfmi.states and route it here, and give it the three log functions. No exception leaves it
 for a refusal or a physical limit: pythonfmu and pythonfmu3 turn any exception into a fatal
 error and release the instance (no upstream issue found); the FMU's C status shim instead

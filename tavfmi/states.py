@@ -50,7 +50,7 @@ ALLOWED = {
     "set_output": 0,
     "set_calculatedParameter": 0,
     # FMI 3.0's independent variable: only the status shim sets it, to the start time
-    # (shim/fmi3_shim.c; pythonfmu3 does not pass startTime on)
+    # (shim/shim_fmi3.c; pythonfmu3 does not pass startTime on)
     "set_independent": INITIALIZATION_MODE,
     "get_state": ANY,
     "set_state": ANY,

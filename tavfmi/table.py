@@ -1,6 +1,6 @@
 """The row type of an FMU's variable table, and what the bindings read from a table.
 
-A table (TAV's fmu_src/interface.py, Propulsion's in fmu_src/propulsion_slave.py) lists the
+A table (TAV's fmu_src/interface.py, Propulsion's in fmu_src/propulsion_slave_fmi2.py) lists the
 variables in value-reference order; the bindings register them, the XML and the documentation
 are generated from it. Standard library only.
 """

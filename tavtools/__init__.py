@@ -15,6 +15,9 @@ plots              every figure
 progress           the progress bars
 archives, limits, interrupt
                    untrusted archives, bounds on the work, clean interruptions
-build, build3, propulsion_build, shim, shim3
-                   the FMU builds (`tav build`, `tav ssp build`)
+build, build_fmi2, build_fmi3, build_propulsion, build_native
+                   the FMU builds (`tav build`, `tav ssp build`); a name without a version
+                   is shared by both FMI versions, one for a single version ends in _fmi2/_fmi3
+shim, shim_fmi2, shim_fmi3
+                   the status shims in front of pythonfmu's and pythonfmu3's binaries
 """

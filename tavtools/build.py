@@ -1,5 +1,6 @@
-"""Build build/TAV.fmu from fmu_src/ with pythonfmu, bundling tavmodel and tavfmi as project
-files."""
+"""What every Python FMU's build shares (build_fmi2.py, build_fmi3.py, build_propulsion.py): the
+packages it bundles (tavmodel, tavfmi and fmu_src), its documentation page, and the call of the
+builder (pythonfmu's or pythonfmu3's) that writes it and installs the status shim."""
 
 import shutil
 import sys
@@ -11,20 +12,10 @@ import tavfmi
 import tavmodel
 from fmu_native.generate.documentation import variable_rows
 
-from . import paths
-
 FMU_SRC = Path(fmu_src.__file__).resolve().parent
 TAVMODEL = Path(tavmodel.__file__).resolve().parent
 #: the FMI layer both Python FMUs share (bundled into each under its own, unique name)
 TAVFMI = Path(tavfmi.__file__).resolve().parent
-DEFAULT_FMU = paths.TAV_FMU
-#: FmuBuilder.build_FMU capability flags of the pythonfmu (FMI 2.0) FMUs
-PYTHONFMU_OPTIONS = dict(
-    canGetAndSetFMUstate=True,
-    canSerializeFMUstate=True,
-    needsExecutionTool=True,
-    canHandleVariableCommunicationStepSize=True,
-)
 
 
 #: The modules of fmu_src that every Python FMU bundles, as the package fmu_src beside tavmodel
@@ -36,9 +27,9 @@ FMU_SRC_MODULES = (
     "__init__.py",
     "interface.py",
     "tav_logic.py",
-    "tav_slave.py",
-    "tav3_slave.py",
-    "propulsion_slave.py",
+    "tav_slave_fmi2.py",
+    "tav_slave_fmi3.py",
+    "propulsion_slave_fmi2.py",
 )
 
 
@@ -58,30 +49,6 @@ def documentation_html():
 #: is the event_time output, and the model-validity note (theta beyond 0.2 rad, logged with
 #: status Warning) does not raise any return status (docs/importers.md)
 TAV_SHIM_OPTIONS = dict(stop_time_variable="event_time", warnings_are_notes=True)
-
-
-def build_tav(dest=DEFAULT_FMU, shim=True):
-    """Write TAV.fmu to dest and return its path."""
-    return build_fmu(FMU_SRC / "tav_fmu.py", "TAV", dest, shim=shim)
-
-
-def build_fmu(entry_script, model_identifier, dest, extra_files=(), shim=True):
-    """Build a pythonfmu FMU on TAV's FMI layer (tavmodel, tavfmi and fmu_src bundled)."""
-    from pythonfmu.builder import FmuBuilder
-
-    from .shim import install_shim
-
-    return run_fmu_builder(
-        FmuBuilder,
-        entry_script,
-        dest,
-        project_files=[TAVMODEL, TAVFMI, *map(Path, extra_files)],
-        documentation=documentation_html(),
-        install=(lambda fmu: install_shim(fmu, model_identifier, **TAV_SHIM_OPTIONS))
-        if shim
-        else None,
-        **PYTHONFMU_OPTIONS,
-    )
 
 
 def run_fmu_builder(

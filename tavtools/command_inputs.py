@@ -23,7 +23,7 @@ def built(fmu: Path, builder: Callable[[Path], Any], stream=sys.stdout) -> None:
 
 
 def build_python_fmu(fmu: Path) -> Path:
-    from .build import build_tav
+    from .build_fmi2 import build_tav
 
     return build_tav(fmu)
 

@@ -64,8 +64,8 @@ def _fly(
 def tav_build(args: Namespace) -> None:
     """tav build: the FMI 2.0 FMU, or with --fmi3 the FMI 3.0 one."""
     if args.fmi3:  # the same model as an FMI 3.0 Co-Simulation FMU (docs/fmi3.md)
-        from .build3 import DEFAULT_FMU3 as default
-        from .build3 import build_tav3 as builder
+        from .build_fmi3 import DEFAULT_FMU as default
+        from .build_fmi3 import build_tav as builder
     else:
         default, builder = DEFAULT_FMU, build_python_fmu
     (out,) = plan([("--output", args.output or default, (".fmu",), "an FMU")])
@@ -402,7 +402,7 @@ def tav_ssp_build(args: Namespace) -> None:
     if args.rebuild or not tav.exists():
         built(tav, build_native_fmu if native else build_python_fmu)
     if args.rebuild or not prop.exists():
-        from .propulsion_build import build_propulsion
+        from .build_propulsion import build_propulsion
 
         built(prop, build_propulsion)
     experiment = {

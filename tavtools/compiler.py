@@ -1,5 +1,5 @@
 """The C compiler the tools build with, found one way for all of them: the FMI status shims
-(tavtools.shim, tavtools.shim3) and the native TAV.fmu (tavtools.build_native).
+(tavtools.shim, tavtools.shim_fmi3) and the native TAV.fmu (tavtools.build_native).
 
 ``$CC`` split as a shell splits it (``CC="ccache gcc"``, a quoted path with spaces), else the
 first of cc, gcc and clang on PATH. A ``$CC`` whose program is missing is an error, not a

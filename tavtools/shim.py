@@ -1,18 +1,13 @@
-"""Install the FMI 2.0 status shim (fmu_src/shim/fmi2_shim.c) into a pythonfmu FMU.
+"""What the FMI 2.0 and FMI 3.0 status shims' installs share (shim_fmi2.py, shim_fmi3.py).
 
-pythonfmu's binary turns every Python exception into fmi2Fatal and destroys
-the Python instance, so a slave cannot answer fmi2Error and keep its state.
-The shim becomes ``binaries/linux64/<modelIdentifier>.so``; it loads the
-pythonfmu binary (moved to ``binaries/linux64/pythonfmu-export.so``) and
-returns, for every call, the worst of the inner status and the statuses the
-slave logged during that call.  A slave therefore refuses an input with
-``self.log(msg, Fmi2Status.error)`` instead of raising.
-
-The shim is compiled for the running CPython (its version and libpython soname
-are compiled in: the shim resolves libpython at instantiation, see
-docs/importers.md). pythonfmu's win64 binary is left out of the FMU: it has no
-shim (it answers fmi2Fatal where the FMU's contract says fmi2Error) and is
-untested.
+Each pythonfmu binary turns a Python exception into a fatal status and destroys the Python
+instance, so a slave cannot refuse a call and keep its state. A status shim, compiled here from
+``fmu_src/shim`` (``shim_fmi2.c`` or ``shim_fmi3.c`` with ``shim_common.h`` and the libpython
+loader ``libpython.c``), takes the binary's place in the FMU, loads it under another name and
+returns, for every call, the worst of its status and the statuses the slave logged during the
+call. This module compiles a shim for the running CPython (its version and libpython soname are
+compiled in: the shim resolves libpython at instantiation, see docs/importers.md), swaps it into
+an FMU and names that CPython's libpython in ``libpython.txt`` for C hosts.
 """
 
 from __future__ import annotations
@@ -30,37 +25,25 @@ from typing import Callable, Dict, Optional, Sequence
 from . import compiler
 
 __all__ = [
-    "INNER_LIBRARY",
     "LIBPYTHON_TXT",
-    "UNSHIMMED",
-    "compile_shim",
+    "check_fmu",
+    "compile_shim_library",
     "find_libpython",
-    "install_shim",
     "python_defines",
-    "shim_source",
+    "replace_binary",
+    "shim_file",
     "value_reference",
 ]
 
-#: name of the pythonfmu binary inside binaries/linux64 once the shim is installed
-INNER_LIBRARY = "pythonfmu-export.so"
 #: file next to the shim naming the libpython to load in C hosts
 LIBPYTHON_TXT = "libpython.txt"
-#: entries (folder prefixes) of pythonfmu's FMUs that install_shim leaves out: binaries without
-#: the shim, which do not keep the FMU's status contract and are untested
-UNSHIMMED = ("binaries/win64/",)
-
-_PLATFORM_DIR = "binaries/linux64"
-_SOURCE_NAME = "fmi2_shim.c"
+#: the libpython loader, compiled into every shim (fmu_src/shim/libpython.h)
+LOADER_SOURCE = "libpython.c"
 
 
-def shim_source() -> Path:
-    """Path of fmi2_shim.c (source checkout first, then the installed ``fmu_src`` package)."""
-    return _shim_file(_SOURCE_NAME)
-
-
-def _shim_file(name: str) -> Path:
+def shim_file(name: str) -> Path:
     """Path of fmu_src/shim/<name> (source checkout first, then the installed ``fmu_src``
-    package). The shims #include shim_common.h from the same directory."""
+    package). The shims #include shim_common.h and libpython.h from the same directory."""
     candidate = Path(__file__).resolve().parent.parent / "fmu_src" / "shim" / name
     if candidate.is_file():
         return candidate
@@ -76,28 +59,6 @@ def _shim_file(name: str) -> Path:
     except (ImportError, ModuleNotFoundError, TypeError, AttributeError):
         pass
     raise FileNotFoundError(f"{name} not found (looked at {candidate} and in the fmu_src package)")
-
-
-def compile_shim(
-    dest: Path,
-    stop_time_vr: Optional[int] = None,
-    warnings_are_notes: bool = False,
-    python_version: Optional[str] = None,
-) -> Path:
-    """Compile the shim into the shared library ``dest`` and return ``dest``.
-
-    Runs ``$CC -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION=... -DSHIM_LIBPYTHON_SONAME=...
-    [-DSHIM_STOP_TIME_VR=n] [-DSHIM_WARNINGS_ARE_NOTES=1] -o dest fmi2_shim.c -ldl``:
-    ``stop_time_vr`` is the value reference of the Real output holding the exact stop time
-    (reported as fmi2LastSuccessfulTime after a Discard); ``warnings_are_notes`` keeps logged
-    warnings from raising the return status; ``python_version`` ("3.11") defaults to the
-    running interpreter's. Raises RuntimeError naming the command when no compiler exists or it
-    fails.
-    """
-    flags = [] if stop_time_vr is None else [f"-DSHIM_STOP_TIME_VR={int(stop_time_vr)}"]
-    if warnings_are_notes:
-        flags.append("-DSHIM_WARNINGS_ARE_NOTES=1")
-    return _compile(shim_source(), dest, flags, "FMI shim", python_version)
 
 
 def python_defines(python_version: Optional[str] = None) -> list:
@@ -121,12 +82,12 @@ def python_defines(python_version: Optional[str] = None) -> list:
     return flags
 
 
-def _compile(
+def compile_shim_library(
     src: Path, dest: Path, flags: Sequence[str], what: str, python_version: Optional[str] = None
 ) -> Path:
-    """``$CC -std=c99 -O2 -shared -fPIC <python_defines> *flags -o dest src -ldl`` (the compiler
-    of tavtools.compiler); returns ``dest``. Raises RuntimeError naming the command (and
-    ``what``) when no compiler exists or it fails."""
+    """``$CC -std=c99 -O2 -shared -fPIC <python_defines> *flags -o dest src libpython.c -ldl``
+    (the compiler of tavtools.compiler); returns ``dest``. Raises RuntimeError naming the
+    command (and ``what``) when no compiler exists or it fails."""
     dest = Path(dest)
     dest.parent.mkdir(parents=True, exist_ok=True)
     args = [
@@ -139,6 +100,7 @@ def _compile(
         "-o",
         str(dest),
         str(src),
+        str(shim_file(LOADER_SOURCE)),
         "-ldl",
     ]
     compiler.run(args, what)
@@ -171,39 +133,6 @@ def find_libpython() -> Optional[Path]:
     return None
 
 
-def install_shim(
-    fmu_path: Path,
-    model_identifier: str,
-    stop_time_variable: Optional[str] = None,
-    warnings_are_notes: bool = False,
-) -> None:
-    """Put the shim in front of pythonfmu's linux64 binary inside ``fmu_path`` (in place).
-
-    ``binaries/linux64/<id>.so`` (pythonfmu's binary) becomes
-    ``binaries/linux64/pythonfmu-export.so``, the freshly compiled shim becomes
-    ``binaries/linux64/<id>.so`` and ``binaries/linux64/libpython.txt`` names
-    the running interpreter's libpython (omitted when none is found).
-    ``stop_time_variable`` names the Real output holding the exact time at which the slave
-    stopped (fmi2LastSuccessfulTime after a Discard); ``warnings_are_notes``: see
-    compile_shim. pythonfmu's win64 binary (UNSHIMMED) is left out; all other entries are copied
-    byte-identical; the archive is replaced atomically.
-    """
-    vr = None
-    if stop_time_variable is not None:
-        with zipfile.ZipFile(fmu_path) as z:
-            vr = value_reference(z.read("modelDescription.xml"), stop_time_variable)
-        if vr is None:
-            raise ValueError(f"{fmu_path}: no variable {stop_time_variable!r}")
-    _replace_binary(
-        fmu_path,
-        _PLATFORM_DIR,
-        model_identifier,
-        INNER_LIBRARY,
-        lambda dest: compile_shim(dest, vr, warnings_are_notes),
-        drop=UNSHIMMED,
-    )
-
-
 def value_reference(model_description: bytes, name: str) -> Optional[int]:
     """The value reference of variable ``name`` in a modelDescription.xml (FMI 2.0 or 3.0)."""
     for sv in ET.fromstring(model_description).find("ModelVariables"):
@@ -212,9 +141,7 @@ def value_reference(model_description: bytes, name: str) -> Optional[int]:
     return None
 
 
-def _check_fmu(
-    fmu_path: Path, platform_dir: str, model_identifier: str, inner_library: str
-) -> None:
+def check_fmu(fmu_path: Path, platform_dir: str, model_identifier: str, inner_library: str) -> None:
     """ValueError unless ``fmu_path`` has <platform_dir>/<id>.so and no shim installed yet."""
     lib_name = f"{platform_dir}/{model_identifier}.so"
     inner_name = f"{platform_dir}/{inner_library}"
@@ -226,7 +153,7 @@ def _check_fmu(
         raise ValueError(f"{fmu_path}: the shim is already installed ({inner_name} exists)")
 
 
-def _replace_binary(
+def replace_binary(
     fmu_path: Path,
     platform_dir: str,
     model_identifier: str,
@@ -246,7 +173,7 @@ def _replace_binary(
     lib_name = f"{platform_dir}/{model_identifier}.so"
     inner_name = f"{platform_dir}/{inner_library}"
     txt_name = f"{platform_dir}/{LIBPYTHON_TXT}"
-    _check_fmu(fmu_path, platform_dir, model_identifier, inner_library)
+    check_fmu(fmu_path, platform_dir, model_identifier, inner_library)
 
     libpython = find_libpython()
     fd, tmp_name = tempfile.mkstemp(prefix=f".{fmu_path.name}.", suffix=".tmp", dir=fmu_path.parent)

@@ -43,7 +43,7 @@ def propulsion_fmu():
     builder must not see the copy of pythonfmu an FMU run puts first on this one's sys.path)."""
     path = ROOT / "build" / "Propulsion.fmu"
     code = (
-        "import sys; from tavtools.propulsion_build import build_propulsion; "
+        "import sys; from tavtools.build_propulsion import build_propulsion; "
         "build_propulsion(sys.argv[1])"
     )
     subprocess.run([sys.executable, "-c", code, str(path)], check=True, cwd=ROOT)

@@ -4,7 +4,7 @@
  * As fmi2Functions.c: every call is checked against the FMI 3.0 states in which it is allowed
  * (the table of masks below, from the state machines of FMI 3.0.2, sections 3.2 and 4.2) and
  * routed to tav_logic.c. The Co-Simulation contract is build/fmi3/TAV.fmu's (fmu_src/
- * tav3_slave.py and fmu_src/shim/fmi3_shim.c): at a stop fmi3DoStep answers fmi3OK with
+ * tav_slave_fmi3.py and fmu_src/shim/shim_fmi3.c): at a stop fmi3DoStep answers fmi3OK with
  * terminateSimulation = true, lastSuccessfulTime = the exact event time and earlyReturn = true
  * when the importer allowed it; a further step answers fmi3Discard with terminateSimulation =
  * true and lastSuccessfulTime = the event time, the state held (logged once an instance).

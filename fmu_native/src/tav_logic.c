@@ -478,7 +478,7 @@ static const char* refusal(const TavLogic* L, unsigned vr, TavType type, const c
     if (!set || settable(L, v)) {
         return NULL;
     }
-    if (L->fmi == 3) { /* the wording of fmu_src/tav3_slave.py */
+    if (L->fmi == 3) { /* the wording of fmu_src/tav_slave_fmi3.py */
         if (v->causality == TAV_PARAMETER) {
             snprintf(why, size, "%s is a fixed parameter: settable only before "
                      "fmi3ExitInitializationMode", v->name);
@@ -639,7 +639,7 @@ double tav_event_time(const TavLogic* L)
 
 static void rebase(TavLogic* L, double start_time)
 {
-    /* FMI 3.0: the first step starts at the master's current time (tav3_slave._rebase) */
+    /* FMI 3.0: the first step starts at the master's current time (tav_slave_fmi3._rebase) */
     TavData* d = &L->d;
     if (!isfinite(start_time) || start_time == d->t_start) {
         return;

@@ -2,7 +2,7 @@
 
 fmpy's simulate_fmu spends about 10 us of Python on every communication step; the native
 TAV.fmu steps in 0.05-0.6 us. This package runs fmpy's loop (the same communication points,
-inputs and stop, so the same rows bit for bit) in C (fmi2_loop.c, built on first use by
+inputs and stop, so the same rows bit for bit) in C (loop_fmi2.c, built on first use by
 tavtools.master.build) and keeps one instance per process, reset between flights
 (tavtools.master.loop.Master). tav simulate and tav sweep fly through it by default and fall
 back to fmpy's loop, with one warning line, where it cannot be built or the FMU is not FMI 2.0

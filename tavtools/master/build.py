@@ -1,4 +1,4 @@
-"""The compiled master loop's library: fmi2_loop.c built on first use, kept in a cache.
+"""The compiled master loop's library: loop_fmi2.c built on first use, kept in a cache.
 
 Built by the machine's compiler (tavtools.compiler: $CC, cc, gcc or clang), else by the zig cc
 of the ziglang package that builds the native FMU. A compile costs 0.3 s here, which a single
@@ -28,7 +28,7 @@ from typing import Optional
 
 from .. import compiler
 
-SOURCE = Path(__file__).resolve().parent / "fmi2_loop.c"
+SOURCE = Path(__file__).resolve().parent / "loop_fmi2.c"
 # as the native FMU: no fused multiply-adds, so the loop's arithmetic is fmpy's (Python's)
 FLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-Wall"]
 

@@ -1,4 +1,4 @@
-"""One FMI 2.0 Co-Simulation instance flown by the compiled loop (fmi2_loop.c) through ctypes.
+"""One FMI 2.0 Co-Simulation instance flown by the compiled loop (loop_fmi2.c) through ctypes.
 
 A Master loads the FMU's library once (ctypes, as fmpy does), instantiates once, and flies any
 number of flights with fmi2Reset between them. The start values, the input table and its time

@@ -189,3 +189,77 @@ def test_every_package_of_the_tree_is_in_the_wheel():
         for p in (ROOT / package).rglob("__init__.py")
     }
     assert found == listed
+
+
+# -- names: a file for one FMI version ends in _fmi2 or _fmi3 (docs/developer-guide.md) --------
+
+#: the native FMU's FMI entry points, named as Reference-FMUs names them
+REFERENCE_FMUS_NAMES = {"fmi2Functions", "fmi3Functions"}
+SOURCE_SUFFIXES = {".py", ".c", ".h"}
+
+
+def source_files():
+    for package in ("tavmodel", "tavfmi", "tavtools", "fmu_src", "fmu_native"):
+        for path in sorted((ROOT / package).rglob("*")):
+            if path.suffix in SOURCE_SUFFIXES and "__pycache__" not in path.parts:
+                yield path
+
+
+def naming_slips(paths):
+    """The files whose names break the scheme: a name that mentions fmi2/fmi3 other than as its
+    _fmi2/_fmi3 ending, a bare version digit (build3.py, tav3_slave.py), or an _fmi3 file without
+    its _fmi2 twin beside it."""
+    slips = []
+    stems = {(p.parent, p.stem) for p in paths}
+    for p in paths:
+        stem = p.stem
+        if stem in REFERENCE_FMUS_NAMES:
+            continue
+        if re.search(r"fmi[23]", stem, re.I) and not re.fullmatch(r"[a-z0-9_]+_fmi[23]", stem):
+            slips.append(f"{p.name}: the version is not its _fmi2/_fmi3 ending")
+        elif re.search(r"(?<![0-9])(?<!fmi)[23](_|$)", stem):  # tav3_slave, build3 (not dop853)
+            slips.append(f"{p.name}: a bare version digit")
+        elif stem.endswith("_fmi3") and (p.parent, stem[:-1] + "2") not in stems:
+            slips.append(f"{p.name}: no {stem[:-1]}2 beside it")
+    return slips
+
+
+def test_fmi_versions_are_named_one_way():
+    assert naming_slips(list(source_files())) == []
+
+
+def test_the_naming_check_finds_each_kind_of_slip():
+    base = ROOT / "pkg"
+    names = ("build3.py", "tav3_slave.py", "fmi2_shim.c", "only_fmi3.py", "shim_fmi2.c", "x853.c")
+    assert naming_slips([base / n for n in names]) == [
+        "build3.py: a bare version digit",
+        "tav3_slave.py: a bare version digit",
+        "fmi2_shim.c: the version is not its _fmi2/_fmi3 ending",
+        "only_fmi3.py: no only_fmi2 beside it",
+    ]
+
+
+def public_functions(module) -> set:
+    """The functions and constants a module defines itself (not those it imports)."""
+    import inspect
+
+    return {
+        name
+        for name, value in vars(module).items()
+        if not name.startswith("_")
+        and (getattr(value, "__module__", module.__name__) == module.__name__)
+        and (inspect.isfunction(value) or name.isupper())
+    }
+
+
+def test_twin_modules_name_their_functions_alike():
+    """What the FMI 3.0 twin of a tavtools module offers, its FMI 2.0 twin offers under the
+    same name (shim_fmi2.install_shim and shim_fmi3.install_shim), so a caller switches the
+    version by the module alone."""
+    import importlib
+
+    for stem in ("build", "shim"):
+        fmi2 = importlib.import_module(f"tavtools.{stem}_fmi2")
+        fmi3 = importlib.import_module(f"tavtools.{stem}_fmi3")
+        extra = public_functions(fmi3) - public_functions(fmi2)
+        assert not extra, f"tavtools.{stem}_fmi3 has {sorted(extra)}; {stem}_fmi2 does not"

@@ -42,7 +42,8 @@ import pytest
 from fmu_harness import DISCARD, OK, REL, assert_rel
 from importers import plain_env, python_home
 from tavmodel import closed_forms
-from tavtools.shim import LIBPYTHON_TXT, compile_shim, find_libpython
+from tavtools.shim import LIBPYTHON_TXT, find_libpython
+from tavtools.shim_fmi2 import compile_shim
 
 HERE = Path(__file__).resolve().parents[1]
 HOST_SOURCE = HERE / "c_host" / "tav_host.c"
@@ -50,7 +51,7 @@ V0, LAMBDA, ETA, V_O = 3.0, 4.0, 0.5, 19.4  # the host's mission; upsilon_o defa
 H = 0.1  # the host's communication step
 EVENT_NONE, EVENT_ORBIT = 0, 1
 N_RUNS = 20
-BUNDLED = {"pythonfmu", "tavmodel", "tavfmi", "fmu_src", "tav_fmu"}
+BUNDLED = {"pythonfmu", "tavmodel", "tavfmi", "fmu_src", "tav_fmu_fmi2"}
 PY = f"{sys.version_info.major}.{sys.version_info.minor}"
 SONAME = f"libpython{PY}{sys.abiflags}.so.1.0"
 FOREIGN = "3.99"  # a CPython no machine has: the shim of foreign_dir is built for it
@@ -636,7 +637,7 @@ def test_stdlib_only_python_home(host, fmu_dir, stdlib_home):
     origin = _origins(r)
     assert {k for k, v in origin.items() if v == "resources"} == BUNDLED
     assert {k: v for k, v in origin.items() if v not in ("stdlib", "resources")} == {}
-    assert r.py["import_tav_fmu"] == "ok"
+    assert r.py["import_entry_script"] == "ok"
 
 
 def test_base_prefix_home_without_pythonfmu(host, fmu_dir):

@@ -91,9 +91,9 @@ def test_runtime_imports_only_the_standard_library(
     env = dict(os.environ, PYTHONPATH=resources)
     r = run_program("fmu_imports", resources, kind, env=env, python=("-S",))
     expected = {
-        "tav2": ["pythonfmu", "tav_fmu"],
-        "tav3": ["pythonfmu3", "tav3_fmu"],
-        "propulsion": ["propulsion_fmu", "pythonfmu"],
+        "tav2": ["pythonfmu", "tav_fmu_fmi2"],
+        "tav3": ["pythonfmu3", "tav_fmu_fmi3"],
+        "propulsion": ["propulsion_fmu_fmi2", "pythonfmu"],
     }[kind]
     assert r["modules"] == sorted(expected + ["fmu_src", "tavfmi", "tavmodel"])
     assert all(r["steps"]) and len(r["steps"]) >= 5

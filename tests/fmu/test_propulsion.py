@@ -1,6 +1,6 @@
 """Propulsion.fmu on its own: its model description; eta and the cut-offs through fmpy (a
 minimal FMU2Slave master and fmpy.simulate_fmu, both in a child process: tests/programs/); the
-robustness of the FMI layer it shares with TAV.fmu (tavfmi.fmi2). The FMU is
+robustness of the FMI layer it shares with TAV.fmu (tavfmi.slave_fmi2). The FMU is
 build/Propulsion.fmu, built as `tav ssp build` builds it (the session fixture, conftest.py);
 test_ssp.py flies it in the BoostGlide system.
 
@@ -51,7 +51,7 @@ def test_propulsion_model_description_contract(propulsion_fmu):
     with zipfile.ZipFile(propulsion_fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
         names = z.namelist()
-        entry = z.read("resources/propulsion_fmu.py").decode()
+        entry = z.read("resources/propulsion_fmu_fmi2.py").decode()
         slavemodule = z.read("resources/slavemodule.txt").decode().strip()
     cs = root.find("CoSimulation")
     assert cs.get("modelIdentifier") == "Propulsion"
@@ -81,7 +81,7 @@ def test_propulsion_model_description_contract(propulsion_fmu):
     assert [int(u.get("index")) for u in structure.find("InitialUnknowns")] == outputs
     # the shim is in front of pythonfmu's binary, and the entry script is tiny, uniquely named
     assert {"binaries/linux64/Propulsion.so", "binaries/linux64/pythonfmu-export.so"} <= set(names)
-    assert slavemodule == "propulsion_fmu" and "resources/tav_fmu.py" not in names
+    assert slavemodule == "propulsion_fmu_fmi2" and "resources/tav_fmu_fmi2.py" not in names
     assert len(entry) < 1000 and "KEEP_ALIVE.append(globals())" in entry
     assert "documentation/index.html" in names
 
@@ -312,7 +312,7 @@ def test_time_cutoff_through_fmpy_simulate_fmu(propulsion_fmu, tmp_path):
     assert np.all(np.array(r["cutoff_time"])[~burning] == 1.5)
 
 
-# -- 3. the robustness of TAV.fmu's FMI layer (tavfmi.fmi2) --------------------------------------
+# -- 3. the robustness of TAV.fmu's FMI layer (tavfmi.slave_fmi2) ----------------------------------
 # Propulsion.fmu is built on the same FMI 2.0 base as TAV.fmu: every get and set is checked, a
 # refusal is an error with the reason (never pythonfmu's fmi2Fatal, which loses the instance),
 # and a serialized state that does not fit is refused with the current state kept.

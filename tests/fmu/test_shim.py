@@ -1,4 +1,4 @@
-"""Tests of the FMI 2.0 status shim (fmu_src/shim/fmi2_shim.c, tavtools/shim.py).
+"""Tests of the FMI 2.0 status shim (fmu_src/shim/shim_fmi2.c, tavtools/shim.py).
 
 A probe FMU is built from tests/shim_probe/shimprobe.py with pythonfmu, the
 shim is installed with tavtools.shim.install_shim, and the status contract is
@@ -42,7 +42,8 @@ from fmpy.fmi2 import (
 from fmpy.validation import validate_fmu
 
 from fmu_harness import DISCARD, ERROR, LOGS, OK, fmi2_callbacks, status_of
-from tavtools.shim import INNER_LIBRARY, LIBPYTHON_TXT, compile_shim, find_libpython, install_shim
+from tavtools.shim import LIBPYTHON_TXT, find_libpython
+from tavtools.shim_fmi2 import INNER_LIBRARY, compile_shim, install_shim
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBE = Path(__file__).resolve().parents[1] / "shim_probe"  # the probe slave and its masters

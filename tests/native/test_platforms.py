@@ -465,7 +465,7 @@ def test_pythonfmu_fmus_build_reproducibly(tav_fmu, tav3_fmu, propulsion_fmu, tm
     """The pythonfmu builds, rebuilt elsewhere: the same bytes (their random GUID and build
     time replaced, tavtools.reproducible), and the GUID is what the archive's bytes give."""
     code = (
-        "import sys; from tavtools.propulsion_build import build_propulsion; "
+        "import sys; from tavtools.build_propulsion import build_propulsion; "
         "build_propulsion(sys.argv[1])"
     )
     rebuilt = {

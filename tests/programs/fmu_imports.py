@@ -20,7 +20,7 @@ if "site" in sys.modules or resources not in sys.path:
 
 steps = []
 if kind == "tav2":
-    from tav_fmu import TAV
+    from tav_fmu_fmi2 import TAV
 
     s = TAV(instance_name="x")
     s.setup_experiment(0.0)
@@ -30,7 +30,7 @@ if kind == "tav2":
     for i in range(50):
         steps.append(s.do_step(0.1 * i, 0.1))
 elif kind == "tav3":
-    from tav3_fmu import TAV
+    from tav_fmu_fmi3 import TAV
 
     s = TAV(instance_name="x")
     s.enter_initialization_mode()
@@ -40,7 +40,7 @@ elif kind == "tav3":
         r = s.do_step(0.1 * i, 0.1)
         steps.append(r.status == 0 and not r.terminateSimulation)
 else:
-    from propulsion_fmu import Propulsion
+    from propulsion_fmu_fmi2 import Propulsion
 
     s = Propulsion(instance_name="x")
     s.setup_experiment(0.0)

@@ -1,6 +1,6 @@
 """Probe slave for tests/fmu/test_shim.py (built into an FMU by the tests).
 
-It exercises the status contract of the C shim (fmu_src/shim/fmi2_shim.c):
+It exercises the status contract of the C shim (fmu_src/shim/shim_fmi2.c):
 refusals are reported with ``self.log(..., Fmi2Status.error)`` and never by
 raising; the only exception raised on purpose (u == 13 in do_step) tests the
 fatal path.  All code lives in this one file on purpose (see the pythonfmu

@@ -1,5 +1,5 @@
 /*
- * fmi2_shim.c - FMI 2.0 Co-Simulation status shim around pythonfmu's binary.
+ * shim_fmi2.c - FMI 2.0 Co-Simulation status shim around pythonfmu's binary.
  *
  * This library is shipped as binaries/linux64/<modelIdentifier>.so; the
  * original pythonfmu binary sits next to it as pythonfmu-export.so and is
@@ -31,12 +31,13 @@
  * Python C API visible (RTLD_GLOBAL): $TAV_LIBPYTHON, a libpython already in
  * the process, the soname through the dynamic loader, the path in
  * libpython.txt next to the shim, the library folders of python3.X on PATH
- * (ensure_libpython in shim_common.h).
+ * (libpython_load in libpython.c).
  *
- * What this shim shares with fmi3_shim.c is in shim_common.h (next to this file).
- * Build (tavtools/shim.py): cc -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION='"3.11"'
+ * What this shim shares with shim_fmi3.c is in shim_common.h, and the libpython loader in
+ * libpython.c (both next to this file).
+ * Build (tavtools/shim_fmi2.py): cc -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION='"3.11"'
  *   -DSHIM_LIBPYTHON_SONAME='"libpython3.11.so.1.0"' [-DSHIM_STOP_TIME_VR=n]
- *   [-DSHIM_WARNINGS_ARE_NOTES=1] -o <id>.so fmi2_shim.c -ldl
+ *   [-DSHIM_WARNINGS_ARE_NOTES=1] -o <id>.so shim_fmi2.c libpython.c -ldl
  */
 #define _GNU_SOURCE
 #include <math.h>

@@ -1,5 +1,5 @@
-"""Build build/Propulsion.fmu (fmu_src/propulsion_fmu.py + propulsion_slave.py) with pythonfmu,
-on TAV.fmu's FMI layer (tavfmi) and with the same status shim."""
+"""Build build/Propulsion.fmu (fmu_src/propulsion_fmu_fmi2.py + propulsion_slave_fmi2.py) with
+pythonfmu, on TAV.fmu's FMI layer (tavfmi) and with the same status shim."""
 
 from pathlib import Path
 
@@ -48,9 +48,9 @@ value yet" (masters that start connections at 0) and ignored with a warning.</p>
 
 
 def _slave_module():
-    from fmu_src import propulsion_slave
+    from fmu_src import propulsion_slave_fmi2
 
-    return propulsion_slave
+    return propulsion_slave_fmi2
 
 
 def documentation_html():
@@ -64,12 +64,13 @@ def build_propulsion(dest=DEFAULT_FMU, shim=True):
     """Write Propulsion.fmu to dest and return its path."""
     from pythonfmu.builder import FmuBuilder
 
-    from .build import PYTHONFMU_OPTIONS, TAVFMI, TAVMODEL, run_fmu_builder
-    from .shim import install_shim
+    from .build import TAVFMI, TAVMODEL, run_fmu_builder
+    from .build_fmi2 import PYTHONFMU_OPTIONS
+    from .shim_fmi2 import install_shim
 
     return run_fmu_builder(
         FmuBuilder,
-        FMU_SRC / "propulsion_fmu.py",
+        FMU_SRC / "propulsion_fmu_fmi2.py",
         dest,
         # tavmodel for its parameters' ranges (the eta of TAV.fmu) and the version
         project_files=[TAVFMI, TAVMODEL],

@@ -1,5 +1,5 @@
 /*
- * fmi2_loop.c - the compiled master loop of `tav simulate` and `tav sweep`: one FMI 2.0
+ * loop_fmi2.c - the compiled master loop of `tav simulate` and `tav sweep`: one FMI 2.0
  * Co-Simulation flight, from fmi2SetupExperiment to fmi2Terminate, with the outputs written
  * into arrays the caller (tavtools.master.loop, through ctypes) owns.
  *

@@ -1,6 +1,6 @@
 """TAV.fmu's FMI 3.0 binding (pythonfmu3): the variables of interface.py as FMI 3.0 types (Real ->
 Float64 with its unit, the coded Integers -> Enumeration), units, ranges, logging and FMU state;
-the behaviour is a composed tav_logic.TavLogic, shared with the FMI 2.0 binding (tav_slave.py),
+the behaviour is a composed tav_logic.TavLogic, shared with the FMI 2.0 binding (tav_slave_fmi2.py),
 and the FMI states and what each allows are tavfmi.states'.
 
 What pythonfmu3 0.3.4 does not carry, and how this binding copes:
@@ -15,7 +15,7 @@ What pythonfmu3 0.3.4 does not carry, and how this binding copes:
   upstream issue found).
 - statuses: only do_step can choose its status (Fmi3StepResult.status); any other call answers
   OK or, on a Python exception, Fatal (and the Python instance is gone). So no exception leaves
-  this class; refusals are logged errors, and on Linux the FMU's C shim (shim/fmi3_shim.c)
+  this class; refusals are logged errors, and on Linux the FMU's C shim (shim/shim_fmi3.c)
   turns an error logged during a call into fmi3Error and reports the exact stop time of a
   terminating step as lastSuccessfulTime (no upstream issue found).
 - a serialized FMU state that does not decode: pythonfmu3's _fmu_state_from_bytes raising would
@@ -98,7 +98,7 @@ class Tav3Slave(Fmi3Slave):
     (logic.step), fmi3Set/GetFloat64, Int32 (logic.set_inputs for inputs,
     logic.preview_outputs for outputs read during initialisation) and fmi3Get/SetFMUState
     (logic.state, logic.restore_or_refuse) are checked against the state table here before
-    they reach the logic. The FMU's entry script (tav3_fmu.py) derives the class pythonfmu3
+    they reach the logic. The FMU's entry script (tav_fmu_fmi3.py) derives the class pythonfmu3
     instantiates from this one.
     """
 
@@ -262,7 +262,7 @@ class Tav3Slave(Fmi3Slave):
             and states.settable(causality, self._state)
             and not self._started
         ):
-            return None  # the start time, set by the shim (see shim/fmi3_shim.c)
+            return None  # the start time, set by the shim (see shim/shim_fmi3.c)
         if causality in ("output", "calculatedParameter", "independent"):
             return f"not settable (causality {causality})"
         if not states.settable(causality, self._state):
@@ -349,4 +349,4 @@ for _kind, _default in _DEFAULTS.items():
     setattr(Tav3Slave, f"set_{_kind}", _guard_set(_kind))
 
 
-KEEP_ALIVE = []  # see tav3_fmu.py
+KEEP_ALIVE = []  # see tav_fmu_fmi3.py

@@ -17,12 +17,12 @@ committed (latched) at the next fmi2DoStep, so an input set twice at one communi
 counts with its last value.
 
 Refusals are logged errors, never exceptions: pythonfmu turns an exception into fmi2Fatal; the
-FMU's C shim (fmu_src/shim, installed by tavtools.propulsion_build) returns fmi2Error for a call
+FMU's C shim (fmu_src/shim, installed by tavtools.build_propulsion) returns fmi2Error for a call
 during which an error was logged. A mass_ratio of exactly 0 is read as "no value yet" (masters
 that start every connection at 0, such as fmpy's SSP master, and TAV's outputs read during
 initialisation send it) and ignored with a warning.
 
-The FMI layer is TAV.fmu's (tavfmi.fmi2: the FMI states, checked get/set, the XML, FMU states
+The FMI layer is TAV.fmu's (tavfmi.slave_fmi2: the FMI states, checked get/set, the XML, FMU states
 that are refused rather than fatal when they do not decode); the engine is a composed object,
 :class:`Engine`. Standard library only at run time (besides the pythonfmu wrapper bundled in the
 FMU); it imports tavfmi and tavmodel.parameters, both bundled into Propulsion.fmu under names
@@ -31,11 +31,11 @@ unique to the project (TAV.fmu bundles the same copies).
 
 import math
 
-from tavfmi import fmi2
+from tavfmi import slave_fmi2
 from tavfmi.table import ND, Var, names
 from tavmodel import parameters
 
-KEEP_ALIVE = []  # see propulsion_fmu.py
+KEEP_ALIVE = []  # see propulsion_fmu_fmi2.py
 
 NEVER = 1e300  # default of the optional cut-off thresholds: never reached
 ETA_MAX = parameters.eta.high  # the largest eta (TAV.fmu's input range)
@@ -197,7 +197,7 @@ class Engine:
     Holds the parameters (eta_0, burnout_mass_ratio, upsilon_cutoff, t_cutoff) and inputs
     (mass_ratio, upsilon) as attributes of their variables' names, the communication point,
     the committed cut-off (the latch) and why initialisation failed, if it did. It knows no
-    FMI state: :class:`Propulsion` (on tavfmi.fmi2) checks each call against tavfmi.states and
+    FMI state: :class:`Propulsion` (on tavfmi.slave_fmi2) checks each call against tavfmi.states and
     routes fmi2SetupExperiment to :meth:`setup_experiment`, fmi2ExitInitializationMode to
     :meth:`initialize`, fmi2DoStep to :meth:`step`, fmi2SetReal of an input to
     :meth:`set_inputs`, fmi2GetReal/GetInteger to the attributes and properties, and
@@ -408,10 +408,10 @@ class Engine:
         self.failure = failure
 
 
-class Propulsion(fmi2.Slave):
+class Propulsion(slave_fmi2.Slave):
     """Constant-thrust engine with burnout, target-speed and time cut-off; output eta.
 
-    The FMI 2.0 Co-Simulation slave pythonfmu instantiates: tavfmi.fmi2.Slave (the FMI states,
+    The FMI 2.0 Co-Simulation slave pythonfmu instantiates: tavfmi.slave_fmi2.Slave (the FMI states,
     checked get/set, logging, FMU states) over the variables of this module's VARIABLES table,
     with an :class:`Engine` (make_model) as its model. to_xml adds what pythonfmu does not
     write: every output depends on both inputs at the same communication point.

@@ -1,9 +1,9 @@
 /*
- * fmi3_shim.c - FMI 3.0 Co-Simulation status shim around pythonfmu3's binary.
+ * shim_fmi3.c - FMI 3.0 Co-Simulation status shim around pythonfmu3's binary.
  *
  * Shipped as binaries/x86_64-linux/<modelIdentifier>.so; pythonfmu3's binary sits next to it
  * as pythonfmu3-export.so and is dlopen()ed (RTLD_NOW | RTLD_LOCAL) on the first
- * fmi3InstantiateCoSimulation.  The FMI 2.0 sibling is fmi2_shim.c; this one follows it.
+ * fmi3InstantiateCoSimulation.  The FMI 2.0 sibling is shim_fmi2.c; this one follows it.
  *
  * Why: pythonfmu3 (0.3.4) answers fmi3OK for every call but fmi3DoStep, whatever the slave
  * logged, and turns a Python exception into fmi3Fatal after releasing the Python instance.  So a
@@ -35,16 +35,17 @@
  * Python objects are already released).
  *
  * C hosts without libpython: on the first instantiation the shim makes the Python C API visible
- * (RTLD_GLOBAL), in the order of ensure_libpython in shim_common.h: $TAV_LIBPYTHON, a libpython
+ * (RTLD_GLOBAL), in the order of libpython_load in libpython.c: $TAV_LIBPYTHON, a libpython
  * already in the process, the soname through the dynamic loader, libpython.txt next to the
  * shim, the library folders of python3.X on PATH.  Built with -DSHIM_WARNINGS_ARE_NOTES=1
  * (TAV.fmu), a logged warning does not raise the return status.
  *
  * The FMI 3.0 headers are not needed: the types used are declared below.  What this shim shares
- * with fmi2_shim.c is in shim_common.h (next to this file).
- * Build (tavtools/shim3.py): cc -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION='"3.11"'
+ * with shim_fmi2.c is in shim_common.h, and the libpython loader in libpython.c (both next to
+ * this file).
+ * Build (tavtools/shim_fmi3.py): cc -std=c99 -O2 -shared -fPIC -DSHIM_PYTHON_VERSION='"3.11"'
  *        -DSHIM_LIBPYTHON_SONAME='"libpython3.11.so.1.0"' [-DSHIM_STOP_TIME_VR=n]
- *        [-DSHIM_START_TIME_VR=m] [-DSHIM_WARNINGS_ARE_NOTES=1] -o <id>.so fmi3_shim.c -ldl
+ *        [-DSHIM_START_TIME_VR=m] [-DSHIM_WARNINGS_ARE_NOTES=1] -o <id>.so shim_fmi3.c libpython.c -ldl
  */
 #define _GNU_SOURCE
 #include <math.h>
