@@ -7,34 +7,27 @@ from types import SimpleNamespace
 
 import pytest
 
+from run_once import built_once, tav_build
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="session")
 def tav_fmu():
     """build/TAV.fmu, made by `tav build` as a user makes it."""
-    path = ROOT / "build" / "TAV.fmu"
-    tav = Path(sys.executable).parent / "tav"
-    subprocess.run([str(tav), "build", "-o", str(path)], check=True, cwd=ROOT)
-    return path
+    return tav_build("tav_fmu", ROOT / "build" / "TAV.fmu")
 
 
 @pytest.fixture(scope="session")
 def tav3_fmu():
     """build/fmi3/TAV.fmu (FMI 3.0), made by `tav build --fmi3` as a user makes it."""
-    path = ROOT / "build" / "fmi3" / "TAV.fmu"
-    tav = Path(sys.executable).parent / "tav"
-    subprocess.run([str(tav), "build", "--fmi3", "-o", str(path)], check=True, cwd=ROOT)
-    return path
+    return tav_build("tav3_fmu", ROOT / "build" / "fmi3" / "TAV.fmu", "--fmi3")
 
 
 @pytest.fixture(scope="session")
 def native_fmu():
     """build/native/TAV.fmu (C, FMI 2.0 CS + ME), made by `tav build --native`."""
-    path = ROOT / "build" / "native" / "TAV.fmu"
-    tav = Path(sys.executable).parent / "tav"
-    subprocess.run([str(tav), "build", "--native", "-o", str(path)], check=True, cwd=ROOT)
-    return path
+    return tav_build("native_fmu", ROOT / "build" / "native" / "TAV.fmu", "--native")
 
 
 @pytest.fixture(scope="session")
@@ -46,7 +39,8 @@ def propulsion_fmu():
         "import sys; from tavtools.build_propulsion import build_propulsion; "
         "build_propulsion(sys.argv[1])"
     )
-    subprocess.run([sys.executable, "-c", code, str(path)], check=True, cwd=ROOT)
+    command = [sys.executable, "-c", code, str(path)]
+    built_once("propulsion_fmu", lambda: subprocess.run(command, check=True, cwd=ROOT))
     return path
 
 
@@ -54,9 +48,7 @@ def propulsion_fmu():
 def native3_fmu():
     """build/native/fmi3/TAV.fmu (C, FMI 3.0 CS + ME), made by `tav build --native --fmi3`."""
     path = ROOT / "build" / "native" / "fmi3" / "TAV.fmu"
-    tav = Path(sys.executable).parent / "tav"
-    subprocess.run([str(tav), "build", "--native", "--fmi3", "-o", str(path)], check=True, cwd=ROOT)
-    return path
+    return tav_build("native3_fmu", path, "--native", "--fmi3")
 
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
@@ -107,10 +99,13 @@ def third_party():
     if not (shared / "build.sh").is_file():
         pytest.skip(f"{shared} is absent: fmusim and fmuCheck are built from its archives")
     dest = ROOT / "build" / "third_party"
-    proc = subprocess.run(
-        ["bash", str(shared / "build.sh"), str(dest)], capture_output=True, text=True, timeout=1800
-    )
-    assert proc.returncode == 0, f"build.sh failed:\n{proc.stdout}\n{proc.stderr}"
+
+    def build():
+        command = ["bash", str(shared / "build.sh"), str(dest)]
+        proc = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+        assert proc.returncode == 0, f"build.sh failed:\n{proc.stdout}\n{proc.stderr}"
+
+    built_once("third_party", build)
     tools = SimpleNamespace(fmusim=dest / "fmusim", fmucheck=dest / "fmuCheck.linux64")
     for exe in (tools.fmusim, tools.fmucheck):
         assert exe.is_file(), f"build.sh did not build {exe}"

@@ -6,6 +6,8 @@ pytest gets tests/ and benchmarks/ from pyproject.toml)."""
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 FOLDERS = (
     "tavmodel",
@@ -58,15 +60,18 @@ def test_the_check_finds_each_kind_of_change():
     assert not any(CHANGE.search(r) for r in reads)
 
 
-def test_strict_skips_fail_a_run_that_skips_for_another_reason(tmp_path):
+@pytest.mark.parametrize("workers", [[], ["-n", "2"]], ids=["in-process", "xdist"])
+def test_strict_skips_fail_a_run_that_skips_for_another_reason(tmp_path, workers):
     """conftest.py's skip accounting, on a copy of it: a skip whose reason is not allowed fails
-    the run where TAV_STRICT_SKIPS=1 (as .ci/run runs the suite), and is only counted elsewhere."""
+    the run where TAV_STRICT_SKIPS=1 (as .ci/run runs the suite), and is only counted elsewhere;
+    in one process and under pytest-xdist, whose workers report to the controller."""
     import os
     import shutil
     import subprocess
     import sys
 
-    shutil.copyfile(ROOT / "tests" / "conftest.py", tmp_path / "conftest.py")
+    for name in ("conftest.py", "run_once.py"):
+        shutil.copyfile(ROOT / "tests" / name, tmp_path / name)
     (tmp_path / "test_one.py").write_text(
         "import pytest\n\ndef test_skips():\n    pytest.skip('a tool is missing')\n\n"
         "def test_passes():\n    pass\n"
@@ -76,7 +81,8 @@ def test_strict_skips_fail_a_run_that_skips_for_another_reason(tmp_path):
         env = {k: v for k, v in os.environ.items() if k != "TAV_STRICT_SKIPS"}
         if strict:
             env["TAV_STRICT_SKIPS"] = "1"
-        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "test_one.py"]
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *workers]
+        cmd.append("test_one.py")
         return subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)
 
     lax, strict = run(False), run(True)

@@ -39,6 +39,7 @@ from importers import (
 )
 from tavmodel import closed_forms as cf
 from tavmodel import planets
+from tavtools.sweep.grid import Grid
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="the FMUs have Linux binaries only"
@@ -645,9 +646,29 @@ EXAMPLES = (
 )
 
 
+def _grid_ends(grid):
+    """The points of a sweep's grid at an end of every axis: a product grid's corners, a zip
+    sweep's first and last point. They fly each axis's extreme values, the flights' extremes
+    in speed, range and duration; an inner point differs from them in its numbers only, which
+    fmusim carries as it carries these (the sweep itself is `tav sweep`'s test, every point)."""
+    ends = [{0, len(values) - 1} for values in grid.values]
+    return [
+        grid.point(i)
+        for i in range(len(grid))
+        if all(k in e for k, e in zip(grid.axis_indices(i), ends))
+    ]
+
+
+def test_grid_ends_are_the_corners_of_a_product_and_the_ends_of_a_zip():
+    product = Grid({"V_0": [1.0, 2.0, 3.0], "Lambda": [4.0, 5.0]}, "product")
+    assert _grid_ends(product) == [{"V_0": v, "Lambda": L} for v in (1.0, 3.0) for L in (4.0, 5.0)]
+    paired = Grid({"V_0": [1.0, 2.0, 3.0], "Lambda": [4.0, 5.0, 6.0]}, "zip")
+    assert _grid_ends(paired) == [{"V_0": 1.0, "Lambda": 4.0}, {"V_0": 3.0, "Lambda": 6.0}]
+
+
 def _missions(example, md):
     """[(FMU versions to run, fmpy keyword arguments)] of one worked example: an examples/*.toml
-    file (a sweep expanded point by point, as `tav sweep` does), the default mission of
+    file (a sweep's grid ends, _grid_ends, expanded as `tav sweep` does), the default mission of
     `tav run`, one of the fmpy commands of the docs, or the C host's mission (docs/hosts.md).
     The README's mission snippet is examples/earth_boost_glide.toml. `md`: the FMI 2.0
     model description the tools validate missions with (the names are the FMI 3.0 FMU's too)."""
@@ -664,7 +685,7 @@ def _missions(example, md):
             missions = [finish(m, md)]
         else:
             spec, mode = sweep.spec_from_table(table, str(files[example]))
-            missions = sweep.missions_for(m, sweep.grid_points(spec, mode), md)
+            missions = sweep.missions_for(m, _grid_ends(Grid(spec, mode)), md)
         return [(both, fmpy_arguments(mission, md)) for mission in missions]
     if example == "tav-run":
         return [(both, fmpy_arguments(default_mission(md), md))]

@@ -24,6 +24,7 @@ import pytest
 
 import fmu_oracles as oracles
 from fmu_src import interface
+from run_once import built_once
 from tavtools.ssp import reader
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,13 +43,13 @@ def omsimulator():
     """(the OMSimulator CLI, its Python API's lib folder), built by build.sh if needed."""
     if not (SHARED / "build.sh").is_file():
         pytest.skip(f"{SHARED} is absent: OMSimulator is built from its archive")
-    proc = subprocess.run(
-        ["bash", str(SHARED / "build.sh"), str(DEST), "omsimulator"],
-        capture_output=True,
-        text=True,
-        timeout=3000,
-    )
-    assert proc.returncode == 0, f"build.sh omsimulator failed:\n{proc.stdout}\n{proc.stderr}"
+
+    def build():
+        command = ["bash", str(SHARED / "build.sh"), str(DEST), "omsimulator"]
+        proc = subprocess.run(command, capture_output=True, text=True, timeout=3000)
+        assert proc.returncode == 0, f"build.sh omsimulator failed:\n{proc.stdout}\n{proc.stderr}"
+
+    built_once("omsimulator", build)
     cli = DEST / "omsimulator" / "bin" / "OMSimulator"
     lib = DEST / "omsimulator" / "lib" / "x86_64-linux-gnu"
     assert cli.is_file() and (lib / "OMSimulator").is_dir()

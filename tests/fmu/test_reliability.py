@@ -74,9 +74,10 @@ CASE_TIMEOUT = float(os.environ.get("TAV_FUZZ_CASE_TIMEOUT", "120"))
 
 RUN_EXAMPLES = int(os.environ.get("TAV_FUZZ_EXAMPLES", "1000"))
 ROLLBACK_EXAMPLES = max(1, RUN_EXAMPLES * 2 // 5)
-# the sanitized build gets half the cases (each costs ~20% more;
-# tests/native/test_native_sanitize.py fuzzes the same C with 6000 more call sequences)
-SANITIZED_SHARE = 2
+# the sanitized build gets a tenth of the cases: tests/native/test_native_sanitize.py fuzzes the
+# same C under the same sanitizers with 6000 call sequences a version, in C, in about a second;
+# what this adds is the sanitized binary loaded and called through fmpy, as an importer does
+SANITIZED_SHARE = 10
 
 
 def examples(fmus, n):
@@ -743,7 +744,7 @@ UNREAD = {"instantiate", "setup"} | {f"pre:{n}" for n in VALID}
 
 
 def test_fuzzed_runs_never_crash_and_never_give_nan(fmus):
-    """>= RUN_EXAMPLES random runs (half for the sanitized build), every FMI call checked (see
+    """>= RUN_EXAMPLES random runs (a tenth for the sanitized build), every FMI call checked (see
     RunChecker)."""
     n_cases = examples(fmus, RUN_EXAMPLES)
     worker = FuzzWorker(fmus["tav_dir"], fmus["work"], fmus["env"])
@@ -1135,7 +1136,7 @@ def test_hundred_instantiate_free_cycles_of_both_fmus(fmus, host):
 
     fmpy: RSS growth after 10 cycles within 4 MB (measured ~1 MB; in the steady state ~2.7 KB
     per cycle, of which ~1.9 KB are the entry scripts' globals the FMUs keep on purpose, see
-    fmu_src/tav_fmu.py); the sanitized native FMU within 72 KiB per load of its binary
+    fmu_src/tav_fmu_fmi2.py); the sanitized native FMU within 72 KiB per load of its binary
     (CYCLE_RSS_SANITIZED_PER_LOAD). libcosim extracts the FMUs into a new folder for every
     execution and the shim then loads a new copy of pythonfmu-export.so, which it never unloads
     (Python lives in there): ~0.28 MB per FMU per execution; bounded here at 1 MB per
