@@ -117,27 +117,28 @@ def third_party():
 #: Modules marked `slow`, left out of the developer's quick loop (`pytest -m "not slow"`, about a
 #: minute) and run by the full gate (`pytest`, what CI runs), with what makes each slow. Every
 #: test of the model, the integrator, the FMUs' contracts and the tools' commands stays quick.
+#: Longest first: the full run starts them first (pytest_collection_modifyitems).
 SLOW_MODULES = {
-    "test_importers.py": "fmusim, FMUComplianceChecker and fmpy on every example",
     "test_reliability.py": "fuzzing, a million steps, sanitizers",
-    "test_platforms.py": "the native FMU for five platforms, under Wine and qemu",
-    "test_untrusted.py": "hostile files through every command",
-    "test_interrupts.py": "signals sent to real processes mid-run",
-    "test_ssp.py": "SSP packages in libcosim, ecos and fmpy",
     "test_omsimulator.py": "OMSimulator built from its sources",
-    "test_native_composition.py": "random states and flights through the C",
-    "test_native_tools.py": "the tav commands on the native FMU",
-    "test_native_sanitize.py": "the native FMU under AddressSanitizer",
+    "test_untrusted.py": "hostile files through every command",
+    "test_ssp.py": "SSP packages in libcosim, ecos and fmpy",
+    "test_interrupts.py": "signals sent to real processes mid-run",
+    "test_native.py": "the native FMU against the pythonfmu one, every oracle mission",
+    "test_platforms.py": "the native FMU for five platforms, under Wine and qemu",
+    "test_importers.py": "fmusim, FMUComplianceChecker and fmpy on every example",
     "test_fmu_hosts.py": "C and C++ hosts, libcosim",
-    "test_c_host.py": "a C host's libpython discovery",
-    "test_montecarlo.py": "Monte Carlo sets on Dask",
+    "test_native_composition.py": "random states and flights through the C",
+    "test_docs.py": "the site built, its pages in a browser",
+    "test_native_tools.py": "the tav commands on the native FMU",
     "test_fidelity_cli.py": "every level flown per mission",
+    "test_montecarlo.py": "Monte Carlo sets on Dask",
+    "test_native_sanitize.py": "the native FMU under AddressSanitizer",
     "test_figures.py": "matplotlib figures",
+    "test_c_host.py": "a C host's libpython discovery",
     "test_maps.py": "matplotlib figures",
     "test_notebook.py": "a notebook executed",
-    "test_docs.py": "the site built, its pages in a browser",
     "test_master.py": "the compiled master loop against fmpy's on every mission",
-    "test_native.py": "the native FMU against the pythonfmu one, every oracle mission",
     "test_native_level4.py": "the native FMU at dynamics 4, bit for bit",
     "test_native_sphere.py": "the C atmospheres, with the sanitizers",
     "test_density_scale.py": "both FMUs on every planet and atmosphere",
@@ -149,6 +150,11 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.name in SLOW_MODULES:
             item.add_marker(pytest.mark.slow)
+    # the slow modules first, in SLOW_MODULES' order (the longest first): an idle pytest-xdist
+    # worker then steals short tests at the end, and the run does not wait for a long one begun
+    # late (stable: a module's own order is kept)
+    rank = {name: i for i, name in enumerate(SLOW_MODULES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
 
 
 # --- skips, counted by reason ------------------------------------------------------------------

@@ -61,9 +61,33 @@ def wine_path(path):
     return "Z:" + str(Path(path).resolve()).replace("/", "\\")
 
 
+_wineserver = None
+
+
+def wine_ready(env):
+    """Keep one wineserver and Wine's services running between the tests' Windows runs, their
+    standard streams on /dev/null. Without it every `wine` call starts a server and services
+    that inherit the caller's stdout pipe and outlive the program by the server's grace time:
+    subprocess.run then waits about 2.6 s a run for that pipe to close, against 0.06 s here.
+    The server leaves by itself 30 s after its last client (no kill: under pytest-xdist another
+    worker's program may be running in it; a second server for the same prefix exits at once)."""
+    global _wineserver
+    if _wineserver is None or _wineserver.poll() is not None:
+        quiet = dict(
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        _wineserver = subprocess.Popen(["wineserver", "-p30"], env=env, **quiet)
+        # the services start with the first client: this one, whose streams are /dev/null
+        subprocess.run(["wine", "cmd", "/c", "exit"], env=env, timeout=300, **quiet)
+
+
 def run_command(platform, exe, args):
     if platform == "x86_64-windows":
         env = dict(os.environ, WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=")
+        wine_ready(env)
         return ["wine", str(exe), *args], env
     if platform == "aarch64-linux":
         return ["qemu-aarch64", "-L", str(AARCH64_SYSROOT), str(exe), *args], None
