@@ -2,8 +2,8 @@
  * shim_common.h - what the FMI 2.0 and FMI 3.0 status shims (shim_fmi2.c, shim_fmi3.c) share:
  * status ranking, the log filter and the worst-status tracking, loading the inner (pythonfmu /
  * pythonfmu3) binary once libpython.c's loader has made the Python C API visible, and the
- * instance bookkeeping.  Everything here is
- * static; each shim #includes this file once, after it has declared its FMI types and:
+ * instance bookkeeping.  Everything here is static; each shim #includes this file once, after
+ * it has declared its FMI types and:
  *
  *   SHIM_FMI_PREFIX                      fmi2 or fmi3: the header uses <prefix>Status,
  *                                        <prefix>Boolean, <prefix>OK ... <prefix>Fatal,
