@@ -246,16 +246,18 @@ def test_the_naming_check_finds_each_kind_of_slip():
 
 
 def public_functions(module) -> set:
-    """The functions and constants a module defines itself (not those it imports)."""
-    import inspect
+    """The functions and constants a module defines itself at its top level (not those it
+    imports, which its twin may import too)."""
+    import ast
 
-    return {
-        name
-        for name, value in vars(module).items()
-        if not name.startswith("_")
-        and (getattr(value, "__module__", module.__name__) == module.__name__)
-        and (inspect.isfunction(value) or name.isupper())
-    }
+    names = set()
+    for node in ast.parse(Path(module.__file__).read_text()).body:
+        if isinstance(node, ast.FunctionDef):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names |= {t.id for t in targets if isinstance(t, ast.Name)}
+    return {n for n in names if not n.startswith("_") and n != "__all__"}
 
 
 def test_twin_modules_name_their_functions_alike():

@@ -648,9 +648,9 @@ EXAMPLES = (
 
 def _grid_ends(grid):
     """The points of a sweep's grid at an end of every axis: a product grid's corners, a zip
-    sweep's first and last point. They fly each axis's extreme values, the flights' extremes
-    in speed, range and duration; an inner point differs from them in its numbers only, which
-    fmusim carries as it carries these (the sweep itself is `tav sweep`'s test, every point)."""
+    sweep's first and last point. They fly each axis's extreme values; an inner point differs
+    from them in its numbers only, which fmusim carries as it carries these (`tav sweep`'s own
+    tests fly every point)."""
     ends = [{0, len(values) - 1} for values in grid.values]
     return [
         grid.point(i)
